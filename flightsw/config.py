@@ -1,0 +1,112 @@
+"""GNC configuration: every rate, budget and threshold of the flight software, with units.
+
+One validated, frozen record. ``from_mapping`` (used for the ``[gnc]`` table of a scenario
+or a TOML file) rejects unknown keys and wrong types with the key named, so a typo never
+silently falls back to a default. Thesis values are cited by section.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+
+class ConfigError(ValueError):
+    """A configuration key is unknown, mistyped or out of range (the message names it)."""
+
+
+@dataclass(frozen=True, slots=True)
+class GncConfig:
+    # --- executive (thesis section 2.3) ---
+    frame_hz: float = 25.0
+    """PGNC frame rate (Hz)."""
+    guidance_divider: int = 10
+    """PGUI runs every this many frames: 2.5 Hz at 25 Hz."""
+
+    # --- vehicle knowledge used by guidance and control ---
+    airspeed_mps: float = 16.0
+    """Planning horizontal airspeed (m/s)."""
+    sink_mps: float = 4.5
+    """Planning vertical airspeed, positive down (m/s)."""
+    sink_per_hdr_m: float = 8.0
+    """Extra sink per heading rate in a turn (m/s per rad/s), K_psidot of thesis eq. 50."""
+    hdr_per_delta_a_deg_s: float = 8.0
+    """Steady heading rate at full asymmetric deflection (deg/s): the inverse control gain."""
+
+    # --- guidance (simple homing / energy management / final approach) ---
+    hdr_plan_deg_s: float = 6.0
+    """Turn rate the planner assumes (deg/s), below psidot_lim1 = 7 deg/s (thesis 4.4) for margin."""
+    hdr_loiter_deg_s: float = 4.0
+    """Turn rate while losing height in energy management (deg/s)."""
+    loiter_enter_radii: float = 1.0
+    """Energy management starts within this many planning turn radii of the loiter orbit."""
+    energy_margin_m: float = 1500.0
+    """ENEMNG ends (the approach is committed) when the air path the height still allows
+    exceeds the shortest approach path by no more than this (m): about one loiter orbit,
+    which the lengthened approach path then absorbs."""
+    h_terguid_m: float = 1500.0
+    """h_ThrsE2T: no terminal guidance above this height (m), thesis eq. 228."""
+    h_final_m: float = 400.0
+    """h_ThrsT2FC: final corrections below this height (m), thesis eq. 230."""
+    dhdg_final_deg: float = 10.0
+    """DeltaHDG_ThrsT2FC: heading error allowed to enter final corrections (deg), thesis eq. 231."""
+    h_flare_m: float = 10.0
+    """Flare (full symmetric deflection) below this height (m)."""
+    lookahead_s: float = 4.0
+    """Pure-pursuit look-ahead along the planned path (s of flight)."""
+
+    # --- control (PCON) ---
+    k_heading_per_s: float = 0.5
+    """Heading-loop gain (1/s): heading-rate command per sin(heading error); 2 / lookahead_s
+    makes the pure-pursuit loop fly circles of the planned radius."""
+    hdr_max_deg_s: float = 8.0
+    """Heading-rate command saturation (deg/s)."""
+    delta_s_cruise: float = 0.0
+    """Symmetric deflection in gliding flight, fraction of stroke."""
+    delta_s_flare: float = 1.0
+    """Symmetric deflection in the flare, fraction of stroke."""
+
+    # --- landing detection ---
+    h_landed_m: float = 0.5
+    """Height below which the vehicle is on the ground (m)."""
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ConfigError(f"gnc.{f.name}: expected a finite number, got {value!r}")
+            if f.name.startswith("delta_s"):
+                if not 0.0 <= value <= 1.0:
+                    raise ConfigError(f"gnc.{f.name}: must be within [0, 1], got {value!r}")
+            elif value <= 0 and f.name != "sink_per_hdr_m":
+                raise ConfigError(f"gnc.{f.name}: must be positive, got {value!r}")
+        if not isinstance(self.guidance_divider, int):
+            raise ConfigError(f"gnc.guidance_divider: expected an integer, got {self.guidance_divider!r}")
+
+    @property
+    def frame_period_s(self) -> float:
+        return 1.0 / self.frame_hz
+
+    @property
+    def plan_radius_m(self) -> float:
+        """Turn radius at the planning turn rate (m)."""
+        return self.airspeed_mps / math.radians(self.hdr_plan_deg_s)
+
+    @classmethod
+    def from_mapping(cls, values: Mapping[str, Any], where: str = "gnc") -> "GncConfig":
+        known = {f.name: f for f in dataclasses.fields(cls)}
+        unknown = sorted(set(values) - set(known))
+        if unknown:
+            raise ConfigError(f"{where}: unknown key(s) {', '.join(unknown)}")
+        kwargs = {}
+        for key, value in values.items():
+            default = getattr(cls(), key)
+            if isinstance(default, int) and not isinstance(default, bool) and not isinstance(value, int):
+                raise ConfigError(f"{where}.{key}: expected an integer, got {value!r}")
+            kwargs[key] = float(value) if isinstance(default, float) and isinstance(value, int) else value
+        try:
+            return cls(**kwargs)
+        except ConfigError as exc:
+            raise ConfigError(str(exc).replace("gnc.", f"{where}.", 1)) from None

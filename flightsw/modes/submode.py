@@ -1,0 +1,82 @@
+"""PMNG: the submode manager (thesis sections 2.1 and 6.2), run every frame.
+
+Transitions (each condition a named GncConfig parameter):
+
+    STANDBY  -> HOMING   navigation valid (GPS fix, IMU, landing point uploaded)
+    HOMING   -> ENEMNG   within the loiter radius of the aim point
+    HOMING/ENEMNG -> TERGUID   air-path length left <= planned path + margin, below h_ThrsE2T
+    TERGUID  -> FINAL    h <= h_ThrsT2FC and |heading - approach heading| <= DeltaHDG_ThrsT2FC
+    any flying -> FLARE  h <= h_flare
+    FLARE    -> LANDED   h <= h_landed
+
+The energy figures come from the guidance's last cycle (2.5 Hz); PMNG itself is cheap.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import IntEnum
+
+from flightsw.config import GncConfig
+from flightsw.nav.passthrough import NavState
+from links.mavlink.connection import dialect
+
+
+class Submode(IntEnum):
+    STANDBY = dialect.PARAFOIL_SUBMODE_STANDBY
+    HOMING = dialect.PARAFOIL_SUBMODE_HOMING
+    ENEMNG = dialect.PARAFOIL_SUBMODE_ENEMNG
+    TERGUID = dialect.PARAFOIL_SUBMODE_TERGUID
+    FINAL = dialect.PARAFOIL_SUBMODE_FINAL
+    FLARE = dialect.PARAFOIL_SUBMODE_FLARE
+    LANDED = dialect.PARAFOIL_SUBMODE_LANDED
+
+
+@dataclass(frozen=True, slots=True)
+class ModeInput:
+    nav: NavState
+    approach_heading_rad: float
+    energy_excess_m: float
+    """Air path available minus air path needed for the approach (m), from guidance; NaN if unknown."""
+    dist_to_aim_m: float
+    """Distance still to fly to the energy-management orbit (m), 0 when on it; from guidance."""
+
+
+def angle_diff_rad(a: float, b: float) -> float:
+    """a - b wrapped to [-pi, pi): opposite directions give +-pi, not 0."""
+    return (a - b + math.pi) % (2.0 * math.pi) - math.pi
+
+
+class SubmodeManager:
+    def __init__(self, config: GncConfig) -> None:
+        self.config = config
+        self.submode = Submode.STANDBY
+
+    def update(self, inp: ModeInput) -> Submode:
+        c, nav, mode = self.config, inp.nav, self.submode
+        if mode == Submode.LANDED:
+            return mode
+        if not nav.valid:
+            if mode == Submode.STANDBY:
+                return mode
+            return mode  # keep the mode through a navigation drop-out; guidance holds its last output
+        h = nav.height_agl_m
+        if mode == Submode.FLARE:
+            if h <= c.h_landed_m:
+                mode = Submode.LANDED
+        elif h <= c.h_flare_m:
+            mode = Submode.FLARE
+        elif mode == Submode.STANDBY:
+            mode = Submode.HOMING
+        elif mode in (Submode.HOMING, Submode.ENEMNG):
+            if h <= c.h_terguid_m and inp.energy_excess_m <= c.energy_margin_m:
+                mode = Submode.TERGUID
+            elif mode == Submode.HOMING and inp.dist_to_aim_m <= 0.0:
+                mode = Submode.ENEMNG
+        elif mode == Submode.TERGUID:
+            dhdg = abs(angle_diff_rad(nav.air_heading_rad, inp.approach_heading_rad))
+            if h <= c.h_final_m and dhdg <= math.radians(c.dhdg_final_deg):
+                mode = Submode.FINAL
+        self.submode = mode
+        return mode

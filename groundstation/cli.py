@@ -1,0 +1,179 @@
+"""parafoil-gcs: the operator's command line.
+
+    parafoil-gcs launch [--scenario NAME|FILE] [--realtime] [--rrd FILE] [--summary FILE]
+    parafoil-gcs upload-wind FILE --target URL --key FILE [--version N]
+    parafoil-gcs monitor --target URL [--duration S]
+    parafoil-gcs keygen FILE [--force]
+
+Every command answers ``--help``. Errors are one line on stderr, exit code 2 for bad
+input, 1 for a failed operation, 0 for success.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+from links.mavlink.connection import (COMPID_GCS_MONITOR, COMPID_GCS_UPLOADER, COMPID_FSW, SYSID_GCS, SYSID_VEHICLE,
+                                      LinkError, dialect, generate_key, open_link, read_key, write_key)
+from links.mavlink.transfer import UploadError, WindTableKind, upload
+from links.wind_table import WindTableError, parse_csv
+
+STATUS_WAIT_S = 5.0
+
+
+def _ground_link(target: str, key_path: str | None, component: int):
+    conn = open_link(target, SYSID_GCS, component)
+    if key_path:
+        conn.setup_signing(read_key(Path(key_path)), sign_outgoing=True)
+    conn.mav.heartbeat_send(dialect.MAV_TYPE_GCS, dialect.MAV_AUTOPILOT_INVALID, 0, 0, dialect.MAV_STATE_ACTIVE)
+    return conn
+
+
+def wait_status(conn, timeout_s: float):
+    """The vehicle's next PARAFOIL_STATUS, or None (heartbeats are sent to stay known)."""
+    deadline = time.monotonic() + timeout_s
+    last_hb = 0.0
+    while time.monotonic() < deadline:
+        if time.monotonic() - last_hb > 0.5:
+            conn.mav.heartbeat_send(dialect.MAV_TYPE_GCS, dialect.MAV_AUTOPILOT_INVALID, 0, 0, dialect.MAV_STATE_ACTIVE)
+            last_hb = time.monotonic()
+        msg = conn.recv_match(type="PARAFOIL_STATUS", blocking=True, timeout=0.1)
+        if msg is not None:
+            return msg
+    return None
+
+
+def cmd_upload_wind(args: argparse.Namespace) -> int:
+    try:
+        layers = parse_csv(args.file)
+    except WindTableError as exc:
+        print(f"parafoil-gcs upload-wind: refused: {exc}", file=sys.stderr)
+        return 2
+    try:
+        conn = _ground_link(args.target, args.key, COMPID_GCS_UPLOADER)
+    except LinkError as exc:
+        print(f"parafoil-gcs upload-wind: {exc}", file=sys.stderr)
+        return 2
+    try:
+        version = args.version
+        if version is None:
+            status = wait_status(conn, STATUS_WAIT_S)
+            if status is None:
+                print(f"parafoil-gcs upload-wind: no status from the vehicle at {args.target} within "
+                      f"{STATUS_WAIT_S:.0f} s (wrong target, or a wrong key?); give --version to upload blind",
+                      file=sys.stderr)
+                return 1
+            version = status.wind_table_version + 1
+        result = upload(conn, WindTableKind(), (SYSID_VEHICLE, COMPID_FSW), version, layers,
+                        on_text=lambda text: print(f"vehicle: {text}", file=sys.stderr))
+    except UploadError as exc:
+        print(f"parafoil-gcs upload-wind: {exc}", file=sys.stderr)
+        return 1
+    finally:
+        conn.close()
+    print(f"wind table v{version} ({len(layers)} layers) accepted in {result.round_trip_s * 1e3:.1f} ms"
+          f" ({result.retries} retries)")
+    return 0
+
+
+def cmd_monitor(args: argparse.Namespace) -> int:
+    try:
+        conn = _ground_link(args.target, args.key, COMPID_GCS_MONITOR)
+    except LinkError as exc:
+        print(f"parafoil-gcs monitor: {exc}", file=sys.stderr)
+        return 2
+    end = time.monotonic() + args.duration if args.duration else float("inf")
+    last_hb, pos, seen = 0.0, None, False
+    try:
+        while time.monotonic() < end:
+            if time.monotonic() - last_hb > 1.0:
+                conn.mav.heartbeat_send(dialect.MAV_TYPE_GCS, dialect.MAV_AUTOPILOT_INVALID, 0, 0,
+                                        dialect.MAV_STATE_ACTIVE)
+                last_hb = time.monotonic()
+            msg = conn.recv_match(blocking=True, timeout=0.2)
+            if msg is None:
+                continue
+            kind = msg.get_type()
+            if kind == "GLOBAL_POSITION_INT":
+                pos = msg
+            elif kind == "STATUSTEXT":
+                print(f"\nvehicle: {msg.text}", flush=True)
+            elif kind == "PARAFOIL_STATUS":
+                seen = True
+                mode = dialect.enums["PARAFOIL_SUBMODE"][msg.submode].name.replace("PARAFOIL_SUBMODE_", "")
+                where = f"h {pos.relative_alt / 1e3:7.1f} m hdg {pos.hdg / 100:5.1f}" if pos else "no position"
+                print(f"\rt {msg.time_usec / 1e6:7.1f} s  {mode:8s} {where}  frames {msg.frame_count}"
+                      f" overruns {msg.overruns} p99 {msg.frame_p99_ms:.2f} ms  wind v{msg.wind_table_version}"
+                      f"/{msg.wind_table_layers}  lines {msg.line_left:.2f}/{msg.line_right:.2f}   ",
+                      end="", flush=True)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        conn.close()
+        print()
+    return 0 if seen else 1
+
+
+def cmd_keygen(args: argparse.Namespace) -> int:
+    path = Path(args.file)
+    if path.exists() and not args.force:
+        print(f"parafoil-gcs keygen: {path} exists (use --force to replace it)", file=sys.stderr)
+        return 2
+    write_key(path, generate_key())
+    print(f"wrote a 32-byte MAVLink 2 signing key to {path} (mode 600)")
+    return 0
+
+
+def cmd_launch(args: argparse.Namespace) -> int:
+    from groundstation.launcher import launch
+
+    return launch(args)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="parafoil-gcs", description="Parafoil ground station: launch flights, upload wind tables, monitor.")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    lp = sub.add_parser("launch", help="start the CAN hub, simulator and flight software, fly to touchdown")
+    lp.add_argument("--scenario", default="default", help="shipped scenario name or .toml path (default %(default)s)")
+    lp.add_argument("--realtime", action="store_true", help="fly on the wall clock at 25 Hz instead of lockstep")
+    lp.add_argument("--rrd", help="write the merged rerun recording (truth and fsw) to this file")
+    lp.add_argument("--rerun-connect", help="also stream to a rerun viewer at this 127.0.0.1 gRPC URL")
+    lp.add_argument("--summary", help="write the flight summary JSON to this file")
+    lp.add_argument("--key", help="signing key file (default: a fresh key for this flight)")
+    lp.add_argument("--seed", type=int, help="override the scenario's seed")
+    lp.add_argument("--timeout", type=float, default=900.0, help="give up after this many wall seconds (default %(default)s)")
+    lp.add_argument("--quiet", action="store_true", help="no progress lines")
+    lp.set_defaults(func=cmd_launch)
+
+    up = sub.add_parser("upload-wind", help="upload a wind-table CSV to the flight software (signed)")
+    up.add_argument("file", help="CSV with header altitude_m,wind_north_mps,wind_east_mps")
+    up.add_argument("--target", required=True, help="the flight software's ground link, e.g. udpout:127.0.0.1:14550")
+    up.add_argument("--key", help="signing key file (without it the upload is unsigned and a signed vehicle refuses it)")
+    up.add_argument("--version", type=int, help="table version (default: the active version + 1)")
+    up.set_defaults(func=cmd_upload_wind)
+
+    mo = sub.add_parser("monitor", help="a live status line from the flight software")
+    mo.add_argument("--target", required=True, help="the flight software's ground link, e.g. udpout:127.0.0.1:14550")
+    mo.add_argument("--key", help="signing key file (optional: telemetry is readable without it)")
+    mo.add_argument("--duration", type=float, help="stop after this many seconds (default: until Ctrl-C)")
+    mo.set_defaults(func=cmd_monitor)
+
+    kg = sub.add_parser("keygen", help="write a new MAVLink 2 signing key file")
+    kg.add_argument("file", help="where to write the key")
+    kg.add_argument("--force", action="store_true", help="replace an existing file")
+    kg.set_defaults(func=cmd_keygen)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,237 @@
+"""``parafoil-gcs launch``: start the CAN hub, the flight software and the simulator as separate
+processes on loopback, upload the scenario's landing point and wind table (signed), follow
+telemetry to touchdown, print and write the summary, and stop every process it started,
+whatever happens.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+import uuid
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from links.can.bus import hub_channel
+from links.mavlink.connection import (COMPID_FSW, COMPID_GCS_LAUNCHER, SYSID_GCS, SYSID_VEHICLE, LinkError, dialect,
+                                      generate_key, open_link, read_key, write_key)
+from links.mavlink.transfer import MissionKind, UploadError, WindTableKind, upload
+from links.recording import APPLICATION_ID
+from simulator import scenario as scenario_mod
+
+HUB_START_TIMEOUT_S = 15.0
+FSW_START_TIMEOUT_S = 20.0
+PROGRESS_PERIOD_S = 2.0
+STOP_GRACE_S = 5.0
+
+
+class LaunchError(RuntimeError):
+    pass
+
+
+def free_port(kind: int = socket.SOCK_DGRAM) -> int:
+    """A port on 127.0.0.1 that is free now (the OS picks it)."""
+    with socket.socket(socket.AF_INET, kind) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@dataclass
+class Processes:
+    procs: dict[str, subprocess.Popen] = field(default_factory=dict)
+
+    def start(self, name: str, argv: list[str], log_dir: Path) -> subprocess.Popen:
+        log = open(log_dir / f"{name}.log", "w")
+        env = dict(os.environ, PYTHONUNBUFFERED="1", RERUN_ANALYTICS="false")
+        proc = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=env)
+        self.procs[name] = proc
+        return proc
+
+    def stop_all(self) -> None:
+        for name, proc in reversed(list(self.procs.items())):
+            if proc.poll() is None:
+                proc.send_signal(signal.SIGTERM)
+        deadline = time.monotonic() + STOP_GRACE_S
+        for proc in self.procs.values():
+            try:
+                proc.wait(timeout=max(0.1, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+
+
+def _wait_tcp(port: int, timeout_s: float, proc: subprocess.Popen) -> None:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if proc.poll() is not None:
+            raise LaunchError(f"the CAN hub exited at start (code {proc.returncode})")
+        try:
+            with socket.create_connection(("127.0.0.1", port), timeout=0.2):
+                return
+        except OSError:
+            time.sleep(0.05)
+    raise LaunchError(f"the CAN hub did not listen on 127.0.0.1:{port} within {timeout_s:.0f} s")
+
+
+def _tail(path: Path, lines: int = 8) -> str:
+    try:
+        return "\n".join(path.read_text().splitlines()[-lines:])
+    except OSError:
+        return ""
+
+
+def launch(args: argparse.Namespace) -> int:
+    try:
+        scn = scenario_mod.load(args.scenario)
+    except scenario_mod.ScenarioError as exc:
+        print(f"parafoil-gcs launch: {exc}", file=sys.stderr)
+        return 2
+    procs = Processes()
+    with tempfile.TemporaryDirectory(prefix="parafoil-launch-") as tmp:
+        work = Path(tmp)
+        try:
+            return _fly(args, scn, work, procs)
+        except (LaunchError, LinkError, UploadError) as exc:
+            print(f"parafoil-gcs launch: {exc}", file=sys.stderr)
+            for name in procs.procs:
+                tail = _tail(work / f"{name}.log")
+                if tail:
+                    print(f"--- {name} log (last lines) ---\n{tail}", file=sys.stderr)
+            return 1
+        finally:
+            procs.stop_all()
+
+
+def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
+    say = (lambda text: None) if args.quiet else (lambda text: print(text, flush=True))
+    hub_port, sensor_port, ground_port, truth_port = free_port(socket.SOCK_STREAM), free_port(), free_port(), free_port()
+    key_path = Path(args.key) if args.key else work / "flight.key"
+    if not args.key:
+        write_key(key_path, generate_key())
+    key = read_key(key_path)
+    recording_id = str(uuid.uuid4())
+    py = sys.executable
+    channel = hub_channel(hub_port)
+    rerun_args = lambda part: ((["--rrd", str(work / part)] if args.rrd else [])  # noqa: E731
+                               + (["--rerun-connect", args.rerun_connect] if args.rerun_connect else [])
+                               + ["--recording-id", recording_id])
+    clock = ["--realtime"] if args.realtime else []
+
+    hub = procs.start("hub", [py, "-m", "can_remote", "--interface=virtual", "--channel=parafoil",
+                              "-H", "127.0.0.1", "-p", str(hub_port)], work)
+    _wait_tcp(hub_port, HUB_START_TIMEOUT_S, hub)
+    truth = open_link(f"udpin:127.0.0.1:{truth_port}", SYSID_GCS, COMPID_GCS_LAUNCHER)
+    fsw = procs.start("fsw", [py, "-m", "flightsw.app", "--sensors", f"udpin:127.0.0.1:{sensor_port}",
+                              "--ground", f"udpin:127.0.0.1:{ground_port}", "--key", str(key_path),
+                              "--can-channel", channel, *clock, *rerun_args("fsw.rrd")], work)
+    gcs = open_link(f"udpout:127.0.0.1:{ground_port}", SYSID_GCS, COMPID_GCS_LAUNCHER)
+    gcs.setup_signing(key, sign_outgoing=True)
+    deadline = time.monotonic() + FSW_START_TIMEOUT_S
+    while gcs.recv_match(type="HEARTBEAT", blocking=True, timeout=0.2) is None:
+        gcs.mav.heartbeat_send(dialect.MAV_TYPE_GCS, dialect.MAV_AUTOPILOT_INVALID, 0, 0, dialect.MAV_STATE_ACTIVE)
+        if fsw.poll() is not None:
+            raise LaunchError(f"the flight software exited at start (code {fsw.returncode})")
+        if time.monotonic() > deadline:
+            raise LaunchError(f"no heartbeat from the flight software within {FSW_START_TIMEOUT_S:.0f} s")
+    target = (SYSID_VEHICLE, COMPID_FSW)
+    lp_result = upload(gcs, MissionKind(), target, 0, [scn.landing_point])
+    wind_result = upload(gcs, WindTableKind(), target, scn.wind_table_version, list(scn.wind_table))
+    say(f"landing point and wind table v{scn.wind_table_version} uploaded "
+        f"({lp_result.round_trip_s * 1e3:.1f} ms, {wind_result.round_trip_s * 1e3:.1f} ms)")
+
+    sim_argv = [py, "-m", "simulator.app", "--scenario", str(scn.path), "--sensors", f"udpout:127.0.0.1:{sensor_port}",
+                "--truth", f"udpout:127.0.0.1:{truth_port}", "--can-channel", channel, *clock, *rerun_args("sim.rrd")]
+    if args.seed is not None:
+        sim_argv += ["--seed", str(args.seed)]
+    started = time.monotonic()
+    sim = procs.start("sim", sim_argv, work)
+    say(f"flying scenario {scn.name} ({'real time' if args.realtime else 'lockstep'}); ports: sensors {sensor_port}, "
+        f"ground {ground_port}, CAN hub {hub_port}")
+
+    status, state, touchdown_state, texts = None, None, None, []
+    last_progress = 0.0
+    last_hb = 0.0
+    while True:
+        now = time.monotonic()
+        if now - last_hb > 1.0:
+            gcs.mav.heartbeat_send(dialect.MAV_TYPE_GCS, dialect.MAV_AUTOPILOT_INVALID, 0, 0, dialect.MAV_STATE_ACTIVE)
+            last_hb = now
+        while (msg := gcs.recv_match(blocking=False)) is not None:
+            if msg.get_type() == "PARAFOIL_STATUS":
+                status = msg
+            elif msg.get_type() == "STATUSTEXT":
+                texts.append(msg.text)
+                say(f"  fsw: {msg.text}")
+        while (msg := truth.recv_match(blocking=False)) is not None:
+            if msg.get_type() == "PARAFOIL_SIM_STATE":
+                state = msg
+                if msg.flags & dialect.PARAFOIL_SIM_FLAG_TOUCHDOWN and touchdown_state is None:
+                    touchdown_state = msg
+        if now - last_progress > PROGRESS_PERIOD_S and state is not None:
+            last_progress = now
+            say(f"  t {state.time_usec / 1e6:6.1f} s  alt {state.altitude_m:7.1f} m  "
+                f"pos ({state.north_m:7.1f}, {state.east_m:7.1f}) m")
+        if sim.poll() is not None:
+            break
+        if fsw.poll() is not None:
+            raise LaunchError(f"the flight software stopped during the flight (code {fsw.returncode})")
+        if now - started > args.timeout:
+            raise LaunchError(f"no touchdown within {args.timeout:.0f} s of wall time")
+        time.sleep(0.01)
+    wall_s = time.monotonic() - started
+    # drain what the processes sent last
+    end = time.monotonic() + 0.3
+    while time.monotonic() < end:
+        msg = gcs.recv_match(blocking=True, timeout=0.05)
+        if msg is not None and msg.get_type() == "PARAFOIL_STATUS":
+            status = msg
+    sim_log = (work / "sim.log").read_text()
+    touchdown = None
+    for line in sim_log.splitlines():
+        if line.startswith("[sim] touchdown "):
+            touchdown = json.loads(line[len("[sim] touchdown "):])
+    procs.stop_all()
+    if sim.returncode != 0:
+        raise LaunchError(f"the simulator failed (code {sim.returncode})")
+    if status is None:
+        raise LaunchError("no status telemetry from the flight software")
+    summary = {
+        "scenario": scn.name,
+        "mode": "realtime" if args.realtime else "lockstep",
+        "landed": touchdown is not None,
+        "touchdown": touchdown,
+        "frames": {"count": status.frame_count, "overruns": status.overruns, "p50_ms": round(status.frame_p50_ms, 4),
+                   "p99_ms": round(status.frame_p99_ms, 4), "max_ms": round(status.frame_max_ms, 4)},
+        "wind_table": {"version": status.wind_table_version, "layers": status.wind_table_layers},
+        "uploads_ms": {"landing_point": round(lp_result.round_trip_s * 1e3, 2),
+                       "wind_table": round(wind_result.round_trip_s * 1e3, 2)},
+        "ground_refused": {"unsigned": status.gnd_unsigned_refused, "bad_signature": status.gnd_badsig_refused},
+        "wall_time_s": round(wall_s, 2),
+        "sim_time_s": round(state.time_usec / 1e6, 2) if state else None,
+        "can": {"valid": state.can_valid, "bad_crc": state.can_bad_crc, "stale": state.can_stale} if state else None,
+        "recording_id": recording_id,
+    }
+    if summary["sim_time_s"]:
+        summary["sim_s_per_wall_s"] = round(summary["sim_time_s"] / wall_s, 2)
+    if args.rrd:
+        parts = [str(work / p) for p in ("fsw.rrd", "sim.rrd") if (work / p).exists()]
+        merged = subprocess.run([sys.executable, "-m", "rerun", "rrd", "merge", *parts, "-o", str(args.rrd)],
+                                capture_output=True, text=True, env=dict(os.environ, CI="1", RERUN_ANALYTICS="false"))
+        if merged.returncode != 0:
+            raise LaunchError(f"rerun rrd merge failed: {merged.stderr.strip()[-300:]}")
+        summary["rrd"] = str(args.rrd)
+    text = json.dumps(summary, indent=2)
+    print(text)
+    if args.summary:
+        Path(args.summary).write_text(text + "\n")
+    if touchdown is None and not (args.realtime and scn.realtime_duration_s):
+        print("parafoil-gcs launch: the flight ended without a touchdown", file=sys.stderr)
+        return 1
+    return 0

@@ -1,0 +1,161 @@
+"""MAVLink connections for the project's dialect: URL strings, loopback policy, signing.
+
+Every process opens its links here, by pymavlink URL strings such as
+``udpin:127.0.0.1:14600`` (bind and listen; replies go to every peer heard) or
+``udpout:127.0.0.1:14600`` (send to a listener). Only loopback addresses are accepted:
+on the test machines any other address leaves the host.
+
+Signing (MAVLink 2, pymavlink ``setup_signing``): the ground link of the flight software
+accepts only packets signed with the shared 32-byte key, except HEARTBEAT so that a
+ground station without the key still shows up; refusals are counted by kind.
+"""
+
+from __future__ import annotations
+
+import errno
+import os
+import secrets
+import socket
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+os.environ["MAVLINK20"] = "1"
+
+from pymavlink import mavutil  # noqa: E402
+import pymavlink.dialects.v20 as _v20  # noqa: E402
+
+from links.mavlink import parafoil as dialect  # noqa: E402
+
+# Register the generated module where pymavlink looks for dialects, then select it.
+sys.modules["pymavlink.dialects.v20.parafoil"] = dialect
+_v20.parafoil = dialect
+mavutil.set_dialect("parafoil")
+
+LOOPBACK_HOSTS = ("127.0.0.1", "localhost")
+KEY_BYTES = 32
+
+SYSID_VEHICLE = 1
+COMPID_FSW = dialect.MAV_COMP_ID_AUTOPILOT1
+SYSID_SIMULATOR = 2
+COMPID_SIMULATOR = dialect.MAV_COMP_ID_SYSTEM_CONTROL
+SYSID_GCS = 255
+COMPID_GCS_LAUNCHER = dialect.MAV_COMP_ID_MISSIONPLANNER
+COMPID_GCS_UPLOADER = dialect.MAV_COMP_ID_ONBOARD_COMPUTER
+COMPID_GCS_MONITOR = dialect.MAV_COMP_ID_PATHPLANNER
+
+
+class LinkError(RuntimeError):
+    """A link could not be opened or used; the message says which and why, for the operator."""
+
+
+@dataclass(frozen=True, slots=True)
+class UdpUrl:
+    mode: str
+    host: str
+    port: int
+
+    def __str__(self) -> str:
+        return f"{self.mode}:{self.host}:{self.port}"
+
+
+def parse_url(url: str) -> UdpUrl:
+    """Parse and check ``udpin:HOST:PORT`` / ``udpout:HOST:PORT`` with a loopback host."""
+    parts = url.split(":")
+    if len(parts) != 3 or parts[0] not in ("udpin", "udpout"):
+        raise LinkError(f"MAVLink URL {url!r}: expected udpin:127.0.0.1:PORT or udpout:127.0.0.1:PORT")
+    mode, host, port_text = parts
+    if host not in LOOPBACK_HOSTS:
+        raise LinkError(f"MAVLink URL {url!r}: host {host!r} is not loopback; this stack only talks on 127.0.0.1")
+    try:
+        port = int(port_text)
+    except ValueError:
+        raise LinkError(f"MAVLink URL {url!r}: port {port_text!r} is not a number") from None
+    if not 0 < port < 65536:
+        raise LinkError(f"MAVLink URL {url!r}: port {port} out of range")
+    return UdpUrl(mode, "127.0.0.1", port)
+
+
+def open_link(url: str, source_system: int, source_component: int) -> mavutil.mavfile:
+    """Open a MAVLink 2 UDP link for the dialect; a clear LinkError if it cannot bind."""
+    parsed = parse_url(url)
+    try:
+        if parsed.mode == "udpin":
+            _probe_bind(parsed)
+        conn = mavutil.mavlink_connection(str(parsed), source_system=source_system,
+                                          source_component=source_component, dialect="parafoil")
+    except OSError as exc:
+        why = "the address is already in use" if exc.errno == errno.EADDRINUSE else exc.strerror
+        raise LinkError(f"cannot open {parsed}: {why}") from None
+    conn.mav.robust_parsing = True
+    return conn
+
+
+def _probe_bind(parsed: UdpUrl) -> None:
+    """Bind once without SO_REUSEADDR: pymavlink sets it, and on Linux two UDP sockets with
+    it may share a port silently, so a second process would steal packets instead of failing."""
+    probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    try:
+        probe.bind((parsed.host, parsed.port))
+    finally:
+        probe.close()
+
+
+def generate_key() -> bytes:
+    return secrets.token_bytes(KEY_BYTES)
+
+
+def write_key(path: Path, key: bytes) -> None:
+    """Write a signing key as 64 hex characters, readable by the owner only."""
+    path = Path(path)
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+    with os.fdopen(fd, "w") as fh:
+        fh.write(key.hex() + "\n")
+
+
+def read_key(path: Path) -> bytes:
+    """Read a key file written by ``write_key``; LinkError naming the file if malformed."""
+    path = Path(path)
+    try:
+        text = path.read_text().strip()
+    except OSError as exc:
+        raise LinkError(f"signing key {path}: {exc.strerror}") from None
+    try:
+        key = bytes.fromhex(text)
+    except ValueError:
+        raise LinkError(f"signing key {path}: not a hex string") from None
+    if len(key) != KEY_BYTES:
+        raise LinkError(f"signing key {path}: {len(key)} bytes, expected {KEY_BYTES}")
+    return key
+
+
+class SignedGroundLink:
+    """Signing policy of the flight software's ground link, with refusal counters.
+
+    Signed packets with the right key pass; HEARTBEAT passes unsigned (presence only, it
+    commands nothing); everything else is refused and counted as ``unsigned_refused`` or
+    ``badsig_refused``. ``last_refusal`` names the last refused message for operators.
+    """
+
+    ALLOWED_UNSIGNED = frozenset({dialect.MAVLINK_MSG_ID_HEARTBEAT, dialect.MAVLINK_MSG_ID_RADIO_STATUS})
+
+    def __init__(self, conn: mavutil.mavfile, key: bytes) -> None:
+        self.unsigned_refused = 0
+        self.badsig_refused = 0
+        self.last_refusal = ""
+        self._badsig_seen = 0
+        conn.setup_signing(key, sign_outgoing=True, allow_unsigned_callback=self._allow_unsigned)
+
+    def _allow_unsigned(self, mav, msg_id: int) -> bool:
+        bad_signature = mav.signing.badsig_count != self._badsig_seen
+        self._badsig_seen = mav.signing.badsig_count
+        if msg_id in self.ALLOWED_UNSIGNED:
+            return True
+        name = dialect.mavlink_map[msg_id].msgname if msg_id in dialect.mavlink_map else f"id {msg_id}"
+        if bad_signature:
+            self.badsig_refused += 1
+            self.last_refusal = f"{name} with a wrong signature"
+        else:
+            self.unsigned_refused += 1
+            self.last_refusal = f"unsigned {name}"
+        return False

@@ -1,0 +1,118 @@
+<?xml version="1.0"?>
+<!--
+  Parafoil flight-stack MAVLink dialect. Includes common.xml; every project message lives
+  in the private id range 52100-52199. Units and frames are in each field's description.
+  The Python module links/mavlink/parafoil.py is generated from this file by
+  `python -m links.mavlink.generate` (pymavlink's mavgen, pinned version) and committed;
+  tests/test_mavlink_dialect.py regenerates it and checks that it matches.
+-->
+<mavlink>
+  <include>common.xml</include>
+  <version>3</version>
+  <dialect>0</dialect>
+  <enums>
+    <enum name="PARAFOIL_SUBMODE">
+      <description>PGNC submodes (thesis section 2.1), reported as HEARTBEAT custom_mode.</description>
+      <entry value="0" name="PARAFOIL_SUBMODE_STANDBY"><description>Waiting for the first valid navigation solution.</description></entry>
+      <entry value="1" name="PARAFOIL_SUBMODE_HOMING"><description>Heading to the landing point.</description></entry>
+      <entry value="2" name="PARAFOIL_SUBMODE_ENEMNG"><description>Energy management: losing height near the landing point.</description></entry>
+      <entry value="3" name="PARAFOIL_SUBMODE_TERGUID"><description>Terminal guidance.</description></entry>
+      <entry value="4" name="PARAFOIL_SUBMODE_FINAL"><description>Final corrections / final approach on the approach heading.</description></entry>
+      <entry value="5" name="PARAFOIL_SUBMODE_FLARE"><description>Flare: full symmetric deflection.</description></entry>
+      <entry value="6" name="PARAFOIL_SUBMODE_LANDED"><description>Touchdown detected.</description></entry>
+    </enum>
+    <enum name="WIND_TABLE_RESULT">
+      <description>Result of a wind-table upload, in WIND_TABLE_ACK.</description>
+      <entry value="0" name="WIND_TABLE_ACCEPTED"><description>Complete and valid: now active.</description></entry>
+      <entry value="1" name="WIND_TABLE_ERROR_INVALID"><description>A layer failed validation; the active table stays.</description></entry>
+      <entry value="2" name="WIND_TABLE_ERROR_VERSION"><description>Version not newer than the active table.</description></entry>
+      <entry value="3" name="WIND_TABLE_ERROR_COUNT"><description>Count is zero or above the onboard limit.</description></entry>
+      <entry value="4" name="WIND_TABLE_ERROR_TIMEOUT"><description>The transfer stalled; the active table stays.</description></entry>
+      <entry value="5" name="WIND_TABLE_ERROR_BUSY"><description>Another transfer is in progress.</description></entry>
+      <entry value="6" name="WIND_TABLE_ERROR_SEQUENCE"><description>An item arrived that was not requested.</description></entry>
+    </enum>
+    <enum name="PARAFOIL_SIM_FLAGS" bitmask="true">
+      <description>Simulator state flags in PARAFOIL_SIM_STATE.</description>
+      <entry value="1" name="PARAFOIL_SIM_FLAG_TOUCHDOWN"><description>The vehicle is on the ground.</description></entry>
+      <entry value="2" name="PARAFOIL_SIM_FLAG_WINCH_NEUTRAL"><description>No valid line command for the command timeout: winches driven to neutral.</description></entry>
+      <entry value="4" name="PARAFOIL_SIM_FLAG_LOCKSTEP"><description>The simulator runs lockstep with the flight software.</description></entry>
+    </enum>
+  </enums>
+  <messages>
+    <message id="52100" name="PARAFOIL_STATUS">
+      <description>Flight-software status at 1-5 Hz: submode, frame timing against budget, wind table, guidance output.</description>
+      <field type="uint64_t" name="time_usec" units="us">Sample time of the last frame (simulation or monotonic time).</field>
+      <field type="uint32_t" name="frame_count">Frames run since start.</field>
+      <field type="uint32_t" name="overruns">Frames that exceeded the frame budget.</field>
+      <field type="float" name="frame_p50_ms" units="ms">Median frame execution time.</field>
+      <field type="float" name="frame_p99_ms" units="ms">99th percentile frame execution time.</field>
+      <field type="float" name="frame_max_ms" units="ms">Longest frame execution time.</field>
+      <field type="uint32_t" name="wind_table_version">Version of the active wind table (0: none).</field>
+      <field type="uint16_t" name="wind_table_layers">Layers in the active wind table.</field>
+      <field type="uint8_t" name="submode" enum="PARAFOIL_SUBMODE">Active submode.</field>
+      <field type="uint8_t" name="landing_point_set">1 when a landing point has been uploaded.</field>
+      <field type="float" name="hdg_cmd_deg" units="deg">Guidance heading command, air heading, NED.</field>
+      <field type="float" name="hdr_cmd_deg_s" units="deg/s">Guidance heading-rate command (positive right).</field>
+      <field type="float" name="line_left" units="norm">Commanded left line, fraction of maximum stroke [0, 1].</field>
+      <field type="float" name="line_right" units="norm">Commanded right line, fraction of maximum stroke [0, 1].</field>
+      <field type="uint32_t" name="gnd_unsigned_refused">Ground packets refused for having no signature.</field>
+      <field type="uint32_t" name="gnd_badsig_refused">Ground packets refused for a wrong signature.</field>
+    </message>
+    <message id="52101" name="PARAFOIL_RADALT">
+      <description>Radar altimeter sample. DISTANCE_SENSOR carries cm in a uint16 (655.35 m maximum) and the radar is valid up to 1500 m, so the project carries it here as float metres with a validity flag.</description>
+      <field type="uint64_t" name="time_usec" units="us">Sample time (simulation time).</field>
+      <field type="float" name="height_agl_m" units="m">Height above ground level; NaN when not valid.</field>
+      <field type="float" name="max_range_m" units="m">Maximum valid range of the sensor.</field>
+      <field type="uint8_t" name="valid">1 when the height is within range and the reading is good.</field>
+    </message>
+    <message id="52102" name="WIND_TABLE_COUNT">
+      <description>Ground to vehicle: start of a wind-table upload of `count` layers (MAVLink mission protocol style).</description>
+      <field type="uint8_t" name="target_system">System ID.</field>
+      <field type="uint8_t" name="target_component">Component ID.</field>
+      <field type="uint32_t" name="version">Version of the table being uploaded (must exceed the active one).</field>
+      <field type="uint16_t" name="count">Number of layers.</field>
+    </message>
+    <message id="52103" name="WIND_TABLE_REQUEST">
+      <description>Vehicle to ground: send layer `seq` of the upload `version`.</description>
+      <field type="uint8_t" name="target_system">System ID.</field>
+      <field type="uint8_t" name="target_component">Component ID.</field>
+      <field type="uint32_t" name="version">Version of the upload.</field>
+      <field type="uint16_t" name="seq">Requested layer index, from 0.</field>
+    </message>
+    <message id="52104" name="WIND_TABLE_ITEM">
+      <description>Ground to vehicle: one wind layer (horizontal wind over the landing point frame's origin, NED).</description>
+      <field type="uint8_t" name="target_system">System ID.</field>
+      <field type="uint8_t" name="target_component">Component ID.</field>
+      <field type="uint32_t" name="version">Version of the upload.</field>
+      <field type="uint16_t" name="seq">Layer index, from 0.</field>
+      <field type="float" name="altitude_m" units="m">Altitude above the landing point.</field>
+      <field type="float" name="wind_north_mps" units="m/s">Wind velocity towards north (air mass over ground).</field>
+      <field type="float" name="wind_east_mps" units="m/s">Wind velocity towards east.</field>
+    </message>
+    <message id="52105" name="WIND_TABLE_ACK">
+      <description>Vehicle to ground: result of the upload `version`.</description>
+      <field type="uint8_t" name="target_system">System ID.</field>
+      <field type="uint8_t" name="target_component">Component ID.</field>
+      <field type="uint32_t" name="version">Version of the upload.</field>
+      <field type="uint8_t" name="result" enum="WIND_TABLE_RESULT">Result.</field>
+      <field type="uint16_t" name="seq">Layer the result refers to (for errors), else count.</field>
+    </message>
+    <message id="52106" name="PARAFOIL_SIM_STATE">
+      <description>Simulator truth for the ground station and tests (not sent to the flight software).</description>
+      <field type="uint64_t" name="time_usec" units="us">Simulation time.</field>
+      <field type="float" name="north_m" units="m">True position north of the landing point.</field>
+      <field type="float" name="east_m" units="m">True position east of the landing point.</field>
+      <field type="float" name="altitude_m" units="m">True altitude above the landing point.</field>
+      <field type="float" name="vn_mps" units="m/s">True ground velocity north.</field>
+      <field type="float" name="ve_mps" units="m/s">True ground velocity east.</field>
+      <field type="float" name="vd_mps" units="m/s">True ground velocity down.</field>
+      <field type="float" name="yaw_deg" units="deg">True yaw, NED.</field>
+      <field type="float" name="line_left" units="norm">Left winch position, fraction of maximum stroke.</field>
+      <field type="float" name="line_right" units="norm">Right winch position, fraction of maximum stroke.</field>
+      <field type="uint32_t" name="can_valid">Valid line-command frames received.</field>
+      <field type="uint32_t" name="can_bad_crc">Frames dropped for a bad end-to-end CRC.</field>
+      <field type="uint32_t" name="can_stale">Frames dropped for a repeated or stale rolling counter.</field>
+      <field type="uint16_t" name="flags" enum="PARAFOIL_SIM_FLAGS" display="bitmask">State flags.</field>
+    </message>
+  </messages>
+</mavlink>

@@ -1,0 +1,79 @@
+"""Typed samples and states shared by the processes, with unit and frame per field.
+
+The simulator produces the sensor samples, the MAVLink codec (links/mavlink/codec.py)
+carries them, and the flight software's navigation consumes them. Sample times are
+seconds of simulation time in lockstep and of the monotonic clock in real time.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True, slots=True)
+class GpsSample:
+    t_s: float
+    lat_deg: float
+    lon_deg: float
+    alt_m: float
+    """Altitude above mean sea level (m)."""
+    v_ned_mps: tuple[float, float, float]
+    """Ground velocity, NED (m/s)."""
+    fix_type: int
+    """3 for a 3D fix; below 3 the sample carries no usable position."""
+
+
+@dataclass(frozen=True, slots=True)
+class ImuSample:
+    t_s: float
+    specific_force_body_mps2: tuple[float, float, float]
+    """Accelerometer, body frame (m/s^2)."""
+    omega_body_rad_s: tuple[float, float, float]
+    """Gyro, body frame (rad/s)."""
+    quat_wxyz: tuple[float, float, float, float]
+    """Attitude solution of the IMU: body to NED rotation quaternion (w, x, y, z)."""
+    pressure_hpa: float
+    """Barometric static pressure (hPa)."""
+
+
+@dataclass(frozen=True, slots=True)
+class RadaltSample:
+    t_s: float
+    height_agl_m: float
+    """Height above ground (m); NaN when not valid."""
+    valid: bool
+
+
+@dataclass(frozen=True, slots=True)
+class LineCommand:
+    """One frame's output to the winches: fractions of maximum stroke, [0, 1]."""
+
+    t_s: float
+    left: float
+    right: float
+
+
+@dataclass(frozen=True, slots=True)
+class LandingPoint:
+    """Landing point (geodetic, WGS-84), origin of the local NED frame, and approach heading.
+
+    ``approach_heading_deg`` is the direction flown on final, into the ground wind: the x
+    axis of the Landing Point Frame (thesis section 3.3.1), degrees from north.
+    """
+
+    lat_deg: float
+    lon_deg: float
+    alt_m: float
+    """Altitude above mean sea level (m)."""
+    approach_heading_deg: float
+
+    def __post_init__(self) -> None:
+        if not (-90.0 <= self.lat_deg <= 90.0 and -180.0 <= self.lon_deg <= 180.0):
+            raise ValueError(f"landing point lat/lon out of range: {self.lat_deg}, {self.lon_deg}")
+        if not all(math.isfinite(v) for v in (self.alt_m, self.approach_heading_deg)):
+            raise ValueError("landing point altitude and approach heading must be finite")
+
+    @property
+    def approach_heading_rad(self) -> float:
+        return math.radians(self.approach_heading_deg)

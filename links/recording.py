@@ -1,0 +1,41 @@
+"""The rerun recording all processes log into: one application id, one recording id.
+
+Each process opens its share here (``open_recording``); entity paths are ``/truth/...``
+(simulator) and ``/fsw/...`` (flight software), on the ``sim_time`` timeline (seconds of
+simulation time in lockstep, of the monotonic clock in real time). Each process saves its
+own part file; ``parafoil-gcs launch --rrd FILE`` merges the parts into FILE with
+``rerun rrd merge``. Streaming to a viewer uses ``rr.connect_grpc`` to a 127.0.0.1 URL.
+"""
+
+from __future__ import annotations
+
+import os
+from urllib.parse import urlparse
+
+APPLICATION_ID = "parafoil_stack"
+TIMELINE = "sim_time"
+
+
+class RecordingError(RuntimeError):
+    pass
+
+
+def open_recording(role: str, recording_id: str, rrd_path: str | None, connect_url: str | None):
+    """A rerun RecordingStream for this process, or None when neither a file nor a viewer is asked."""
+    if not rrd_path and not connect_url:
+        return None
+    os.environ.setdefault("RERUN_ANALYTICS", "false")
+    import rerun as rr
+
+    rec = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id)
+    sinks = []
+    if connect_url:
+        host = urlparse(connect_url).hostname
+        if host not in ("127.0.0.1", "localhost"):
+            raise RecordingError(f"rerun viewer URL {connect_url!r}: only 127.0.0.1 is allowed")
+        sinks.append(rr.GrpcSink(connect_url))
+    if rrd_path:
+        sinks.append(rr.FileSink(rrd_path))
+    rec.set_sinks(*sinks)
+    rec.log(f"/{role}", rr.TextLog(f"{role} joined recording {recording_id}"), static=True)
+    return rec

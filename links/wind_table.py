@@ -1,0 +1,137 @@
+"""The uplinked wind table: layers of horizontal wind against altitude above the landing point.
+
+Both ends validate with the same rules: the ground CLI before it sends (errors name the CSV
+file and line), the flight software before it swaps a received table in (errors name the
+layer). A table is immutable; the flight software replaces the whole table or nothing.
+
+CSV format (one header line, then one layer per line)::
+
+    altitude_m,wind_north_mps,wind_east_mps
+    0,0.0,-3.0
+    500,1.0,-5.5
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+CSV_HEADER = ("altitude_m", "wind_north_mps", "wind_east_mps")
+MAX_LAYERS = 200
+MAX_WIND_SPEED_MPS = 60.0
+"""Horizontal speeds above this are refused as implausible (no parafoil flies in them)."""
+MIN_ALTITUDE_M = -500.0
+MAX_ALTITUDE_M = 20000.0
+
+
+class WindTableError(ValueError):
+    """A table failed validation; ``index`` is the offending layer (0-based) or None."""
+
+    def __init__(self, message: str, index: int | None = None) -> None:
+        super().__init__(message)
+        self.index = index
+
+
+@dataclass(frozen=True, slots=True)
+class WindLayer:
+    altitude_m: float
+    """Altitude above the landing point (m)."""
+    wind_north_mps: float
+    """Air-mass velocity towards north (m/s)."""
+    wind_east_mps: float
+    """Air-mass velocity towards east (m/s)."""
+
+
+@dataclass(frozen=True, slots=True)
+class WindTable:
+    version: int
+    layers: tuple[WindLayer, ...]
+
+    def wind_ne_mps(self, altitude_m: float) -> tuple[float, float]:
+        """Linear interpolation in altitude, held constant beyond the first and last layer."""
+        layers = self.layers
+        if not layers:
+            return (0.0, 0.0)
+        if altitude_m <= layers[0].altitude_m:
+            return (layers[0].wind_north_mps, layers[0].wind_east_mps)
+        for lo, hi in zip(layers, layers[1:]):
+            if altitude_m <= hi.altitude_m:
+                f = (altitude_m - lo.altitude_m) / (hi.altitude_m - lo.altitude_m)
+                return (lo.wind_north_mps + f * (hi.wind_north_mps - lo.wind_north_mps),
+                        lo.wind_east_mps + f * (hi.wind_east_mps - lo.wind_east_mps))
+        return (layers[-1].wind_north_mps, layers[-1].wind_east_mps)
+
+
+NO_TABLE = WindTable(version=0, layers=())
+
+
+def validate_layers(layers: list[WindLayer] | tuple[WindLayer, ...]) -> None:
+    """Raise WindTableError naming the first bad layer; see the module doc for the rules."""
+    if not layers:
+        raise WindTableError("wind table is empty")
+    if len(layers) > MAX_LAYERS:
+        raise WindTableError(f"wind table has {len(layers)} layers, the limit is {MAX_LAYERS}")
+    previous = None
+    for i, layer in enumerate(layers):
+        values = (layer.altitude_m, layer.wind_north_mps, layer.wind_east_mps)
+        for name, value in zip(CSV_HEADER, values):
+            if not math.isfinite(value):
+                raise WindTableError(f"layer {i}: {name} is not a finite number ({value!r})", i)
+        if not MIN_ALTITUDE_M <= layer.altitude_m <= MAX_ALTITUDE_M:
+            raise WindTableError(f"layer {i}: altitude_m {layer.altitude_m} outside [{MIN_ALTITUDE_M}, {MAX_ALTITUDE_M}]", i)
+        speed = math.hypot(layer.wind_north_mps, layer.wind_east_mps)
+        if speed > MAX_WIND_SPEED_MPS:
+            raise WindTableError(f"layer {i}: wind speed {speed:.1f} m/s exceeds {MAX_WIND_SPEED_MPS:.0f} m/s", i)
+        if previous is not None:
+            if layer.altitude_m == previous:
+                raise WindTableError(f"layer {i}: duplicate altitude {layer.altitude_m} m", i)
+            if layer.altitude_m < previous:
+                raise WindTableError(f"layer {i}: altitude {layer.altitude_m} m is below the previous layer "
+                                     f"({previous} m); altitudes must increase", i)
+        previous = layer.altitude_m
+
+
+def make_table(version: int, layers: list[WindLayer] | tuple[WindLayer, ...]) -> WindTable:
+    """A validated table (WindTableError otherwise)."""
+    if version <= 0:
+        raise WindTableError(f"wind table version must be positive, got {version}")
+    validate_layers(layers)
+    return WindTable(version=version, layers=tuple(layers))
+
+
+def parse_csv(path: Path | str) -> list[WindLayer]:
+    """Read and validate a wind-table CSV; WindTableError names ``file:line`` of the problem."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise WindTableError(f"{path}: {exc.strerror}") from None
+    rows = list(csv.reader(text.splitlines()))
+    if not rows:
+        raise WindTableError(f"{path}: empty file, expected the header {','.join(CSV_HEADER)}")
+    header = tuple(cell.strip() for cell in rows[0])
+    if header != CSV_HEADER:
+        raise WindTableError(f"{path}:1: header is {','.join(header)!r}, expected {','.join(CSV_HEADER)!r}")
+    layers: list[WindLayer] = []
+    lines: list[int] = []
+    for line_no, row in enumerate(rows[1:], start=2):
+        if not row or all(not cell.strip() for cell in row):
+            continue
+        if len(row) != len(CSV_HEADER):
+            raise WindTableError(f"{path}:{line_no}: {len(row)} fields, expected {len(CSV_HEADER)}")
+        values = []
+        for name, cell in zip(CSV_HEADER, row):
+            try:
+                values.append(float(cell))
+            except ValueError:
+                raise WindTableError(f"{path}:{line_no}: {name} {cell.strip()!r} is not a number") from None
+        layers.append(WindLayer(*values))
+        lines.append(line_no)
+    try:
+        validate_layers(layers)
+    except WindTableError as exc:
+        where = f"{path}:{lines[exc.index]}" if exc.index is not None else str(path)
+        raise WindTableError(f"{where}: {exc}", exc.index) from None
+    return layers

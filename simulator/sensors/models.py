@@ -1,0 +1,75 @@
+"""Sensor models with seeded noise: GPS (5 Hz), IMU with attitude solution, barometer,
+radar altimeter (valid from 0 to 1500 m). They turn the vehicle truth into the samples of
+links/messages.py; geodetic conversion happens here, at the boundary (links.geodesy).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from links.geodesy import ned_to_geodetic
+from links.messages import GpsSample, ImuSample, LandingPoint, RadaltSample
+from simulator.dynamics.protocol import VehicleTruth
+from simulator.environment.atmosphere import pressure_pa
+
+RADALT_MAX_RANGE_M = 1500.0
+"""Radar altimeter valid range, thesis section 2.2 (750-1500 m class of units)."""
+
+
+@dataclass(frozen=True, slots=True)
+class SensorNoise:
+    gps_pos_sigma_m: float = 1.0
+    gps_alt_sigma_m: float = 2.0
+    gps_vel_sigma_mps: float = 0.05
+    gyro_sigma_rad_s: float = 0.002
+    accel_sigma_mps2: float = 0.03
+    attitude_sigma_rad: float = math.radians(0.2)
+    baro_sigma_hpa: float = 0.05
+    radalt_sigma_m: float = 0.3
+    radalt_sigma_fraction: float = 0.005
+
+
+def euler_to_quat(roll: float, pitch: float, yaw: float) -> tuple[float, float, float, float]:
+    """Roll, pitch, yaw (rad, 3-2-1) to the body-to-NED quaternion (w, x, y, z)."""
+    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
+    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
+    cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
+    return (cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy)
+
+
+class SensorSuite:
+    """All sensors of the vehicle, drawing noise from one seeded generator."""
+
+    def __init__(self, landing_point: LandingPoint, rng: np.random.Generator,
+                 noise: SensorNoise | None = None) -> None:
+        self.lp = landing_point
+        self.rng = rng
+        self.noise = noise if noise is not None else SensorNoise()
+
+    def gps(self, t_s: float, truth: VehicleTruth) -> GpsSample:
+        nz, r = self.noise, self.rng
+        n, e, d = truth.pos_ned_m + r.normal(0.0, [nz.gps_pos_sigma_m, nz.gps_pos_sigma_m, nz.gps_alt_sigma_m])
+        lat, lon, alt = ned_to_geodetic(n, e, d, self.lp.lat_deg, self.lp.lon_deg, self.lp.alt_m)
+        v = truth.v_ned_mps + r.normal(0.0, nz.gps_vel_sigma_mps, 3)
+        return GpsSample(t_s, lat, lon, alt, (float(v[0]), float(v[1]), float(v[2])), 3)
+
+    def imu(self, t_s: float, truth: VehicleTruth) -> ImuSample:
+        nz, r = self.noise, self.rng
+        f = truth.specific_force_body_mps2 + r.normal(0.0, nz.accel_sigma_mps2, 3)
+        w = truth.omega_body_rad_s + r.normal(0.0, nz.gyro_sigma_rad_s, 3)
+        att = truth.euler_rad + r.normal(0.0, nz.attitude_sigma_rad, 3)
+        alt_amsl = self.lp.alt_m - float(truth.pos_ned_m[2])
+        p_hpa = pressure_pa(alt_amsl) / 100.0 + r.normal(0.0, nz.baro_sigma_hpa)
+        return ImuSample(t_s, (float(f[0]), float(f[1]), float(f[2])), (float(w[0]), float(w[1]), float(w[2])),
+                         euler_to_quat(*(float(a) for a in att)), float(p_hpa))
+
+    def radalt(self, t_s: float, truth: VehicleTruth) -> RadaltSample:
+        h = -float(truth.pos_ned_m[2])
+        if not 0.0 <= h <= RADALT_MAX_RANGE_M:
+            return RadaltSample(t_s, float("nan"), False)
+        sigma = self.noise.radalt_sigma_m + self.noise.radalt_sigma_fraction * h
+        return RadaltSample(t_s, max(0.0, h + float(self.rng.normal(0.0, sigma))), True)
