@@ -1,0 +1,72 @@
+"""Process helpers for the loopback end-to-end tests: start by command line, stop by pid."""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ENV = dict(os.environ, CI="1", RERUN_ANALYTICS="false", PYTHONUNBUFFERED="1")
+
+
+def free_port(kind=socket.SOCK_DGRAM) -> int:
+    with socket.socket(socket.AF_INET, kind) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def start(argv: list[str], cwd: Path, log_name: str) -> subprocess.Popen:
+    log = open(cwd / log_name, "w")
+    return subprocess.Popen(argv, cwd=cwd, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=ENV)
+
+
+def stop(proc: subprocess.Popen) -> None:
+    if proc.poll() is None:
+        os.kill(proc.pid, signal.SIGTERM)
+        try:
+            proc.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            os.kill(proc.pid, signal.SIGKILL)
+            proc.wait()
+
+
+def run(argv: list[str], cwd: Path, timeout: float = 600) -> subprocess.CompletedProcess:
+    return subprocess.run(argv, cwd=cwd, capture_output=True, text=True, timeout=timeout, env=ENV)
+
+
+def gcs(*args: str) -> list[str]:
+    return [sys.executable, "-m", "groundstation.cli", *args]
+
+
+def start_hub(cwd: Path) -> tuple[subprocess.Popen, int]:
+    port = free_port(socket.SOCK_STREAM)
+    proc = start([sys.executable, "-m", "can_remote", "--interface=virtual", "--channel=parafoil", "-H", "127.0.0.1",
+                  "-p", str(port)], cwd, "hub.log")
+    deadline = time.monotonic() + 15
+    while time.monotonic() < deadline:
+        try:
+            with socket.create_connection(("127.0.0.1", port), timeout=0.2):
+                return proc, port
+        except OSError:
+            time.sleep(0.05)
+    stop(proc)
+    raise RuntimeError("CAN hub did not start")
+
+
+def project_processes() -> list[int]:
+    """Pids of running processes of this project (hub, fsw, sim)."""
+    pids = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            cmd = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode()
+        except OSError:
+            continue
+        if any(k in cmd for k in ("-m can_remote", "-m flightsw.app", "-m simulator.app")):
+            pids.append(int(entry.name))
+    return pids

@@ -1,0 +1,53 @@
+"""Fly the default scenario lockstep through `parafoil-gcs launch`: three processes, real
+UDP MAVLink, the real python-can-remote hub, a real rerun recording read back."""
+
+import json
+import math
+
+import pytest
+
+from tests.e2e.helpers import gcs, project_processes, run
+
+SUMMARY_KEYS = {
+    "touchdown": {"north_m", "east_m", "miss_m", "heading_deg", "ground_speed_mps", "sink_mps", "t_s"},
+    "frames": {"count", "overruns", "p50_ms", "p99_ms", "max_ms"},
+    "wind_table": {"version", "layers"},
+}
+
+
+@pytest.fixture(scope="module")
+def flight(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("lockstep")
+    result = run(gcs("launch", "--summary", str(tmp / "summary.json"), "--rrd", str(tmp / "flight.rrd"), "--quiet"), tmp)
+    return tmp, result
+
+
+def test_default_flight_lands_within_100_m(flight):
+    tmp, result = flight
+    assert result.returncode == 0, result.stderr
+    summary = json.loads((tmp / "summary.json").read_text())
+    for section, keys in SUMMARY_KEYS.items():
+        assert keys <= set(summary[section]), section
+    td = summary["touchdown"]
+    assert td["miss_m"] == pytest.approx(math.hypot(td["north_m"], td["east_m"]), abs=0.01)
+    assert td["miss_m"] < 100.0
+    assert summary["frames"]["count"] > 25 * 200  # a 1500 m descent takes minutes of simulated time
+    assert summary["wind_table"] == {"version": 1, "layers": 2}
+    assert summary["can"]["bad_crc"] == 0
+    assert project_processes() == []
+
+
+def test_recording_holds_truth_and_fsw_on_sim_time(flight):
+    tmp, result = flight
+    assert result.returncode == 0, result.stderr
+    from rerun.chunk import RrdReader
+
+    reader = RrdReader(tmp / "flight.rrd")
+    summary = json.loads((tmp / "summary.json").read_text())
+    assert summary["recording_id"] in {str(entry.recording_id) for entry in reader.recordings()}
+    schema = reader.store().schema()
+    entities = {col.entity_path for col in schema.component_columns()}
+    timelines = {col.name for col in schema.index_columns()}
+    assert any(e.startswith("/truth/") for e in entities), entities
+    assert any(e.startswith("/fsw/") for e in entities), entities
+    assert "sim_time" in timelines
