@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import select
 import signal
 import sys
@@ -42,6 +43,8 @@ TELEMETRY_DIVIDER = 5
 HEARTBEAT_PERIOD_S = 1.0
 RERUN_DIVIDER = 5
 LOCKSTEP_IDLE_POLL_S = 0.05
+REALTIME_NICE = -10
+"""Niceness increment in real time (negative raises priority; needs root or CAP_SYS_NICE)."""
 
 
 def frame_tag(t_s: float, period_s: float) -> int:
@@ -216,6 +219,9 @@ class FlightSoftware:
         self.last_frame_t_s = t_s
         self.counters.frames += 1
         late = deadline_s is not None and time.monotonic() > deadline_s
+        if late:
+            print(f"[fsw] frame {frame_index} overran its deadline by {(time.monotonic() - deadline_s) * 1e3:.1f} ms"
+                  f" (ran {(time.perf_counter() - started) * 1e3:.1f} ms)", flush=True)
         self.pgnc.executive.record_frame((time.perf_counter() - started) * 1e3, late=late)
 
     def send_telemetry(self, out: FrameOutputs, t_s: float) -> None:
@@ -282,6 +288,11 @@ class FlightSoftware:
             self.poll_ground()
 
     def loop_realtime(self) -> None:
+        try:
+            # a flight process outranks ground tools sharing the CPU; needs privilege, best effort
+            os.nice(REALTIME_NICE)
+        except OSError:
+            self.text("could not raise the process priority; frame deadlines may slip under load")
         clock = RealTimeClock(self.period_s)
 
         def idle(timeout_s: float) -> None:
@@ -293,7 +304,9 @@ class FlightSoftware:
 
         while self.running:
             frame_index, _ = clock.wait_next(idle)
-            self.run_frame(frame_index, frame_index * self.period_s, frame_index, clock.deadline_of(frame_index))
+            # frame time on the monotonic clock, the time base of the simulator's samples in real time
+            t_s = clock.t0 + frame_index * self.period_s
+            self.run_frame(frame_index, t_s, frame_index, clock.deadline_of(frame_index))
 
     def close(self) -> None:
         for closer in (self.sensors.close, self.ground.close, self.bus.shutdown):
@@ -338,8 +351,10 @@ def main(argv: list[str] | None = None) -> int:
         fsw.loop_realtime() if args.realtime else fsw.loop_lockstep()
     finally:
         stats = fsw.pgnc.executive.stats()
-        print(f"[fsw] stopped after {stats.count} frames, {stats.overruns} overruns, p99 {stats.p99_ms:.3f} ms",
-              flush=True)
+        tasks = ", ".join(f"{name} max {t.max_ms:.2f} ms ({t.overruns} over budget)"
+                          for name, t in fsw.pgnc.executive.task_stats.items())
+        print(f"[fsw] stopped after {stats.count} frames, {stats.overruns} overruns, p99 {stats.p99_ms:.3f} ms,"
+              f" max {stats.max_ms:.2f} ms; {tasks}", flush=True)
         fsw.close()
     return 0
 

@@ -146,8 +146,11 @@ def build_parser() -> argparse.ArgumentParser:
     lp.add_argument("--summary", help="write the flight summary JSON to this file")
     lp.add_argument("--key", help="signing key file (default: a fresh key for this flight)")
     lp.add_argument("--seed", type=int, help="override the scenario's seed")
+    lp.add_argument("--ground-port", type=int, help="UDP port of the flight software's ground link on 127.0.0.1, "
+                    "for upload-wind, monitor or MAVProxy (default: a free port, printed at start)")
     lp.add_argument("--timeout", type=float, default=900.0, help="give up after this many wall seconds (default %(default)s)")
     lp.add_argument("--quiet", action="store_true", help="no progress lines")
+    lp.add_argument("--keep-logs", metavar="DIR", help="copy the processes' logs into this folder at the end")
     lp.set_defaults(func=cmd_launch)
 
     up = sub.add_parser("upload-wind", help="upload a wind-table CSV to the flight software (signed)")

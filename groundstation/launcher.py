@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import signal
 import socket
 import subprocess
@@ -24,7 +25,7 @@ from links.mavlink.connection import (COMPID_FSW, COMPID_GCS_LAUNCHER, SYSID_GCS
                                       generate_key, open_link, read_key, write_key)
 from links.mavlink.transfer import MissionKind, UploadError, WindTableKind, upload
 from links.recording import APPLICATION_ID
-from simulator import scenario as scenario_mod
+from links import scenario as scenario_mod
 
 HUB_START_TIMEOUT_S = 15.0
 FSW_START_TIMEOUT_S = 20.0
@@ -111,7 +112,8 @@ def launch(args: argparse.Namespace) -> int:
 
 def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
     say = (lambda text: None) if args.quiet else (lambda text: print(text, flush=True))
-    hub_port, sensor_port, ground_port, truth_port = free_port(socket.SOCK_STREAM), free_port(), free_port(), free_port()
+    hub_port, sensor_port, truth_port = free_port(socket.SOCK_STREAM), free_port(), free_port()
+    ground_port = args.ground_port or free_port()
     key_path = Path(args.key) if args.key else work / "flight.key"
     if not args.key:
         write_key(key_path, generate_key())
@@ -153,7 +155,7 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
     started = time.monotonic()
     sim = procs.start("sim", sim_argv, work)
     say(f"flying scenario {scn.name} ({'real time' if args.realtime else 'lockstep'}); ports: sensors {sensor_port}, "
-        f"ground {ground_port}, CAN hub {hub_port}")
+        f"ground {ground_port} (attach with udpout:127.0.0.1:{ground_port}), CAN hub {hub_port}")
 
     status, state, touchdown_state, texts = None, None, None, []
     last_progress = 0.0
@@ -198,6 +200,9 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
         if line.startswith("[sim] touchdown "):
             touchdown = json.loads(line[len("[sim] touchdown "):])
     procs.stop_all()
+    if args.keep_logs:
+        for name in procs.procs:
+            shutil.copy(work / f"{name}.log", Path(args.keep_logs) / f"{name}.log")
     if sim.returncode != 0:
         raise LaunchError(f"the simulator failed (code {sim.returncode})")
     if status is None:

@@ -33,7 +33,7 @@ from links.deflection import NEUTRAL, LineDeflection, to_sym_asym
 from links.mavlink import codec
 from links.mavlink.connection import COMPID_SIMULATOR, SYSID_SIMULATOR, LinkError, dialect, open_link
 from links.recording import TIMELINE, open_recording
-from simulator import scenario as scenario_mod
+from links import scenario as scenario_mod
 from simulator.actuators.winch import WinchPair
 from simulator.dynamics.protocol import StartState
 from simulator.environment.atmosphere import density_kgpm3
@@ -92,6 +92,8 @@ class Simulator:
         self.bus = open_bus(CanConfig(args.can_interface, args.can_channel))
         self.rec = open_recording("truth", args.recording_id, args.rrd, args.rerun_connect)
         self.running = True
+        # sample times: simulation time in lockstep; the shared monotonic clock in real time
+        self.stamp_offset_s = time.monotonic() if args.realtime else 0.0
         self.say(f"scenario {self.scn.name}: {self.model.name} model, "
                  f"{'real time' if args.realtime else 'lockstep'}, seed {self.scn.seed}")
 
@@ -104,7 +106,7 @@ class Simulator:
     # ------------------------------------------------------------------ I/O
 
     def send_samples(self, truth) -> None:
-        mav, t = self.sensors.mav, self.t_s
+        mav, t = self.sensors.mav, self.t_s + self.stamp_offset_s
         if self.k % GPS_DIVIDER == 0:
             codec.send_gps(mav, self.sensors_model.gps(t, truth))
         codec.send_radalt(mav, self.sensors_model.radalt(t, truth), RADALT_MAX_RANGE_M)

@@ -30,6 +30,8 @@ ON_FINAL_HDG_DEG = 30.0
 LOITER_BEHIND_AIM_RADII = 2.0
 """Centre of the energy-management orbit, this many planning turn radii before the aim
 point on the approach line (-)."""
+LENGTHEN_SCAN_POINTS = 65
+"""Scan resolution of the lengthened-path search (fewer points, shorter guidance slot)."""
 PATH_SAMPLES = 24
 """Points of the planned path kept for telemetry."""
 
@@ -116,15 +118,10 @@ class SimpleGuidance:
             return self._lose_height(nav, aim, chi_f, excess_m, shortest)
 
         # committed: a curvature-bounded path to the aim point exactly as long as the height allows
-        path = shortest
-        turn_fraction = 0.0
-        for _ in range(2):
-            length_m = path_length_for_height_m(c, h_avail, turn_fraction)
-            longer = lengthened_path((n, e), nav.air_heading_rad, aim, chi_f, radius, length_m, rel_tol=1e-3)
-            if longer is None:
-                break
-            path = longer
-            turn_fraction = sum(s.length_m for s in path.segments if s.kind != "S") / max(path.length_m, 1.0)
+        shortest_turn_m = sum(seg.length_m for seg in shortest.segments if seg.kind != "S")
+        length_m = path_length_for_height_m(c, h_avail, shortest_turn_m / max(shortest.length_m, 1.0))
+        path = lengthened_path((n, e), nav.air_heading_rad, aim, chi_f, radius, length_m, rel_tol=1e-3,
+                               scan_points=LENGTHEN_SCAN_POINTS) or shortest
         lookahead_m = c.airspeed_mps * c.lookahead_s
         along_m = (n - aim[0]) * math.cos(chi_f) + (e - aim[1]) * math.sin(chi_f)
         cross_m = -(n - aim[0]) * math.sin(chi_f) + (e - aim[1]) * math.cos(chi_f)

@@ -2,10 +2,17 @@
 
 Frames: NED, m/s, the velocity of the air mass over the ground (a wind "from the north"
 blowing south is ``north_mps < 0``). Altitude is metres above the landing point.
+
+- :class:`WindProfile`: the mean wind table (piecewise linear in altitude);
+- :class:`WindTruth`: profile + MIL-F-8785C log shear near the ground + Dryden turbulence
+  (light / moderate / severe) from a seeded ``numpy.random.Generator``;
+- :func:`knowledge_error_profile`: the table the ground believes, truth plus a Gauss-Markov
+  error in altitude (the thesis' campaign: up to 5 m/s).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -47,3 +54,208 @@ class WindProfile:
             np.interp(alt, self.altitude_m, self.east_mps),
             0.0,
         ])
+
+
+# --------------------------------------------------------------------------------------------
+# Wind truth: table profile + MIL-F-8785C log shear + Dryden turbulence; knowledge error.
+# --------------------------------------------------------------------------------------------
+
+FT_M = 0.3048
+"""One foot in metres (MIL-F-8785C is written in feet)."""
+KT_MPS = 0.514444
+"""One knot in m/s."""
+SHEAR_REFERENCE_ALTITUDE_M = 20.0 * FT_M
+"""MIL-F-8785C reference height of the mean-wind log law: 20 ft (6.096 m)."""
+SHEAR_ROUGHNESS_M = 0.15 * FT_M
+"""MIL-F-8785C surface roughness length z0 = 0.15 ft (0.0457 m)."""
+SHEAR_TOP_M = 300.0
+"""Top of the surface layer where the log shear replaces the table (REFERENCES.md: below 300 m)."""
+DRYDEN_LOW_TOP_FT = 1000.0
+"""MIL-F-8785C low-altitude model upper limit (ft)."""
+DRYDEN_LOW_BOTTOM_FT = 10.0
+"""MIL-F-8785C low-altitude model lower limit (ft); below it the 10 ft values are used."""
+DRYDEN_HIGH_BOTTOM_FT = 2000.0
+"""From here up the medium/high-altitude scale length applies (ft)."""
+DRYDEN_HIGH_SCALE_FT = 1750.0
+"""MIL-F-8785C medium/high-altitude scale length (ft)."""
+DRYDEN_SIGMA_W_PER_W20 = 0.1
+"""Low altitude: sigma_w = 0.1 W20."""
+DRYDEN_LOW_A = 0.177
+DRYDEN_LOW_B = 0.000823
+"""Low-altitude fit constants of L_u = h / (a + b h)^1.2 and sigma_u = sigma_w / (a + b h)^0.4 (h in ft)."""
+DRYDEN_L_EXPONENT = 1.2
+DRYDEN_SIGMA_EXPONENT = 0.4
+TURBULENCE_W20_KT = {"none": 0.0, "light": 15.0, "moderate": 30.0, "severe": 45.0}
+"""Wind speed at 20 ft that sets the low-altitude intensity (MIL-F-8785C: 15/30/45 kt)."""
+NOMINAL_AIRSPEED_MPS = 16.0
+"""Airspeed used to turn the spatial turbulence into time when the caller gives none (m/s)."""
+
+
+def log_shear_factor(altitude_m: float, top_m: float = SHEAR_TOP_M, z0_m: float = SHEAR_ROUGHNESS_M) -> float:
+    """MIL-F-8785C log-law shape ``ln(h/z0) / ln(h_top/z0)``: 1 at ``top_m``, 0 at ``z0`` and below.
+
+    The standard writes ``W(h) = W20 ln(h/z0) / ln(20 ft/z0)``; anchored at ``top_m`` instead of
+    20 ft the same law joins the table continuously at the top of the surface layer.
+    """
+    if altitude_m >= top_m:
+        return 1.0
+    if altitude_m <= z0_m:
+        return 0.0
+    return math.log(altitude_m / z0_m) / math.log(top_m / z0_m)
+
+
+@dataclass(frozen=True, slots=True)
+class DrydenScales:
+    """Dryden scale lengths (m) and intensities (m/s) along the mean wind (u), across (v), vertical (w)."""
+
+    l_u_m: float
+    l_v_m: float
+    l_w_m: float
+    sigma_u_mps: float
+    sigma_v_mps: float
+    sigma_w_mps: float
+
+
+def dryden_scales(altitude_m: float, intensity: str) -> DrydenScales:
+    """MIL-F-8785C scales. Low altitude (10-1000 ft) as in REFERENCES.md; above 2000 ft
+    ``L = 1750 ft``; 1000-2000 ft interpolated. Above 1000 ft the intensities are held at the
+    1000 ft value ``sigma = 0.1 W20`` (isotropic there), a documented simplification of the
+    probability-of-exceedance tables.
+    """
+    if intensity not in TURBULENCE_W20_KT:
+        raise ValueError(f"turbulence intensity {intensity!r} not one of {sorted(TURBULENCE_W20_KT)}")
+    sigma_w = DRYDEN_SIGMA_W_PER_W20 * TURBULENCE_W20_KT[intensity] * KT_MPS
+    h_ft = max(altitude_m / FT_M, DRYDEN_LOW_BOTTOM_FT)
+
+    def low(h: float) -> tuple[float, float, float]:
+        base = DRYDEN_LOW_A + DRYDEN_LOW_B * h
+        return h / base**DRYDEN_L_EXPONENT, h, sigma_w / base**DRYDEN_SIGMA_EXPONENT
+
+    if h_ft <= DRYDEN_LOW_TOP_FT:
+        l_uv_ft, l_w_ft, sigma_uv = low(h_ft)
+    else:
+        l_uv_top, l_w_top, _ = low(DRYDEN_LOW_TOP_FT)
+        frac = min(1.0, (h_ft - DRYDEN_LOW_TOP_FT) / (DRYDEN_HIGH_BOTTOM_FT - DRYDEN_LOW_TOP_FT))
+        l_uv_ft = l_uv_top + frac * (DRYDEN_HIGH_SCALE_FT - l_uv_top)
+        l_w_ft = l_w_top + frac * (DRYDEN_HIGH_SCALE_FT - l_w_top)
+        sigma_uv = sigma_w
+    return DrydenScales(l_uv_ft * FT_M, l_uv_ft * FT_M, l_w_ft * FT_M, sigma_uv, sigma_uv, sigma_w)
+
+
+def _dryden_second_order_step(state: np.ndarray, tau_s: float, dt_s: float, eta: np.ndarray) -> float:
+    """Advance the unit-variance Dryden lateral/vertical filter one step; returns the unit output.
+
+    Transfer function (MIL-F-8785C, v and w): ``(1 + sqrt(3) tau s) / (1 + tau s)^2`` with
+    ``tau = L / V``. Realised as two exact-discretised first-order lags in cascade,
+    ``x1 = lag(white)``, ``x2 = lag(x1)``; the output ``y = x2 + sqrt(3) tau x2'`` equals
+    ``(1 - sqrt(3)) x2 + sqrt(3) x1`` and has variance 1 when ``x1`` has the variance set below.
+    """
+    a = math.exp(-dt_s / tau_s)
+    # x1 is AR(1) with stationary variance s1^2; the cascade output variance is
+    # var(y) = s1^2 * (1 + 3) / 4 * ... computed exactly for the continuous filter: with x1 of
+    # variance s1^2 and correlation exp(-|t|/tau), var(x2) = s1^2 / 2, cov(x1, x2) = s1^2 / 2,
+    # so var(y) = s1^2 [ (1 - r3)^2 / 2 + 3 + 2 (1 - r3) r3 / 2 ] = s1^2 * 2 with r3 = sqrt(3).
+    s1 = 1.0 / math.sqrt(2.0)
+    state[0] = a * state[0] + s1 * math.sqrt(1.0 - a * a) * eta[0]
+    state[1] = a * state[1] + (1.0 - a) * state[0]
+    sqrt3 = math.sqrt(3.0)
+    return (1.0 - sqrt3) * state[1] + sqrt3 * state[0]
+
+
+class DrydenTurbulence:
+    """Dryden gusts (MIL-F-8785C) from a seeded ``numpy.random.Generator``; NED output, m/s.
+
+    ``u`` lies along the mean horizontal wind (north if calm), ``v`` across it, ``w`` down.
+    The spatial scales become times through the airspeed: ``tau = L / V``.
+    """
+
+    def __init__(self, intensity: str, rng: np.random.Generator) -> None:
+        if intensity not in TURBULENCE_W20_KT:
+            raise ValueError(f"turbulence intensity {intensity!r} not one of {sorted(TURBULENCE_W20_KT)}")
+        self.intensity = intensity
+        self._rng = rng
+        self._u = 0.0
+        self._v = np.zeros(2)
+        self._w = np.zeros(2)
+        self._unit = np.zeros(3)
+
+    def step(self, dt_s: float, altitude_m: float, airspeed_mps: float, mean_wind_ned_mps: np.ndarray) -> np.ndarray:
+        """Advance by ``dt_s`` and return the gust velocity in NED (m/s)."""
+        if self.intensity == "none":
+            return np.zeros(3)
+        scales = dryden_scales(altitude_m, self.intensity)
+        speed = max(airspeed_mps, 1.0)
+        eta = self._rng.standard_normal(3)
+        a_u = math.exp(-dt_s * speed / scales.l_u_m)
+        self._u = a_u * self._u + math.sqrt(1.0 - a_u * a_u) * eta[0]
+        unit_v = _dryden_second_order_step(self._v, scales.l_v_m / speed, dt_s, np.array([eta[1]]))
+        unit_w = _dryden_second_order_step(self._w, scales.l_w_m / speed, dt_s, np.array([eta[2]]))
+        gust_u = scales.sigma_u_mps * self._u
+        gust_v = scales.sigma_v_mps * unit_v
+        gust_w = scales.sigma_w_mps * unit_w
+        heading = math.atan2(mean_wind_ned_mps[1], mean_wind_ned_mps[0]) if np.hypot(*mean_wind_ned_mps[:2]) > 0 else 0.0
+        c, s = math.cos(heading), math.sin(heading)
+        return np.array([c * gust_u - s * gust_v, s * gust_u + c * gust_v, gust_w])
+
+
+def knowledge_error_profile(truth: WindProfile, rng: np.random.Generator, sigma_mps: float,
+                            correlation_m: float, max_error_mps: float = 5.0,
+                            spacing_m: float = 50.0) -> WindProfile:
+    """The wind table the ground believes: truth plus a first-order Gauss-Markov error in altitude.
+
+    Error per horizontal axis ``e(h + dh) = a e(h) + sigma sqrt(1 - a^2) n``, ``a = exp(-dh / L)``,
+    on a grid of ``spacing_m`` over the truth's altitude range; the horizontal error magnitude
+    is clipped to ``max_error_mps`` (the thesis' campaign: up to 5 m/s).
+    """
+    if not (sigma_mps >= 0.0 and correlation_m > 0.0 and spacing_m > 0.0 and max_error_mps >= 0.0):
+        raise ValueError("knowledge error needs sigma >= 0, correlation > 0, spacing > 0, max >= 0")
+    top = max(float(truth.altitude_m[-1]), float(truth.altitude_m[0]) + spacing_m)
+    alt = np.arange(float(truth.altitude_m[0]), top + spacing_m, spacing_m)
+    a = math.exp(-spacing_m / correlation_m)
+    err = np.zeros((alt.size, 2))
+    err[0] = sigma_mps * rng.standard_normal(2)
+    for i in range(1, alt.size):
+        err[i] = a * err[i - 1] + sigma_mps * math.sqrt(1.0 - a * a) * rng.standard_normal(2)
+    mag = np.hypot(err[:, 0], err[:, 1])
+    scale = np.where(mag > max_error_mps, max_error_mps / np.maximum(mag, 1e-12), 1.0)
+    err *= scale[:, None]
+    north = np.interp(alt, truth.altitude_m, truth.north_mps) + err[:, 0]
+    east = np.interp(alt, truth.altitude_m, truth.east_mps) + err[:, 1]
+    return WindProfile(alt, north, east)
+
+
+class WindTruth:
+    """The air's true motion: table profile, log shear below ``SHEAR_TOP_M``, Dryden gusts.
+
+    ``wind_ned_mps(t_s, pos_ned_m, airspeed_mps)`` has the signature of
+    :meth:`WindProfile.wind_ned_mps` (plus an optional airspeed) so it can replace it. Gusts
+    advance when ``t_s`` advances (the elapsed time is the filter step); asking again at the same
+    time returns the same gust. Randomness only from the ``rng`` given (seeded by the caller).
+    """
+
+    def __init__(self, profile: WindProfile, turbulence: str = "none", rng: np.random.Generator | None = None,
+                 shear: bool = True) -> None:
+        if turbulence != "none" and rng is None:
+            raise ValueError("turbulence needs a seeded numpy.random.Generator")
+        self.profile = profile
+        self.shear = shear
+        self._turbulence = DrydenTurbulence(turbulence, rng if rng is not None else np.random.default_rng(0))
+        self._t_s: float | None = None
+        self._gust = np.zeros(3)
+
+    def mean_wind_ned_mps(self, altitude_m: float) -> np.ndarray:
+        """Table wind, with the MIL-F-8785C log law below ``SHEAR_TOP_M`` anchored at the table there."""
+        if self.shear and altitude_m < SHEAR_TOP_M:
+            top = self.profile.wind_ned_mps(0.0, np.array([0.0, 0.0, -SHEAR_TOP_M]))
+            return top * log_shear_factor(altitude_m)
+        return self.profile.wind_ned_mps(0.0, np.array([0.0, 0.0, -altitude_m]))
+
+    def wind_ned_mps(self, t_s: float, pos_ned_m: np.ndarray, airspeed_mps: float = NOMINAL_AIRSPEED_MPS) -> np.ndarray:
+        altitude = -float(pos_ned_m[2])
+        mean = self.mean_wind_ned_mps(altitude)
+        if self._t_s is None:
+            self._t_s = t_s
+        elif t_s > self._t_s:
+            self._gust = self._turbulence.step(t_s - self._t_s, max(altitude, 0.0), airspeed_mps, mean)
+            self._t_s = t_s
+        return mean + self._gust

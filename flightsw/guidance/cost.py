@@ -1,0 +1,138 @@
+"""Cost function (198) of the modified direct method and its pieces (thesis section 4.4.1).
+
+``J = (dt_tot - T_m)^2 + k_psidot * sum_{|psidot_j| >= lim2} |psidot_j|
+      + k_psi * (dpsi_i^2 + dpsi_f^2) + k_N * dN``
+
+* time error in s (squared, s^2);
+* the heading-rate penalty (196) sums |psidot_j| in deg/s over the nodes at or beyond
+  ``psidot_lim2`` (ERRATA: the absolute value, a fast left turn is as bad as a right one);
+* the heading penalties (194)-(195) use the four-quadrant angle difference (rad) between the
+  path's own heading (187, the direction of flight) at its first/last node and the boundary
+  headings: opposite directions give pi, never 0 (Fig. 4-5, unphysical solutions);
+* ``dN`` is 1 when any node lies inside a no-fly zone (polygon or circle), else 0.
+
+All functions are vectorised over leading axes and pure.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from .params import GuidanceParams
+from .problem import CircleZone, NoFlyZone, PolygonZone
+
+DEG = np.pi / 180.0
+
+
+def angle_difference_rad(a_rad, b_rad):
+    """Four-quadrant difference ``a - b`` wrapped to ``[-pi, pi)``; ``|.|`` is pi for opposite
+    directions (thesis 4.4.1: aligned but opposite is 180 deg, not 0)."""
+    return np.mod(np.asarray(a_rad, dtype=float) - np.asarray(b_rad, dtype=float) + np.pi, 2.0 * np.pi) - np.pi
+
+
+def segment_directions_rad(north_m: np.ndarray, east_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Direction (rad from north) of the first and of the last segment of each path (..., M)."""
+    first = np.arctan2(east_m[..., 1] - east_m[..., 0], north_m[..., 1] - north_m[..., 0])
+    last = np.arctan2(east_m[..., -1] - east_m[..., -2], north_m[..., -1] - north_m[..., -2])
+    return first, last
+
+
+def inside_circle(north_m, east_m, zone: CircleZone) -> np.ndarray:
+    """True where a point is inside (or on) the circle."""
+    return (np.asarray(north_m) - zone.north_m) ** 2 + (np.asarray(east_m) - zone.east_m) ** 2 <= zone.radius_m ** 2
+
+
+def inside_polygon(north_m, east_m, zone: PolygonZone) -> np.ndarray:
+    """True where a point is inside the polygon (even-odd ray casting, vectorised)."""
+    n = np.asarray(north_m, dtype=float)
+    e = np.asarray(east_m, dtype=float)
+    verts = np.asarray(zone.vertices_ne_m, dtype=float)
+    inside = np.zeros(np.broadcast(n, e).shape, dtype=bool)
+    vn, ve = verts[:, 0], verts[:, 1]
+    for k in range(len(verts)):
+        n1, e1 = vn[k], ve[k]
+        n2, e2 = vn[k - 1], ve[k - 1]
+        crosses = (e1 > e) != (e2 > e)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            n_at = n1 + (e - e1) * (n2 - n1) / (e2 - e1)
+        inside ^= crosses & (n < n_at)
+    return inside
+
+
+def inside_any_zone(north_m, east_m, zones: Sequence[NoFlyZone]) -> np.ndarray:
+    """True where a point is inside any no-fly zone."""
+    out = np.zeros(np.broadcast(np.asarray(north_m), np.asarray(east_m)).shape, dtype=bool)
+    for zone in zones:
+        if isinstance(zone, CircleZone):
+            out |= inside_circle(north_m, east_m, zone)
+        elif isinstance(zone, PolygonZone):
+            out |= inside_polygon(north_m, east_m, zone)
+        else:  # pragma: no cover - typed input
+            raise TypeError(f"unknown no-fly zone {zone!r}")
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class CostTerms:
+    """The terms of (198) for a batch (all arrays of the batch shape).
+
+    ``time_error_s`` = dt_tot - T_m (the missing time MT of eq. 204); ``rate_sum_deg_s`` the sum of
+    (196); ``max_hdr_deg_s`` max |psidot_j|; ``heading_error_i_rad``/``_f_rad`` the four-quadrant
+    differences; ``nfz_hit`` dN; ``total`` J.
+    """
+
+    time_error_s: np.ndarray
+    rate_sum_deg_s: np.ndarray
+    max_hdr_deg_s: np.ndarray
+    heading_error_i_rad: np.ndarray
+    heading_error_f_rad: np.ndarray
+    nfz_hit: np.ndarray
+    total: np.ndarray
+
+
+def cost_terms(north_m, east_m, total_time_s, hdr_rad_s, path_heading_i_rad, path_heading_f_rad,
+               heading_i_rad, heading_f_rad, maneuver_time_s: float, params: GuidanceParams,
+               zones: Sequence[NoFlyZone] = ()) -> CostTerms:
+    """Evaluate J (198) for paths ``(..., M)`` with heading rates ``(..., M-1)`` (rad/s).
+
+    ``path_heading_i_rad``/``path_heading_f_rad`` are the path's own heading at its first and
+    last node (eq. 187); ``heading_i_rad``/``heading_f_rad`` the boundary conditions.
+    """
+    rate_deg = np.abs(np.asarray(hdr_rad_s)) / DEG
+    over = rate_deg >= params.psidot_lim2_deg_s
+    rate_sum = np.where(over, np.where(np.isfinite(rate_deg), rate_deg, 1e6), 0.0).sum(axis=-1)
+    max_rate = rate_deg.max(axis=-1)
+    dpsi_i = angle_difference_rad(path_heading_i_rad, heading_i_rad)
+    dpsi_f = angle_difference_rad(path_heading_f_rad, heading_f_rad)
+    if zones:
+        hit = inside_any_zone(north_m, east_m, zones).any(axis=-1)
+    else:
+        hit = np.zeros(np.shape(total_time_s), dtype=bool)
+    time_err = np.asarray(total_time_s) - maneuver_time_s
+    total = (time_err ** 2 + params.k_psidot * rate_sum
+             + params.k_psi * (dpsi_i ** 2 + dpsi_f ** 2) + params.k_nfz * hit)
+    return CostTerms(time_err, rate_sum, max_rate, dpsi_i, dpsi_f, hit, total)
+
+
+#: Class names, best first (section 4.4; ERRATA for the thresholds).
+CLASSES = ("optimal", "suboptimal", "unacceptable")
+
+
+def classify(time_error_s, max_hdr_deg_s, heading_error_i_rad, heading_error_f_rad, nfz_hit,
+             maneuver_time_s: float, params: GuidanceParams) -> np.ndarray:
+    """Class index (0 optimal, 1 sub-optimal, 2 not acceptable) per section 4.4 with ERRATA.
+
+    Not acceptable: ``TR >= TR_max`` or ``max|psidot| >= lim2`` or an unphysical end direction
+    (|heading error| above ``heading_tol_deg``) or a no-fly-zone hit. Sub-optimal:
+    ``lim1 <= max|psidot| < lim2``. Optimal: the rest.
+    """
+    tr = np.abs(np.asarray(time_error_s)) / maneuver_time_s
+    tol = params.heading_tol_deg * DEG
+    bad = ((tr >= params.tr_max) | ~(np.asarray(max_hdr_deg_s) < params.psidot_lim2_deg_s)
+           | (np.abs(heading_error_i_rad) > tol) | (np.abs(heading_error_f_rad) > tol)
+           | np.asarray(nfz_hit, dtype=bool))
+    sub = np.asarray(max_hdr_deg_s) >= params.psidot_lim1_deg_s
+    return np.where(bad, 2, np.where(sub, 1, 0))

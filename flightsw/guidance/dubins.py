@@ -1,0 +1,453 @@
+"""Curvature-bounded paths in the horizontal plane: Dubins shortest paths and lengthened paths.
+
+Frame and conventions (used by every function here):
+
+* positions are ``(north_m, east_m)`` in whatever horizontal frame the caller uses (for the
+  guidance this is the wind-fixed frame, section 4.4.2 of the thesis);
+* headings are radians, measured from north towards east (NED convention), so a *right* turn
+  (clockwise seen from above) makes the heading grow; turn rate ``+V/R`` is a right turn;
+* segment kinds are ``"R"`` (right arc, heading increasing), ``"L"`` (left arc, heading
+  decreasing) and ``"S"`` (straight); every segment length is in metres of arc length.
+
+Mathematically ``(north, east, heading)`` is the usual ``(x, y, theta)`` of the Dubins
+literature with theta counter-clockwise from x; the usual "L" (theta increasing) is therefore
+our "R". The six words are computed in closed form (Shkel & Lumelsky 2001; the formulas follow
+A. Walker's public-domain ``dubins.c``), vectorised over arrays of problems.
+
+This module is pure: no I/O, no clock, no randomness.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+TWO_PI = 2.0 * np.pi
+#: round-off allowance on the existence tests of the words (normalised units)
+_EPS = 1e-9
+
+#: The six Dubins words, in the literature's letters (math frame, "L" = theta increasing).
+_WORDS_MATH = ("LSL", "LSR", "RSL", "RSR", "RLR", "LRL")
+#: Our physical letters for the same words (NED: theta increasing is a right turn).
+WORDS = tuple(w.translate(str.maketrans("LR", "RL")) for w in _WORDS_MATH)
+
+
+def _mod2pi(a: np.ndarray) -> np.ndarray:
+    return np.mod(a, TWO_PI)
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One piece of a curvature-bounded path: kind ``"R"``, ``"L"`` or ``"S"``; ``length_m`` >= 0."""
+
+    kind: str
+    length_m: float
+
+
+@dataclass(frozen=True)
+class SegmentPath:
+    """A path of arcs (radius ``radius_m``) and straights from a start pose.
+
+    ``start_ne_m`` is ``(north_m, east_m)``, ``start_heading_rad`` from north towards east.
+    Use :meth:`sample` to get positions and headings at given arc lengths.
+    """
+
+    start_ne_m: tuple[float, float]
+    start_heading_rad: float
+    radius_m: float
+    segments: tuple[Segment, ...]
+    word: str = ""
+
+    @property
+    def length_m(self) -> float:
+        """Total arc length, m."""
+        return float(sum(s.length_m for s in self.segments))
+
+    def _segment_starts(self) -> list[tuple[float, float, float]]:
+        """Pose (north_m, east_m, heading_rad) at the start of each segment."""
+        poses = []
+        n, e, h = float(self.start_ne_m[0]), float(self.start_ne_m[1]), float(self.start_heading_rad)
+        for seg in self.segments:
+            poses.append((n, e, h))
+            n, e, h = _advance(n, e, h, seg.kind, seg.length_m, self.radius_m)
+        poses.append((n, e, h))
+        return poses
+
+    @property
+    def end_pose(self) -> tuple[float, float, float]:
+        """(north_m, east_m, heading_rad) at the end of the path (heading not wrapped)."""
+        return self._segment_starts()[-1]
+
+    def sample(self, s_m: np.ndarray | Sequence[float] | float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Positions and headings at arc lengths ``s_m`` (clipped to ``[0, length_m]``).
+
+        Returns ``(north_m, east_m, heading_rad)`` arrays; the heading is continuous
+        (not wrapped), so its differences are turn angles.
+        """
+        s = np.clip(np.atleast_1d(np.asarray(s_m, dtype=float)), 0.0, self.length_m)
+        north = np.empty_like(s)
+        east = np.empty_like(s)
+        heading = np.empty_like(s)
+        poses = self._segment_starts()
+        bounds = np.cumsum([0.0] + [seg.length_m for seg in self.segments])
+        # index of the segment that holds each s (the last segment holds s == length)
+        idx = np.clip(np.searchsorted(bounds, s, side="right") - 1, 0, max(len(self.segments) - 1, 0))
+        if not self.segments:
+            north[:] = self.start_ne_m[0]
+            east[:] = self.start_ne_m[1]
+            heading[:] = self.start_heading_rad
+            return north, east, heading
+        for k, seg in enumerate(self.segments):
+            m = idx == k
+            if not np.any(m):
+                continue
+            n0, e0, h0 = poses[k]
+            north[m], east[m], heading[m] = _advance(n0, e0, h0, seg.kind, s[m] - bounds[k], self.radius_m)
+        return north, east, heading
+
+    def sample_uniform(self, step_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Samples every ``step_m`` of arc length, always including both ends.
+
+        Returns ``(s_m, north_m, east_m, heading_rad)``.
+        """
+        if step_m <= 0.0:
+            raise ValueError("step_m must be positive")
+        count = max(int(np.ceil(self.length_m / step_m)), 1)
+        s = np.linspace(0.0, self.length_m, count + 1)
+        n, e, h = self.sample(s)
+        return s, n, e, h
+
+    def turn_rates_rad_s(self, airspeed_mps: float) -> list[float]:
+        """Heading rate of each segment when flown at ``airspeed_mps`` (rad/s, right positive)."""
+        w = airspeed_mps / self.radius_m
+        return [w if s.kind == "R" else -w if s.kind == "L" else 0.0 for s in self.segments]
+
+
+def _advance(n0, e0, h0, kind: str, s, radius: float):
+    """Pose after arc length ``s`` (scalar or array) on a segment of the given kind."""
+    s = np.asarray(s, dtype=float)
+    if kind == "S":
+        return n0 + s * np.cos(h0), e0 + s * np.sin(h0), h0 + 0.0 * s
+    sign = 1.0 if kind == "R" else -1.0
+    dh = sign * s / radius
+    h = h0 + dh
+    # centre of the turn circle is at heading h0 + sign*pi/2
+    return (n0 + sign * radius * (np.sin(h) - np.sin(h0)),
+            e0 - sign * radius * (np.cos(h) - np.cos(h0)),
+            h)
+
+
+def word_lengths(start_ne_m, start_heading_rad, end_ne_m, end_heading_rad, radius_m):
+    """Normalised segment lengths of all six Dubins words, vectorised.
+
+    Inputs broadcast against each other (``start_ne_m``/``end_ne_m`` have a trailing axis of 2,
+    north and east, m; headings rad; radius m). Returns ``(t, p, q)`` arrays of shape
+    ``(..., 6)`` in units of the radius (multiply by ``radius_m`` for metres), NaN where a word
+    does not exist, in the order of :data:`WORDS`.
+    """
+    p0 = np.asarray(start_ne_m, dtype=float)
+    p1 = np.asarray(end_ne_m, dtype=float)
+    r = np.asarray(radius_m, dtype=float)
+    dn = p1[..., 0] - p0[..., 0]
+    de = p1[..., 1] - p0[..., 1]
+    dist = np.hypot(dn, de)
+    d = dist / r
+    theta = np.where(dist > 0.0, _mod2pi(np.arctan2(de, dn)), 0.0)
+    alpha = _mod2pi(np.asarray(start_heading_rad, dtype=float) - theta)
+    beta = _mod2pi(np.asarray(end_heading_rad, dtype=float) - theta)
+    alpha, beta, d = np.broadcast_arrays(alpha, beta, d)
+    sa, sb, ca, cb = np.sin(alpha), np.sin(beta), np.cos(alpha), np.cos(beta)
+    c_ab = np.cos(alpha - beta)
+    nan = np.full(d.shape, np.nan)
+    out_t, out_p, out_q = [], [], []
+    with np.errstate(invalid="ignore"):
+        # LSL
+        tmp0 = d + sa - sb
+        p_sq = 2.0 + d * d - 2.0 * c_ab + 2.0 * d * (sa - sb)
+        tmp1 = np.arctan2(cb - ca, tmp0)
+        ok = p_sq >= -_EPS
+        out_t.append(np.where(ok, _mod2pi(tmp1 - alpha), nan))
+        out_p.append(np.where(ok, np.sqrt(np.maximum(p_sq, 0.0)), nan))
+        out_q.append(np.where(ok, _mod2pi(beta - tmp1), nan))
+        # LSR
+        p_sq = -2.0 + d * d + 2.0 * c_ab + 2.0 * d * (sa + sb)
+        ok = p_sq >= -_EPS
+        p = np.sqrt(np.maximum(p_sq, 0.0))
+        tmp0 = np.arctan2(-ca - cb, d + sa + sb) - np.arctan2(-2.0, p)
+        out_t.append(np.where(ok, _mod2pi(tmp0 - alpha), nan))
+        out_p.append(np.where(ok, p, nan))
+        out_q.append(np.where(ok, _mod2pi(tmp0 - beta), nan))
+        # RSL
+        p_sq = -2.0 + d * d + 2.0 * c_ab - 2.0 * d * (sa + sb)
+        ok = p_sq >= -_EPS
+        p = np.sqrt(np.maximum(p_sq, 0.0))
+        tmp0 = np.arctan2(ca + cb, d - sa - sb) - np.arctan2(2.0, p)
+        out_t.append(np.where(ok, _mod2pi(alpha - tmp0), nan))
+        out_p.append(np.where(ok, p, nan))
+        out_q.append(np.where(ok, _mod2pi(beta - tmp0), nan))
+        # RSR
+        tmp0 = d - sa + sb
+        p_sq = 2.0 + d * d - 2.0 * c_ab + 2.0 * d * (sb - sa)
+        ok = p_sq >= -_EPS
+        tmp1 = np.arctan2(ca - cb, tmp0)
+        out_t.append(np.where(ok, _mod2pi(alpha - tmp1), nan))
+        out_p.append(np.where(ok, np.sqrt(np.maximum(p_sq, 0.0)), nan))
+        out_q.append(np.where(ok, _mod2pi(tmp1 - beta), nan))
+        # RLR
+        tmp0 = (6.0 - d * d + 2.0 * c_ab + 2.0 * d * (sa - sb)) / 8.0
+        phi = np.arctan2(ca - cb, d - sa + sb)
+        ok = np.abs(tmp0) <= 1.0 + _EPS
+        p = _mod2pi(TWO_PI - np.arccos(np.clip(tmp0, -1.0, 1.0)))
+        t = _mod2pi(alpha - phi + _mod2pi(p / 2.0))
+        out_t.append(np.where(ok, t, nan))
+        out_p.append(np.where(ok, p, nan))
+        out_q.append(np.where(ok, _mod2pi(alpha - beta - t + _mod2pi(p)), nan))
+        # LRL
+        tmp0 = (6.0 - d * d + 2.0 * c_ab + 2.0 * d * (sb - sa)) / 8.0
+        phi = np.arctan2(ca - cb, d + sa - sb)
+        ok = np.abs(tmp0) <= 1.0 + _EPS
+        p = _mod2pi(TWO_PI - np.arccos(np.clip(tmp0, -1.0, 1.0)))
+        t = _mod2pi(-alpha - phi + p / 2.0)
+        out_t.append(np.where(ok, t, nan))
+        out_p.append(np.where(ok, p, nan))
+        out_q.append(np.where(ok, _mod2pi(beta - alpha - t + _mod2pi(p)), nan))
+    return np.stack(out_t, -1), np.stack(out_p, -1), np.stack(out_q, -1)
+
+
+def _word_lengths_scalar(n0: float, e0: float, h0: float, n1: float, e1: float, h1: float,
+                         radius: float) -> list[tuple[float, float, float] | None]:
+    """Scalar twin of :func:`word_lengths` (plain floats, ``math``), for single paths."""
+    dn, de = n1 - n0, e1 - e0
+    dist = math.hypot(dn, de)
+    d = dist / radius
+    theta = math.atan2(de, dn) % TWO_PI if dist > 0.0 else 0.0
+    a = (h0 - theta) % TWO_PI
+    b = (h1 - theta) % TWO_PI
+    sa, sb, ca, cb = math.sin(a), math.sin(b), math.cos(a), math.cos(b)
+    c_ab = math.cos(a - b)
+    out: list[tuple[float, float, float] | None] = []
+    # LSL
+    p_sq = 2.0 + d * d - 2.0 * c_ab + 2.0 * d * (sa - sb)
+    if p_sq >= -_EPS:
+        t1 = math.atan2(cb - ca, d + sa - sb)
+        out.append(((t1 - a) % TWO_PI, math.sqrt(max(p_sq, 0.0)), (b - t1) % TWO_PI))
+    else:
+        out.append(None)
+    # LSR
+    p_sq = -2.0 + d * d + 2.0 * c_ab + 2.0 * d * (sa + sb)
+    if p_sq >= -_EPS:
+        p = math.sqrt(max(p_sq, 0.0))
+        t0 = math.atan2(-ca - cb, d + sa + sb) - math.atan2(-2.0, p)
+        out.append(((t0 - a) % TWO_PI, p, (t0 - b) % TWO_PI))
+    else:
+        out.append(None)
+    # RSL
+    p_sq = -2.0 + d * d + 2.0 * c_ab - 2.0 * d * (sa + sb)
+    if p_sq >= -_EPS:
+        p = math.sqrt(max(p_sq, 0.0))
+        t0 = math.atan2(ca + cb, d - sa - sb) - math.atan2(2.0, p)
+        out.append(((a - t0) % TWO_PI, p, (b - t0) % TWO_PI))
+    else:
+        out.append(None)
+    # RSR
+    p_sq = 2.0 + d * d - 2.0 * c_ab + 2.0 * d * (sb - sa)
+    if p_sq >= -_EPS:
+        t1 = math.atan2(ca - cb, d - sa + sb)
+        out.append(((a - t1) % TWO_PI, math.sqrt(max(p_sq, 0.0)), (t1 - b) % TWO_PI))
+    else:
+        out.append(None)
+    # RLR
+    tmp = (6.0 - d * d + 2.0 * c_ab + 2.0 * d * (sa - sb)) / 8.0
+    if abs(tmp) <= 1.0 + _EPS:
+        phi = math.atan2(ca - cb, d - sa + sb)
+        p = (TWO_PI - math.acos(min(max(tmp, -1.0), 1.0))) % TWO_PI
+        t = (a - phi + (p / 2.0) % TWO_PI) % TWO_PI
+        out.append((t, p, (a - b - t + p % TWO_PI) % TWO_PI))
+    else:
+        out.append(None)
+    # LRL
+    tmp = (6.0 - d * d + 2.0 * c_ab + 2.0 * d * (sb - sa)) / 8.0
+    if abs(tmp) <= 1.0 + _EPS:
+        phi = math.atan2(ca - cb, d + sa - sb)
+        p = (TWO_PI - math.acos(min(max(tmp, -1.0), 1.0))) % TWO_PI
+        t = (-a - phi + p / 2.0) % TWO_PI
+        out.append((t, p, (b - a - t + p % TWO_PI) % TWO_PI))
+    else:
+        out.append(None)
+    return out
+
+
+def shortest_length_m(start_ne_m, start_heading_rad, end_ne_m, end_heading_rad, radius_m) -> np.ndarray:
+    """Length (m) of the Dubins shortest path, vectorised over broadcast inputs (see
+    :func:`word_lengths`)."""
+    t, p, q = word_lengths(start_ne_m, start_heading_rad, end_ne_m, end_heading_rad, radius_m)
+    total = np.nanmin(t + p + q, axis=-1)
+    return total * np.asarray(radius_m, dtype=float)
+
+
+def shortest_path(start_ne_m, start_heading_rad: float, end_ne_m, end_heading_rad: float,
+                  radius_m: float) -> SegmentPath:
+    """Dubins shortest path from a start pose to an end pose with minimum turn radius ``radius_m``.
+
+    ``start_ne_m``/``end_ne_m`` are ``(north_m, east_m)``; headings in radians from north towards
+    east. Returns a :class:`SegmentPath` with ``length_m``, ``segments`` (three, zero-length ones
+    kept so the word is visible), ``word`` (e.g. ``"RSL"``) and a ``sample(s_m)`` method.
+    Deterministic: ties between words are broken by the fixed order of :data:`WORDS`.
+    """
+    if not radius_m > 0.0 or not np.isfinite(radius_m):
+        raise ValueError("radius_m must be positive and finite")
+    words = _word_lengths_scalar(float(start_ne_m[0]), float(start_ne_m[1]), float(start_heading_rad),
+                                 float(end_ne_m[0]), float(end_ne_m[1]), float(end_heading_rad),
+                                 float(radius_m))
+    k = min((i for i, w in enumerate(words) if w is not None), key=lambda i: sum(words[i]))
+    word = WORDS[k]
+    lengths = tuple(x * radius_m for x in words[k])
+    segments = tuple(Segment(kind, float(length)) for kind, length in zip(word, lengths))
+    return SegmentPath((float(start_ne_m[0]), float(start_ne_m[1])), float(start_heading_rad),
+                       float(radius_m), segments, word)
+
+
+def _concat(first: SegmentPath, second: SegmentPath) -> SegmentPath:
+    segs = tuple(s for s in first.segments + second.segments if s.length_m > 0.0)
+    return SegmentPath(first.start_ne_m, first.start_heading_rad, first.radius_m, segs,
+                       first.word + "+" + second.word)
+
+
+def lengthened_path(start_ne_m, start_heading_rad: float, end_ne_m, end_heading_rad: float,
+                    radius_m: float, length_m: float, rel_tol: float = 1e-6,
+                    scan_points: int = 129) -> SegmentPath | None:
+    """The first path of :func:`lengthened_paths`, or ``None`` when there is none."""
+    return next(lengthened_paths(start_ne_m, start_heading_rad, end_ne_m, end_heading_rad, radius_m,
+                                 length_m, rel_tol, scan_points), None)
+
+
+def lengthened_paths(start_ne_m, start_heading_rad: float, end_ne_m, end_heading_rad: float,
+                     radius_m: float, length_m: float, rel_tol: float = 1e-6,
+                     scan_points: int = 129):
+    """A curvature-bounded path of (nearly) exactly ``length_m`` from the start to the end pose.
+
+    This is the planner beyond the thesis that is used when the direct method's trajectory
+    family has no optimal member. Every returned path is made of arcs of radius ``radius_m`` and
+    straights, so its heading rate at airspeed ``V`` never exceeds ``V / radius_m``.
+
+    Construction (tried in this order, first success wins, so the result is deterministic):
+
+    1. *final-approach extension*: an intermediate pose ``W(d)`` lies ``d`` metres behind the end
+       point on the approach line, with the end heading; the path is the Dubins shortest path to
+       ``W(d)`` followed by a straight final of length ``d`` (a landing pattern: the excess is
+       flown as downwind/base legs and a long final);
+    2. *initial extension*: a straight of length ``d`` along the start heading, then the Dubins
+       shortest path to the end pose;
+    3. *offset extension*: ``W(d)`` is ``d`` metres to the side of the approach line (both sides);
+    4. *bulges*: two Dubins legs through the middle pose of the shortest path pushed ``d`` to either
+       side (continuous from the shortest length for the short, nearly closed geometries);
+    5. further two-leg families through ``W(d)`` ahead of the start (heading reversed), beside the
+       start (both sides, same heading) and behind the target (heading reversed), for the rare
+       geometries where the first families' ``L(d)`` jumps over the wanted length.
+
+    For each family the length ``L(d)`` is scanned on ``scan_points`` values of ``d`` (vectorised),
+    every bracket of ``L(d) = length_m`` is refined (vectorised Illinois iteration), and a
+    candidate is kept only if its length error is below ``rel_tol * length_m`` (the Dubins
+    distance has jumps; a bracket that straddles a jump is rejected, not returned).
+
+    A generator: yields every valid path, family by family, smallest ``d`` first, so a caller can
+    skip candidates (for instance those crossing a no-fly zone). Yields nothing when
+    ``length_m`` is below the Dubins shortest length.
+    """
+    if not radius_m > 0.0 or not np.isfinite(radius_m) or not np.isfinite(length_m):
+        raise ValueError("radius_m and length_m must be positive and finite")
+    p0 = np.asarray(start_ne_m, dtype=float)
+    p1 = np.asarray(end_ne_m, dtype=float)
+    h0, h1 = float(start_heading_rad), float(end_heading_rad)
+    base = shortest_path(p0, h0, p1, h1, radius_m)
+    tol = rel_tol * length_m
+    if base.length_m > length_m + tol:
+        return
+    if abs(base.length_m - length_m) <= tol:
+        yield base
+        return
+    u1 = np.array([np.cos(h1), np.sin(h1)])
+    u0 = np.array([np.cos(h0), np.sin(h0)])
+    side = np.array([-np.sin(h1), np.cos(h1)])
+    d_max = length_m  # any extension longer than the whole path cannot help
+
+    def fam_final(d):
+        w = p1[None, :] - d[:, None] * u1[None, :]
+        return shortest_length_m(p0, h0, w, h1, radius_m) + d
+
+    def build_final(d):
+        w = p1 - d * u1
+        first = shortest_path(p0, h0, w, h1, radius_m)
+        return _concat(first, SegmentPath(tuple(w), h1, radius_m, (Segment("S", float(d)),), "S"))
+
+    def fam_initial(d):
+        w = p0[None, :] + d[:, None] * u0[None, :]
+        return d + shortest_length_m(w, h0, p1, h1, radius_m)
+
+    def build_initial(d):
+        w = p0 + d * u0
+        second = shortest_path(w, h0, p1, h1, radius_m)
+        return _concat(SegmentPath(tuple(p0), h0, radius_m, (Segment("S", float(d)),), "S"), second)
+
+    def fam_offset(sign):
+        def f(d):
+            w = p1[None, :] + sign * d[:, None] * side[None, :]
+            return (shortest_length_m(p0, h0, w, h1, radius_m)
+                    + shortest_length_m(w, h1, p1, h1, radius_m))
+
+        def b(d):
+            w = p1 + sign * d * side
+            return _concat(shortest_path(p0, h0, w, h1, radius_m), shortest_path(w, h1, p1, h1, radius_m))
+        return f, b
+
+    def fam_via(origin, direction, heading):
+        """Two Dubins legs through an intermediate pose ``origin + d * direction`` with ``heading``."""
+        def f(d):
+            w = origin[None, :] + d[:, None] * direction[None, :]
+            return (shortest_length_m(p0, h0, w, heading, radius_m)
+                    + shortest_length_m(w, heading, p1, h1, radius_m))
+
+        def b(d):
+            w = origin + d * direction
+            return _concat(shortest_path(p0, h0, w, heading, radius_m), shortest_path(w, heading, p1, h1, radius_m))
+        return f, b
+
+    side0 = np.array([-np.sin(h0), np.cos(h0)])
+    mn, me, mh = (float(x[0]) for x in base.sample(0.5 * base.length_m))
+    mid, mid_side = np.array([mn, me]), np.array([-np.sin(mh), np.cos(mh)])
+    families = [(fam_final, build_final), (fam_initial, build_initial), fam_offset(1.0), fam_offset(-1.0),
+                fam_via(mid, mid_side, mh), fam_via(mid, -mid_side, mh),   # bulge the shortest path
+
+                fam_via(p0, u0, h0 + np.pi),            # fly ahead, turn back
+                fam_via(p0, side0, h0), fam_via(p0, -side0, h0),
+                fam_via(p1, -u1, h1 + np.pi)]           # overfly the target, come back to it
+    # scan denser near zero, where the Dubins distance varies fastest
+    grid = d_max * np.linspace(0.0, 1.0, scan_points) ** 2
+    for length_fn, build in families:
+        values = length_fn(grid) - length_m
+        sign_change = np.nonzero((values[:-1] <= 0.0) & (values[1:] > 0.0)
+                                 | (values[:-1] >= 0.0) & (values[1:] < 0.0))[0]
+        if sign_change.size == 0:
+            continue
+        a = grid[sign_change].copy()
+        b = grid[sign_change + 1].copy()
+        fa = values[sign_change].copy()
+        fb = values[sign_change + 1].copy()
+        for _ in range(40):
+            with np.errstate(divide="ignore", invalid="ignore"):
+                c = b - fb * (b - a) / (fb - fa)
+            c = np.where(np.isfinite(c), np.clip(c, np.minimum(a, b), np.maximum(a, b)), 0.5 * (a + b))
+            fc = length_fn(c) - length_m
+            opposite = np.sign(fc) != np.sign(fb)
+            a = np.where(opposite, b, a)
+            fa = np.where(opposite, fb, 0.5 * fa)
+            b, fb = c, fc
+            if np.all((np.abs(fb) <= 0.1 * tol) | (np.abs(b - a) < 1e-9 * length_m)):
+                break
+        for k in np.nonzero(np.abs(fb) <= tol)[0]:
+            path = build(float(b[k]))
+            if abs(path.length_m - length_m) <= tol:
+                yield path

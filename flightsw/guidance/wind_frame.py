@@ -1,0 +1,69 @@
+"""Wind-fixed frame (thesis section 4.4.2, eqs. 199-201).
+
+The wind drift over the remaining descent is
+
+    dX_W = int_{t_i}^{t_f} W(t) dt = int_0^{h_0} W(h) dh / V_va          (200)
+
+with the wind table ``W(h)`` (NED, m/s, velocity of the air over the ground; linear between rows,
+constant outside) and a constant sink rate ``V_va`` (m/s). The air (wind-fixed) position is
+``X_a = X + dX_W`` (201): a wind blowing along the vehicle's track moves the air start point
+downwind. The landing point is fixed in both frames at touchdown, so the plan is made from
+``X_a`` to the landing point in air coordinates, and the ground track is recovered as
+
+    X(t) = X_a(t) - dX_W + D(t),   D(t) = int_{h(t)}^{h_0} W(h) dh / V_va,   h(t) = h_0 - V_va t.
+
+Pure functions; heights in m above the landing point.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .problem import WindTable
+
+
+def _cumulative_integral(table: WindTable, heights_m: np.ndarray) -> np.ndarray:
+    """``F(h) = int_0^h W(h') dh'`` (m^2/s) for each height, both components, shape (..., 2).
+
+    Exact for the piecewise-linear table (trapezoid rule over the table's breakpoints)."""
+    h = np.asarray(heights_m, dtype=float)
+    alt = table.altitude_m
+    top = float(max(np.max(h, initial=0.0), alt[-1], 0.0))
+    knots = np.unique(np.concatenate([[0.0, top], alt[(alt > 0.0) & (alt < top)]]))
+    wn = np.interp(knots, alt, table.north_mps)
+    we = np.interp(knots, alt, table.east_mps)
+    cum_n = np.concatenate([[0.0], np.cumsum(0.5 * (wn[1:] + wn[:-1]) * np.diff(knots))])
+    cum_e = np.concatenate([[0.0], np.cumsum(0.5 * (we[1:] + we[:-1]) * np.diff(knots))])
+    # inside a knot interval the wind is linear, so the integral is quadratic: integrate exactly
+    if len(knots) == 1:
+        return np.zeros(h.shape + (2,))
+    hc = np.clip(h, 0.0, top)
+    k = np.clip(np.searchsorted(knots, hc, side="right") - 1, 0, len(knots) - 2)
+    dh = hc - knots[k]
+    w_at = np.stack([np.interp(hc, alt, table.north_mps), np.interp(hc, alt, table.east_mps)], -1)
+    w_k = np.stack([wn[k], we[k]], -1)
+    base = np.stack([cum_n[k], cum_e[k]], -1)
+    return base + 0.5 * (w_k + w_at) * dh[..., None]
+
+
+def drift_ne_m(table: WindTable, altitude_m: float, sink_rate_mps: float) -> np.ndarray:
+    """Wind drift ``dX_W`` (north_m, east_m) over the whole remaining descent, eq. (200)."""
+    if sink_rate_mps <= 0.0:
+        raise ValueError("sink_rate_mps must be positive")
+    return _cumulative_integral(table, np.array(float(altitude_m))) / sink_rate_mps
+
+
+def air_position_ne_m(ground_ne_m, table: WindTable, altitude_m: float, sink_rate_mps: float) -> np.ndarray:
+    """Air (wind-fixed) position ``X_a = X + dX_W``, eq. (201)."""
+    return np.asarray(ground_ne_m, dtype=float) + drift_ne_m(table, altitude_m, sink_rate_mps)
+
+
+def ground_track_ne_m(t_s, air_ne_m, table: WindTable, altitude_m: float, sink_rate_mps: float) -> np.ndarray:
+    """Ground positions (..., 2) of air positions ``air_ne_m`` (..., 2) flown at times ``t_s``.
+
+    ``X(t) = X_a(t) - dX_W + D(t)`` with ``D(t)`` the drift accumulated since the start."""
+    t = np.asarray(t_s, dtype=float)
+    h = np.maximum(float(altitude_m) - sink_rate_mps * t, 0.0)
+    total = _cumulative_integral(table, np.array(float(altitude_m)))
+    so_far = (total - _cumulative_integral(table, h)) / sink_rate_mps
+    return np.asarray(air_ne_m, dtype=float) - total / sink_rate_mps + so_far

@@ -1,0 +1,52 @@
+"""Wind-fixed frame, eqs. (199)-(201): drift from the wind table over the remaining descent."""
+
+import numpy as np
+import pytest
+
+from flightsw.guidance.params import GuidanceParams
+from flightsw.guidance.problem import GuidanceProblem, StartState, TargetState, WindTable
+from flightsw.guidance.solver import solve
+from flightsw.guidance.wind_frame import air_position_ne_m, drift_ne_m, ground_track_ne_m
+
+
+def test_constant_wind_drift_is_wind_times_descent_time():
+    table = WindTable([0.0], [3.0], [-2.0])
+    assert drift_ne_m(table, 1500.0, 5.0) == pytest.approx([900.0, -600.0])
+    assert air_position_ne_m([10.0, 20.0], table, 1500.0, 5.0) == pytest.approx([910.0, -580.0])
+
+
+def test_piecewise_linear_table_is_integrated_exactly_and_held_outside():
+    table = WindTable([100.0, 600.0], [2.0, 7.0], [0.0, 5.0])
+    # below 100 m the wind is held at 2/0, above 600 m at 7/5
+    h = np.linspace(0.0, 1000.0, 200001)
+    wn = np.interp(h, table.altitude_m, table.north_mps)
+    we = np.interp(h, table.altitude_m, table.east_mps)
+    trap = lambda w: float(np.sum(0.5 * (w[1:] + w[:-1]) * np.diff(h)))
+    assert drift_ne_m(table, 1000.0, 4.0) == pytest.approx([trap(wn) / 4.0, trap(we) / 4.0], rel=1e-9)
+    assert drift_ne_m(table, 350.0, 4.0)[0] == pytest.approx((2.0 * 100 + 0.5 * (2.0 + 4.5) * 250) / 4.0)
+
+
+def test_ground_track_velocity_is_air_velocity_plus_wind():
+    table = WindTable([0.0, 400.0, 1500.0], [1.0, 4.0, 8.0], [-1.0, 0.0, 3.0])
+    problem = GuidanceProblem(StartState(-2500.0, 1500.0, 2.0, 0.0), TargetState(0.0, 0.0, 0.3), 15.0,
+                              altitude_m=1500.0, sink_rate_mps=5.0, wind=table)
+    plan = solve(problem, GuidanceParams())
+    assert plan.status == "optimal"
+    t = plan.t_s
+    air_v = np.stack([np.gradient(plan.north_wf_m, t), np.gradient(plan.east_wf_m, t)], -1)
+    ground_v = np.stack([np.gradient(plan.north_m, t), np.gradient(plan.east_m, t)], -1)
+    h = 1500.0 - 5.0 * t
+    wind = np.stack([np.interp(h, table.altitude_m, table.north_mps), np.interp(h, table.altitude_m, table.east_mps)], -1)
+    assert np.max(np.abs(ground_v - air_v - wind)[5:-5]) < 0.05
+    assert (plan.north_m[0], plan.east_m[0]) == pytest.approx((-2500.0, 1500.0), abs=1e-6)
+    assert np.hypot(plan.north_m[-1], plan.east_m[-1]) < 0.05
+    # ground track helper agrees with the plan's ground arrays
+    g = ground_track_ne_m(t, np.stack([plan.north_wf_m, plan.east_wf_m], -1), table, 1500.0, 5.0)
+    assert np.allclose(g[:, 0], plan.north_m) and np.allclose(g[:, 1], plan.east_m)
+
+
+def test_wind_table_is_validated():
+    with pytest.raises(ValueError):
+        WindTable([0.0, 0.0], [1.0, 2.0], [0.0, 0.0])
+    with pytest.raises(ValueError):
+        GuidanceProblem(StartState(0, 0, 0), TargetState(0, 0, 0), 15.0, 300.0, wind=WindTable([0.0], [1.0], [0.0]))

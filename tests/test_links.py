@@ -1,0 +1,88 @@
+"""Link contracts: generated dialect matches its XML, wind tables, CAN E2E, list transfer."""
+
+import can
+import pytest
+
+from links.can import codec
+from links.deflection import LineDeflection, SymAsym, to_lines, to_sym_asym
+from links.mavlink import generate
+from links.mavlink.connection import dialect
+from links.mavlink.transfer import Complete, Failed, ListReceiver, Request
+from links.wind_table import WindTableError, parse_csv
+from tests.e2e.helpers import gcs, run
+
+HEADER = "altitude_m,wind_north_mps,wind_east_mps\n"
+
+
+def test_committed_dialect_matches_a_fresh_generation(tmp_path):
+    generate.generate(tmp_path / "parafoil.py")
+    assert (tmp_path / "parafoil.py").read_text() == generate.OUTPUT.read_text()
+
+
+@pytest.mark.parametrize("body, line, words", [
+    ("0,1,1\n0,2,2\n", 3, "duplicate altitude"),
+    ("0,1,1\n500,2,2\n300,1,1\n", 4, "altitudes must increase"),
+    ("0,1,1\n100,nan,1\n", 3, "not a finite number"),
+    ("0,1,1\n100,61,0\n", 3, "exceeds 60 m/s"),
+    ("0,1,1\n100,abc,0\n", 3, "is not a number"),
+])
+def test_malformed_tables_name_the_line(tmp_path, body, line, words):
+    path = tmp_path / "w.csv"
+    path.write_text(HEADER + body)
+    with pytest.raises(WindTableError, match=f"{path}:{line}: .*{words}"):
+        parse_csv(path)
+
+
+def test_empty_and_wrong_header_are_refused(tmp_path):
+    (tmp_path / "e.csv").write_text(HEADER)
+    with pytest.raises(WindTableError, match="empty"):
+        parse_csv(tmp_path / "e.csv")
+    (tmp_path / "h.csv").write_text("alt,n,e\n0,1,1\n")
+    with pytest.raises(WindTableError, match=r"h.csv:1: header"):
+        parse_csv(tmp_path / "h.csv")
+
+
+def test_upload_cli_refuses_a_malformed_file_naming_the_line(tmp_path):
+    (tmp_path / "bad.csv").write_text(HEADER + "0,1,1\n0,2,2\n")
+    result = run(gcs("upload-wind", str(tmp_path / "bad.csv"), "--target", "udpout:127.0.0.1:9"), tmp_path)
+    assert result.returncode == 2
+    assert "bad.csv:3" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_can_frame_round_trip_and_e2e_checks():
+    rx = codec.LineCommandReceiver()
+    first = codec.encode(LineDeflection(0.2, 0.7), 3, 42)
+    frame = rx.accept(first)
+    assert frame is not None and frame.frame_tag == 42
+    assert frame.lines.left == pytest.approx(0.2) and frame.lines.right == pytest.approx(0.7)
+    assert rx.accept(first) is None and rx.stale == 1  # repeated counter
+    corrupt = bytearray(codec.encode(LineDeflection(0.2, 0.7), 4, 43).data)
+    corrupt[2] ^= 0x01
+    assert rx.accept(can.Message(arbitration_id=first.arbitration_id, data=bytes(corrupt), is_extended_id=False)) is None
+    assert rx.bad_crc == 1
+    assert rx.accept(codec.encode(LineDeflection(0.0, 0.0), 4, 44)) is not None
+    assert rx.valid == 2
+
+
+def test_mixer_signs_and_saturation():
+    assert to_sym_asym(LineDeflection(0.1, 0.6)) == SymAsym(0.1, pytest.approx(0.5))
+    lines = to_lines(SymAsym(0.8, 0.5))  # asymmetric keeps priority
+    assert lines.right == pytest.approx(1.0) and lines.left == pytest.approx(0.5)
+    with pytest.raises(ValueError):
+        to_lines(SymAsym(float("nan"), 0.0))
+
+
+def test_receiver_rerequests_out_of_sequence_and_times_out():
+    rx = ListReceiver(max_items=10, item_timeout_s=0.5, max_rerequests=2)
+    peer = (255, 190)
+    assert rx.on_count(0.0, 7, 3, peer) == [Request(7, 0, peer)]
+    assert rx.on_item(0.1, 7, 0, "a", peer) == [Request(7, 1, peer)]
+    assert rx.on_item(0.2, 7, 2, "c", peer) == [Request(7, 1, peer)]  # out of sequence: ask again
+    assert rx.tick(0.8) == [Request(7, 1, peer)]
+    assert rx.on_item(0.9, 7, 1, "b", peer) == [Request(7, 2, peer)]
+    assert rx.on_item(1.0, 7, 2, "c", peer) == [Complete(7, ("a", "b", "c"), peer)]
+    assert rx.on_count(2.0, 8, 0, peer)[0].result == dialect.WIND_TABLE_ERROR_COUNT
+    rx.on_count(3.0, 9, 2, peer)
+    rx.tick(3.6), rx.tick(4.2)
+    failed = rx.tick(4.8)
+    assert isinstance(failed[0], Failed) and failed[0].result == dialect.WIND_TABLE_ERROR_TIMEOUT
