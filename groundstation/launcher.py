@@ -24,7 +24,7 @@ from links.can.bus import hub_channel
 from links.mavlink.connection import (COMPID_FSW, COMPID_GCS_LAUNCHER, SYSID_GCS, SYSID_VEHICLE, LinkError, dialect,
                                       generate_key, open_link, read_key, write_key)
 from links.mavlink.transfer import MissionKind, UploadError, WindTableKind, upload
-from links.recording import APPLICATION_ID
+from links.recording import write_blueprint_part
 from links import scenario as scenario_mod
 
 HUB_START_TIMEOUT_S = 15.0
@@ -226,7 +226,8 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
     if summary["sim_time_s"]:
         summary["sim_s_per_wall_s"] = round(summary["sim_time_s"] / wall_s, 2)
     if args.rrd:
-        parts = [str(work / p) for p in ("fsw.rrd", "sim.rrd") if (work / p).exists()]
+        write_blueprint_part(recording_id, str(work / "blueprint.rrd"))
+        parts = [str(work / p) for p in ("fsw.rrd", "sim.rrd", "blueprint.rrd") if (work / p).exists()]
         merged = subprocess.run([sys.executable, "-m", "rerun", "rrd", "merge", *parts, "-o", str(args.rrd)],
                                 capture_output=True, text=True, env=dict(os.environ, CI="1", RERUN_ANALYTICS="false"))
         if merged.returncode != 0:

@@ -39,3 +39,38 @@ def open_recording(role: str, recording_id: str, rrd_path: str | None, connect_u
     rec.set_sinks(*sinks)
     rec.log(f"/{role}", rr.TextLog(f"{role} joined recording {recording_id}"), static=True)
     return rec
+
+
+def default_blueprint():
+    """The default view of a flight: 3D flown and planned path, altitude, line commands, submode."""
+    import rerun.blueprint as rrb
+
+    whole_flight = rrb.VisibleTimeRange(TIMELINE, start=rrb.TimeRangeBoundary.infinite(),
+                                        end=rrb.TimeRangeBoundary.cursor_relative())
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Spatial3DView(name="flown and planned path (NED, m)", origin="/",
+                              contents=["/truth/position", "/fsw/nav/position", "/fsw/guidance/planned_path"],
+                              time_ranges=whole_flight),
+            rrb.Vertical(
+                rrb.TimeSeriesView(name="altitude (m)", contents=["/truth/altitude_m", "/fsw/nav/height_agl_m"]),
+                rrb.TimeSeriesView(name="lines (fraction of stroke)",
+                                   contents=["/fsw/control/line_left", "/fsw/control/line_right",
+                                             "/truth/winch_left", "/truth/winch_right"]),
+                rrb.TimeSeriesView(name="submode", contents=["/fsw/modes/submode"]),
+            ),
+            column_shares=[3, 2],
+        ),
+        collapse_panels=True,
+    )
+
+
+def write_blueprint_part(recording_id: str, rrd_path: str) -> None:
+    """A part file with the default blueprint and the NED view coordinates of the world."""
+    os.environ.setdefault("RERUN_ANALYTICS", "false")
+    import rerun as rr
+
+    rec = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id)
+    rec.save(rrd_path, default_blueprint=default_blueprint())
+    rec.log("/", rr.ViewCoordinates.FRD, static=True)  # x north, y east, z down
+    rec.flush()

@@ -51,3 +51,4 @@ def test_recording_holds_truth_and_fsw_on_sim_time(flight):
     assert any(e.startswith("/truth/") for e in entities), entities
     assert any(e.startswith("/fsw/") for e in entities), entities
     assert "sim_time" in timelines
+    assert [b.application_id for b in reader.blueprints()] == ["parafoil_stack"]  # the default blueprint
