@@ -26,19 +26,21 @@ class GncConfig:
     """PGUI runs every this many frames: 2.5 Hz at 25 Hz."""
 
     # --- vehicle knowledge used by guidance and control ---
-    airspeed_mps: float = 16.0
+    # defaults: the Space-Rider-class canopy at delta_s = 0 (simulator/vehicles/space_rider_class.toml
+    # trims to V 16.97 m/s, sink 4.37 m/s, 6.8 deg/s at full asymmetric deflection)
+    airspeed_mps: float = 16.4
     """Planning horizontal airspeed (m/s)."""
-    sink_mps: float = 4.5
+    sink_mps: float = 4.37
     """Planning vertical airspeed, positive down (m/s)."""
-    sink_per_hdr_m: float = 8.0
+    sink_per_hdr_m: float = 3.5
     """Extra sink per heading rate in a turn (m/s per rad/s), K_psidot of thesis eq. 50."""
-    hdr_per_delta_a_deg_s: float = 8.0
+    hdr_per_delta_a_deg_s: float = 6.8
     """Steady heading rate at full asymmetric deflection (deg/s): the inverse control gain."""
 
     # --- guidance (simple homing / energy management / final approach) ---
-    hdr_plan_deg_s: float = 6.0
+    hdr_plan_deg_s: float = 5.0
     """Turn rate the planner assumes (deg/s), below psidot_lim1 = 7 deg/s (thesis 4.4) for margin."""
-    hdr_loiter_deg_s: float = 4.0
+    hdr_loiter_deg_s: float = 3.5
     """Turn rate while losing height in energy management (deg/s)."""
     loiter_enter_radii: float = 1.0
     """Energy management starts within this many planning turn radii of the loiter orbit."""
@@ -54,14 +56,14 @@ class GncConfig:
     """DeltaHDG_ThrsT2FC: heading error allowed to enter final corrections (deg), thesis eq. 231."""
     h_flare_m: float = 10.0
     """Flare (full symmetric deflection) below this height (m)."""
-    lookahead_s: float = 4.0
+    lookahead_s: float = 8.0
     """Pure-pursuit look-ahead along the planned path (s of flight)."""
 
     # --- control (PCON) ---
-    k_heading_per_s: float = 0.5
+    k_heading_per_s: float = 0.25
     """Heading-loop gain (1/s): heading-rate command per sin(heading error); 2 / lookahead_s
     makes the pure-pursuit loop fly circles of the planned radius."""
-    hdr_max_deg_s: float = 8.0
+    hdr_max_deg_s: float = 6.8
     """Heading-rate command saturation (deg/s)."""
     delta_s_cruise: float = 0.0
     """Symmetric deflection in gliding flight, fraction of stroke."""

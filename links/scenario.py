@@ -8,7 +8,7 @@ Shipped scenarios live in groundstation/scenarios/ and are named by file stem
     name = "default"
     seed = 1                        # every random draw of the flight comes from it
     [vehicle]
-    model = "3dof"                  # a model the simulator's registry knows
+XX
     [start]
     north_m = -1000.0               # NED from the landing point (m)
     east_m = 0.0

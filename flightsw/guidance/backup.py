@@ -29,8 +29,10 @@ def precheck(start_ne_m, target_ne_m, airspeed_mps: float, maneuver_time_s: floa
     return t_vertical >= (1.0 - tr_max) * t_horizontal + margin_s, t_vertical, t_horizontal
 
 
-def point_to_target(start_ne_m, target_ne_m, heading_i_rad: float, airspeed_mps: float, rate_hz: float):
-    """Straight path from the start to the target at the airspeed, sampled at ``rate_hz``.
+def point_to_target(start_ne_m, target_ne_m, heading_i_rad: float, airspeed_mps: float, rate_hz: float,
+                    max_samples: int = 100_000):
+    """Straight path from the start to the target at the airspeed, sampled at ``rate_hz`` (more
+    coarsely only if that would take more than ``max_samples`` samples).
 
     Returns ``(t_s, north_m, east_m, heading_rad, path_time_s)``; the heading is the bearing to
     the target (the current heading if the start is on the target).
@@ -40,7 +42,7 @@ def point_to_target(start_ne_m, target_ne_m, heading_i_rad: float, airspeed_mps:
     d = float(np.hypot(*(pf - p0)))
     bearing = float(np.arctan2(pf[1] - p0[1], pf[0] - p0[0])) if d > 0.0 else float(heading_i_rad)
     path_time = d / float(airspeed_mps)
-    step = 1.0 / rate_hz
+    step = max(1.0 / rate_hz, path_time / max_samples)
     count = max(int(np.ceil(path_time / step - 1e-9)), 1)
     t = np.arange(count + 1, dtype=float) * step
     t[-1] = path_time

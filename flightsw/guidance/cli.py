@@ -19,7 +19,6 @@ import dataclasses
 import json
 import math
 import sys
-import time
 from typing import Any, Sequence, TextIO
 
 import numpy as np
@@ -168,9 +167,10 @@ def _json_params(plan: Plan) -> dict:
 
 
 def result_record(problem_id: Any, plan: Plan, step_s: float = 1.0) -> dict:
-    """The JSON result of one solved problem (path in the wind-fixed frame, rows [t_s, north_m, east_m])."""
+    """The JSON result of one solved problem: ``path`` in the wind-fixed frame, rows
+    ``[t_s, north_m, east_m]``; with a wind table also ``path_ground`` over the ground."""
     path = plan.path_samples(step_s, "wf")
-    return {
+    out = {
         "id": problem_id,
         "status": plan.status,
         "method": plan.method,
@@ -183,6 +183,11 @@ def result_record(problem_id: Any, plan: Plan, step_s: float = 1.0) -> dict:
         "drift_ne_m": list(plan.drift_ne_m),
         "path": [[round(float(t), 4), round(float(n), 4), round(float(e), 4)] for t, n, e in path],
     }
+    if plan.drift_ne_m != (0.0, 0.0):
+        # with a wind table: the same samples over the ground (NED, origin at the landing point)
+        out["path_ground"] = [[round(float(t), 4), round(float(n), 4), round(float(e), 4)]
+                              for t, n, e in plan.path_samples(step_s, "ground")]
+    return out
 
 
 def _solve_stream(lines: TextIO, out: TextIO, params: GuidanceParams, step_s: float) -> int:
@@ -256,6 +261,11 @@ def run_mc(cases: int, seed: int, params: GuidanceParams, reference: bool, out: 
         summary["family_reference"] = {"optimal": 100.0 * float(np.mean(fam == 0)),
                                        "suboptimal": 100.0 * float(np.mean(fam == 1)),
                                        "unacceptable": 100.0 * float(np.mean(fam == 2))}
+        for name, two in (("thesis_fminsearch_spo", False), ("thesis_fminsearch_tpo", True)):
+            cls = np.array([scenarios.thesis_local_search(p, params, two) for p in problems])
+            summary[name] = {"optimal": 100.0 * float(np.mean(cls == 0)),
+                             "suboptimal": 100.0 * float(np.mean(cls == 1)),
+                             "unacceptable": 100.0 * float(np.mean(cls == 2))}
     w = out.write
     w(f"parafoil-guidance mc: {cases} problems, seed {seed} (spreads: flightsw/guidance/scenarios.py)\n")
     w(f"{'mode':<6}{'optimal %':>11}{'sub-opt %':>11}{'not acc %':>11}{'backup %':>10}"
@@ -271,6 +281,10 @@ def run_mc(cases: int, seed: int, params: GuidanceParams, reference: bool, out: 
         f = summary["family_reference"]
         w(f"exhaustive scan of the thesis family (|psidot_f| <= {params.psidot_f_max_deg_s} deg/s): "
           f"optimal {f['optimal']:.1f} %, sub-optimal {f['suboptimal']:.1f} %, not acceptable {f['unacceptable']:.1f} %\n")
+        for name, label in (("thesis_fminsearch_spo", "SPO"), ("thesis_fminsearch_tpo", "TPO")):
+            f = summary[name]
+            w(f"thesis' local search (Nelder-Mead, 50 iterations, tau_f0 = pi/2 * distance), {label}: "
+              f"optimal {f['optimal']:.1f} %, sub-optimal {f['suboptimal']:.1f} %, not acceptable {f['unacceptable']:.1f} %\n")
     return summary
 
 

@@ -95,11 +95,13 @@ class CostTerms:
 
 def cost_terms(north_m, east_m, total_time_s, hdr_rad_s, path_heading_i_rad, path_heading_f_rad,
                heading_i_rad, heading_f_rad, maneuver_time_s: float, params: GuidanceParams,
-               zones: Sequence[NoFlyZone] = ()) -> CostTerms:
+               zones: Sequence[NoFlyZone] = (), zone_ne_m: tuple[np.ndarray, np.ndarray] | None = None) -> CostTerms:
     """Evaluate J (198) for paths ``(..., M)`` with heading rates ``(..., M-1)`` (rad/s).
 
     ``path_heading_i_rad``/``path_heading_f_rad`` are the path's own heading at its first and
     last node (eq. 187); ``heading_i_rad``/``heading_f_rad`` the boundary conditions.
+    ``zone_ne_m`` optionally gives the node positions in the frame of the no-fly zones (the
+    ground frame when there is wind); by default the path positions are used.
     """
     rate_deg = np.abs(np.asarray(hdr_rad_s)) / DEG
     over = rate_deg >= params.psidot_lim2_deg_s
@@ -108,7 +110,8 @@ def cost_terms(north_m, east_m, total_time_s, hdr_rad_s, path_heading_i_rad, pat
     dpsi_i = angle_difference_rad(path_heading_i_rad, heading_i_rad)
     dpsi_f = angle_difference_rad(path_heading_f_rad, heading_f_rad)
     if zones:
-        hit = inside_any_zone(north_m, east_m, zones).any(axis=-1)
+        zn, ze = zone_ne_m if zone_ne_m is not None else (north_m, east_m)
+        hit = inside_any_zone(zn, ze, zones).any(axis=-1)
     else:
         hit = np.zeros(np.shape(total_time_s), dtype=bool)
     time_err = np.asarray(total_time_s) - maneuver_time_s

@@ -342,9 +342,10 @@ def lengthened_paths(start_ne_m, start_heading_rad: float, end_ne_m, end_heading
     2. *initial extension*: a straight of length ``d`` along the start heading, then the Dubins
        shortest path to the end pose;
     3. *offset extension*: ``W(d)`` is ``d`` metres to the side of the approach line (both sides);
-    4. *bulges*: two Dubins legs through the middle pose of the shortest path pushed ``d`` to either
+    4. *wider turns*: the Dubins shortest path with radius ``radius_m + d`` (still a legal turn);
+    5. *bulges*: two Dubins legs through the middle pose of the shortest path pushed ``d`` to either
        side (continuous from the shortest length for the short, nearly closed geometries);
-    5. further two-leg families through ``W(d)`` ahead of the start (heading reversed), beside the
+    6. further two-leg families through ``W(d)`` ahead of the start (heading reversed), beside the
        start (both sides, same heading) and behind the target (heading reversed), for the rare
        geometries where the first families' ``L(d)`` jumps over the wanted length.
 
@@ -415,18 +416,31 @@ def lengthened_paths(start_ne_m, start_heading_rad: float, end_ne_m, end_heading
             return _concat(shortest_path(p0, h0, w, heading, radius_m), shortest_path(w, heading, p1, h1, radius_m))
         return f, b
 
-    side0 = np.array([-np.sin(h0), np.cos(h0)])
-    mn, me, mh = (float(x[0]) for x in base.sample(0.5 * base.length_m))
-    mid, mid_side = np.array([mn, me]), np.array([-np.sin(mh), np.cos(mh)])
-    families = [(fam_final, build_final), (fam_initial, build_initial), fam_offset(1.0), fam_offset(-1.0),
-                fam_via(mid, mid_side, mh), fam_via(mid, -mid_side, mh),   # bulge the shortest path
+    def fam_radius(d):
+        # a wider turn is a legal turn: the Dubins path with radius R + d
+        return shortest_length_m(p0, h0, p1, h1, radius_m + d)
 
-                fam_via(p0, u0, h0 + np.pi),            # fly ahead, turn back
-                fam_via(p0, side0, h0), fam_via(p0, -side0, h0),
-                fam_via(p1, -u1, h1 + np.pi)]           # overfly the target, come back to it
+    def build_radius(d):
+        return shortest_path(p0, h0, p1, h1, radius_m + d)
+
+    side0 = np.array([-np.sin(h0), np.cos(h0)])
+
+    def bulge(sign):
+        mn, me, mh = (float(x[0]) for x in base.sample(0.5 * base.length_m))
+        return fam_via(np.array([mn, me]), sign * np.array([-np.sin(mh), np.cos(mh)]), mh)
+
+    # built lazily, in order: the later ones only matter in rare geometries
+    families = [lambda: (fam_final, build_final), lambda: (fam_initial, build_initial),
+                lambda: fam_offset(1.0), lambda: fam_offset(-1.0),
+                lambda: (fam_radius, build_radius),                  # wider turns
+                lambda: bulge(1.0), lambda: bulge(-1.0),             # bulge the shortest path
+                lambda: fam_via(p0, u0, h0 + np.pi),                 # fly ahead, turn back
+                lambda: fam_via(p0, side0, h0), lambda: fam_via(p0, -side0, h0),
+                lambda: fam_via(p1, -u1, h1 + np.pi)]                # overfly the target, come back
     # scan denser near zero, where the Dubins distance varies fastest
     grid = d_max * np.linspace(0.0, 1.0, scan_points) ** 2
-    for length_fn, build in families:
+    for family in families:
+        length_fn, build = family()
         values = length_fn(grid) - length_m
         sign_change = np.nonzero((values[:-1] <= 0.0) & (values[1:] > 0.0)
                                  | (values[:-1] >= 0.0) & (values[1:] < 0.0))[0]

@@ -65,6 +65,7 @@ class GuidanceParams:
 
     # --- output ---
     plan_eval_hz: float = _p(2.0, "Hz", "rate at which the chosen analytic path is evaluated before linear resampling to the control rate (heading error of the resampling is below 0.01 deg at 10 deg/s)", low=0.0, low_open=True)
+    max_plan_samples: int = _p(100_000, "1", "cap on the samples of a plan (66 min at 25 Hz); only an absurdly long backup line is sampled more coarsely", low=100)
     control_rate_hz: float = _p(25.0, "Hz", "rate of the resampled heading and heading-rate sequences for the tracker (PGNC frame rate)", low=0.0, low_open=True)
 
     def __post_init__(self) -> None:

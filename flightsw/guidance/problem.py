@@ -81,7 +81,7 @@ class WindTable:
 
 @dataclass(frozen=True)
 class CircleZone:
-    """Circular no-fly zone: centre (north_m, east_m) and radius_m, in the frame of the plan."""
+    """Circular no-fly zone: centre (north_m, east_m) and radius_m, fixed to the ground (NED, LP origin)."""
 
     north_m: float
     east_m: float
@@ -96,7 +96,7 @@ class CircleZone:
 
 @dataclass(frozen=True)
 class PolygonZone:
-    """Polygonal no-fly zone: vertices ``((north_m, east_m), ...)``, at least three, either order."""
+    """Polygonal no-fly zone fixed to the ground: vertices ``((north_m, east_m), ...)``, three or more, either order."""
 
     vertices_ne_m: tuple[tuple[float, float], ...]
 
@@ -118,7 +118,8 @@ class GuidanceProblem:
     Give either ``maneuver_time_s`` (T_m, eq. 129) or ``altitude_m`` with ``sink_rate_mps``
     (then T_m = altitude / sink). A wind table needs the descent: ``sink_rate_mps`` and either
     ``altitude_m`` or ``maneuver_time_s``. ``nodes`` overrides ``GuidanceParams.nodes``.
-    No-fly zones are in the wind-fixed frame (the frame the plan is made in).
+    No-fly zones are fixed to the ground (NED, origin at the landing point): with a wind table
+    the plan's ground track is checked against them, without one the two frames coincide.
     """
 
     start: StartState

@@ -114,3 +114,41 @@ def family_reference(problem: GuidanceProblem, params: GuidanceParams, tau_point
     cls = classify(terms.time_error_s, terms.max_hdr_deg_s, terms.heading_error_i_rad,
                    terms.heading_error_f_rad, terms.nfz_hit, t_m, params)
     return int(cls.min())
+
+
+def thesis_local_search(problem: GuidanceProblem, params: GuidanceParams, two_parameter: bool,
+                        max_iterations: int = 50) -> int:
+    """Class reached by the thesis' own optimiser: Nelder-Mead (``fminsearch``) on J (198), at most
+    ``max_iterations`` iterations, from ``tau_f0 = (pi/2) * distance`` (182) and ``psidot_f0 = 0``.
+
+    A reference for what the root enumeration of the solver gains; classified like the solver's
+    candidates (evaluation grid, no wind). Returns 0 optimal, 1 sub-optimal, 2 not acceptable.
+    """
+    from scipy.optimize import minimize
+
+    v, t_m = problem.airspeed_mps, problem.maneuver_time
+    nodes = problem.nodes or params.nodes
+    u = dm.virtual_grid(nodes, params.oversample)
+    bases = dm.basis(u)[:2]
+    p0 = np.array([problem.start.north_m, problem.start.east_m])
+    pt = np.array([problem.target.north_m, problem.target.east_m])
+    pf_max = params.psidot_f_max_deg_s * DEG
+
+    def terms(x):
+        tau = float(x[0])
+        pf = float(np.clip(x[1], -pf_max, pf_max)) if two_parameter else 0.0
+        bc = dm.boundary_conditions(p0, problem.start.heading_rad, problem.start.heading_rate_rad_s, pt,
+                                    problem.target.heading_rad, pf, v)
+        traj = dm.evaluate(dm.coefficients(bc, tau), v, u, tau_f=tau, bases=bases)
+        return cost_terms(traj.north_m, traj.east_m, traj.total_time_s, traj.hdr_rad_s, traj.heading_rad[0],
+                          traj.heading_rad[-1], problem.start.heading_rad, problem.target.heading_rad, t_m,
+                          params, problem.no_fly_zones)
+
+    x0 = [0.5 * np.pi * float(np.hypot(*(pt - p0))) or t_m] + ([0.0] if two_parameter else [])
+    res = minimize(lambda x: float(terms(x).total), x0, method="Nelder-Mead",
+                   options={"maxiter": max_iterations, "xatol": 1e-3, "fatol": 1e-6,
+                            "initial_simplex": None if not two_parameter else
+                            np.array([x0, [x0[0] * 1.05, 0.0], [x0[0], 0.5 * pf_max]])})
+    t = terms(res.x)
+    return int(classify(t.time_error_s, t.max_hdr_deg_s, t.heading_error_i_rad, t.heading_error_f_rad,
+                        t.nfz_hit, t_m, params))

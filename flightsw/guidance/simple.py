@@ -106,7 +106,7 @@ class SimpleGuidance:
         if not nav.valid or inp.submode in (Submode.STANDBY, Submode.LANDED):
             return IDLE
         n, e, _ = nav.pos_ned_m
-        h_avail = max(nav.height_agl_m - c.h_flare_m, 0.0)
+        h_avail = max(nav.height_agl_m, 0.0)  # the flare glides on about as far as straight flight would
         drift_n, drift_e = wind_drift_ne_m(inp.wind_table, max(nav.height_agl_m, 0.0), c.sink_mps)
         aim = (-drift_n, -drift_e)
         chi_f = inp.approach_heading_rad
@@ -127,7 +127,7 @@ class SimpleGuidance:
         cross_m = -(n - aim[0]) * math.sin(chi_f) + (e - aim[1]) * math.cos(chi_f)
         on_final = (along_m < 0.0 and abs(cross_m) < ON_FINAL_CROSS_TRACK_M and -along_m > 0.9 * path.length_m
                     and abs(angle_diff_rad(nav.air_heading_rad, chi_f)) < math.radians(ON_FINAL_HDG_DEG))
-        if on_final or lookahead_m >= path.length_m:
+        if on_final or lookahead_m >= path.length_m or inp.submode in (Submode.FINAL, Submode.FLARE):
             ahead_m = along_m + lookahead_m
             target = (aim[0] + ahead_m * math.cos(chi_f), aim[1] + ahead_m * math.sin(chi_f))
         else:

@@ -44,6 +44,7 @@ The core is pure; the only clock read is ``time.perf_counter`` for ``Plan.solve_
 
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import dataclass
 
@@ -88,6 +89,19 @@ class _Context:
     problem: GuidanceProblem
 
 
+@functools.lru_cache(maxsize=32)
+def _grids(nodes: int, oversample: int) -> tuple[np.ndarray, ...]:
+    """Evaluation grid, node grid and their basis matrices (read-only, cached: pure functions of
+    the two integers)."""
+    u = dm.virtual_grid(nodes, oversample)
+    u_nodes = dm.virtual_grid(nodes, 1)
+    phi, dphi, _ = dm.basis(u)
+    out = (u, u_nodes, np.diff(phi, axis=0).T.copy(), np.diff(dm.basis(u_nodes)[0], axis=0).T.copy(), phi, dphi)
+    for arr in out:
+        arr.setflags(write=False)
+    return out
+
+
 def _context(problem: GuidanceProblem, params: GuidanceParams) -> _Context:
     nodes = problem.nodes if problem.nodes is not None else params.nodes
     start = np.array([problem.start.north_m, problem.start.east_m])
@@ -95,14 +109,11 @@ def _context(problem: GuidanceProblem, params: GuidanceParams) -> _Context:
         drift = drift_ne_m(problem.wind, problem.descent_altitude_m, float(problem.sink_rate_mps))
     else:
         drift = np.zeros(2)
-    u = dm.virtual_grid(nodes, params.oversample)
-    phi, dphi, _ = dm.basis(u)
-    u_nodes = dm.virtual_grid(nodes, 1)
+    u, u_nodes, chord_fine, chord_nodes, phi, dphi = _grids(nodes, params.oversample)
     return _Context(start + drift, problem.start.heading_rad, problem.start.heading_rate_rad_s,
                     np.array([problem.target.north_m, problem.target.east_m]), problem.target.heading_rad,
                     float(problem.airspeed_mps), problem.maneuver_time, problem.no_fly_zones, params,
-                    nodes, u, u_nodes, np.diff(phi, axis=0).T, np.diff(dm.basis(u_nodes)[0], axis=0).T,
-                    phi, dphi, drift, problem)
+                    nodes, u, u_nodes, chord_fine, chord_nodes, phi, dphi, drift, problem)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -111,10 +122,6 @@ def _context(problem: GuidanceProblem, params: GuidanceParams) -> _Context:
 
 def _bc(ctx: _Context, psidot_f) -> np.ndarray:
     return dm.boundary_conditions(ctx.p0, ctx.psi_i, ctx.r_i, ctx.pf, ctx.psi_f, psidot_f, ctx.v)
-
-
-def _time_error(ctx: _Context, bc: np.ndarray, tau) -> np.ndarray:
-    return dm.total_time_s(dm.coefficients(bc, tau), ctx.v, ctx.phi) - ctx.t_m
 
 
 def _roots(ctx: _Context, psidot_f: np.ndarray, tau_grid: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -191,19 +198,33 @@ def _evaluate(ctx: _Context, tau: np.ndarray, psidot_f: np.ndarray) -> _Candidat
     ok = np.isfinite(tau) & (tau > 0.0)
     tau, psidot_f = tau[ok], psidot_f[ok]
     # stable order (tau, psidot_f), duplicates (same root found twice) removed
-    key = np.round(tau, 6) * 1e3 + np.round(psidot_f / DEG, 6)
-    _, first = np.unique(key, return_index=True)
-    order = np.sort(first)
+    kt, kp = np.round(tau, 6), np.round(psidot_f / DEG, 9)
+    srt = np.lexsort((kp, kt))
+    dup = np.zeros(srt.size, dtype=bool)
+    dup[1:] = (kt[srt][1:] == kt[srt][:-1]) & (kp[srt][1:] == kp[srt][:-1])
+    order = np.sort(srt[~dup])
     tau, psidot_f = tau[order], psidot_f[order]
     bc = _bc(ctx, psidot_f)
     coef = dm.coefficients(bc, tau)
     traj = dm.evaluate(coef, ctx.v, ctx.u, tau_f=tau, bases=(ctx.phi, ctx.dphi))
+    zone_ne = None
+    if ctx.zones and ctx.problem.wind is not None:
+        g = _ground(ctx, traj.time_s, np.stack([traj.north_m, traj.east_m], -1))
+        zone_ne = (g[..., 0], g[..., 1])
     terms = cost_terms(traj.north_m, traj.east_m, traj.total_time_s, traj.hdr_rad_s,
                        traj.heading_rad[:, 0], traj.heading_rad[:, -1], ctx.psi_i, ctx.psi_f,
-                       ctx.t_m, ctx.params, ctx.zones)
+                       ctx.t_m, ctx.params, ctx.zones, zone_ne)
     cls = classify(terms.time_error_s, terms.max_hdr_deg_s, terms.heading_error_i_rad,
                    terms.heading_error_f_rad, terms.nfz_hit, ctx.t_m, ctx.params)
     return _Candidates(tau, psidot_f, cls, terms.total, terms.max_hdr_deg_s, traj)
+
+
+def _ground(ctx: _Context, t_s: np.ndarray, air_ne_m: np.ndarray) -> np.ndarray:
+    """Ground positions of air positions flown at plan times (identity without wind)."""
+    problem = ctx.problem
+    if problem.wind is None:
+        return air_ne_m
+    return ground_track_ne_m(t_s, air_ne_m, problem.wind, problem.descent_altitude_m, float(problem.sink_rate_mps))
 
 
 def _distance_to_previous(ctx: _Context, traj: dm.Trajectories, idx: np.ndarray, previous: Plan) -> np.ndarray:
@@ -306,8 +327,10 @@ def _merge(a: _Candidates, b: _Candidates) -> _Candidates:
 # plans
 
 
-def _time_base(path_time_s: float, rate_hz: float) -> np.ndarray:
-    step = 1.0 / rate_hz
+def _time_base(path_time_s: float, rate_hz: float, max_samples: int = 100_000) -> np.ndarray:
+    """Times 0, 1/rate, ..., path_time (the last step shorter); the step grows beyond 1/rate
+    only when more than ``max_samples`` samples would be needed (absurdly long backup lines)."""
+    step = max(1.0 / rate_hz, path_time_s / max_samples)
     count = max(int(np.ceil(path_time_s / step - 1e-9)), 1)
     t = np.arange(count + 1, dtype=float) * step
     t[-1] = path_time_s
@@ -329,14 +352,14 @@ def _unwrap(hdg: np.ndarray) -> np.ndarray:
 
 def _eval_times(path_time: float, params: GuidanceParams) -> np.ndarray:
     """Times at which the analytic path is evaluated before resampling to the control rate."""
-    return _time_base(path_time, min(params.plan_eval_hz, params.control_rate_hz))
+    return _time_base(path_time, min(params.plan_eval_hz, params.control_rate_hz), params.max_plan_samples)
 
 
 def _finish(ctx: _Context, method: str, t_eval: np.ndarray, n_eval: np.ndarray, e_eval: np.ndarray,
             hdg_eval: np.ndarray, path_time: float, params_out: dict, cost: float, fallback: bool,
             started: float, mode: str, flags: dict, nodes=None, status: str | None = None) -> Plan:
     """Resample an evaluated path to the control rate, classify it on that sequence, wrap it up."""
-    t = _time_base(path_time, ctx.params.control_rate_hz)
+    t = _time_base(path_time, ctx.params.control_rate_hz, ctx.params.max_plan_samples)
     if t_eval.size == t.size and np.array_equal(t_eval, t):
         n_wf, e_wf, hdg = n_eval, e_eval, _unwrap(hdg_eval)
     else:
@@ -346,19 +369,14 @@ def _finish(ctx: _Context, method: str, t_eval: np.ndarray, n_eval: np.ndarray, 
     hdr = _rates(t, hdg)
     max_rate = float(np.max(np.abs(hdr[:-1]))) / DEG if t.size > 2 else float(np.abs(hdr).max()) / DEG
     time_error = path_time - ctx.t_m
+    ground = _ground(ctx, t, np.stack([n_wf, e_wf], -1))
+    n_g, e_g = ground[:, 0], ground[:, 1]
     if status is None:
-        hit = bool(inside_any_zone(n_wf, e_wf, ctx.zones).any()) if ctx.zones else False
+        hit = bool(inside_any_zone(n_g, e_g, ctx.zones).any()) if ctx.zones else False
         err_i = (hdg[0] - ctx.psi_i + np.pi) % (2 * np.pi) - np.pi
         err_f = (hdg[-1] - ctx.psi_f + np.pi) % (2 * np.pi) - np.pi
         status = CLASSES[int(classify(time_error, max_rate, err_i, err_f, hit, ctx.t_m, ctx.params))]
         flags = dict(flags, nfz_hit=hit)
-    problem = ctx.problem
-    if problem.wind is not None:
-        ground = ground_track_ne_m(t, np.stack([n_wf, e_wf], -1), problem.wind, problem.descent_altitude_m,
-                                   float(problem.sink_rate_mps))
-        n_g, e_g = ground[:, 0], ground[:, 1]
-    else:
-        n_g, e_g = n_wf, e_wf
     node_kw = {}
     if nodes is not None:
         node_kw = dict(zip(("node_t_s", "node_north_wf_m", "node_east_wf_m", "node_hdg_rad", "node_hdr_rad_s"), nodes))
@@ -410,8 +428,10 @@ def _fallback_plan(ctx: _Context, started: float, mode: str, previous: Plan | No
         path_time = path.length_m / ctx.v
         t = _eval_times(path_time, p)
         n, e, hdg = path.sample(ctx.v * t)
-        if ctx.zones and inside_any_zone(n, e, ctx.zones).any():
-            continue
+        if ctx.zones:
+            g = _ground(ctx, t, np.stack([n, e], -1))
+            if inside_any_zone(g[:, 0], g[:, 1], ctx.zones).any():
+                continue
         out = {"radius_m": radius, "word": path.word,
                "segments": [[s.kind, s.length_m] for s in path.segments]}
         plan = _finish(ctx, "dubins", t, n, e, hdg, path_time, out, 0.0, True, started, mode, {})
@@ -429,7 +449,8 @@ def _fallback_plan(ctx: _Context, started: float, mode: str, previous: Plan | No
 
 
 def _backup_plan(ctx: _Context, started: float, mode: str, flags: dict) -> Plan:
-    t, n, e, hdg, path_time = point_to_target(ctx.p0, ctx.pf, ctx.psi_i, ctx.v, ctx.params.control_rate_hz)
+    t, n, e, hdg, path_time = point_to_target(ctx.p0, ctx.pf, ctx.psi_i, ctx.v, ctx.params.control_rate_hz,
+                                              ctx.params.max_plan_samples)
     return _finish(ctx, "point_to_target", t, n, e, hdg, path_time, {}, float("nan"), False, started, mode,
                    flags, status="backup")
 

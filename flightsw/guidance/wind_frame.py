@@ -59,11 +59,11 @@ def air_position_ne_m(ground_ne_m, table: WindTable, altitude_m: float, sink_rat
 
 
 def ground_track_ne_m(t_s, air_ne_m, table: WindTable, altitude_m: float, sink_rate_mps: float) -> np.ndarray:
-    """Ground positions (..., 2) of air positions ``air_ne_m`` (..., 2) flown at times ``t_s``.
+    """Ground positions (..., 2) of air positions ``air_ne_m`` (..., 2) flown at times ``t_s`` (...).
 
-    ``X(t) = X_a(t) - dX_W + D(t)`` with ``D(t)`` the drift accumulated since the start."""
+    ``X(t) = X_a(t) - dX_W + D(t)`` with ``D(t)`` the drift accumulated since the start, which
+    simplifies to ``X(t) = X_a(t) - F(h(t)) / V_va`` with ``F(h) = int_0^h W`` (the drift still
+    to come)."""
     t = np.asarray(t_s, dtype=float)
     h = np.maximum(float(altitude_m) - sink_rate_mps * t, 0.0)
-    total = _cumulative_integral(table, np.array(float(altitude_m)))
-    so_far = (total - _cumulative_integral(table, h)) / sink_rate_mps
-    return np.asarray(air_ne_m, dtype=float) - total / sink_rate_mps + so_far
+    return np.asarray(air_ne_m, dtype=float) - _cumulative_integral(table, h) / sink_rate_mps

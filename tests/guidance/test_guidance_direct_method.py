@@ -24,6 +24,9 @@ def test_coefficients_meet_all_twelve_boundary_conditions():
     scale = np.maximum(1.0, np.abs(bc))
     assert got.shape == bc.shape == (2000, 2, 6)
     assert np.max(np.abs(got - bc) / scale) < 1e-9
+    # and absolutely (m, m/s, m/s^2) over the tau_f the solver meets (about 0.05-4 T_m)
+    typical = tau <= 600.0
+    assert np.max(np.abs(got - bc)[typical]) < 1e-9
 
 
 def test_closed_form_equals_solving_system_155():

@@ -13,9 +13,50 @@ from flightsw.guidance.problem import (CircleZone, GuidanceProblem, PolygonZone,
                                        WindTable)
 from flightsw.guidance.solver import solve
 from flightsw.guidance.wind_frame import drift_ne_m
-from guidance_checks import DEG, independent_class, path_metrics, wrap
 
 P = GuidanceParams()
+DEG = math.pi / 180.0
+
+
+# --- independent checks of a returned plan, from the issue's definitions only: they read
+# nothing but the plan's sampled path (t, north, east in the wind-fixed frame) and the problem
+def wrap(a):
+    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
+
+
+def path_metrics(plan, step_s: float = 1.0) -> dict:
+    rows = plan.path_samples(step_s, "wf")
+    t, n, e = rows[:, 0], rows[:, 1], rows[:, 2]
+    dn, de = np.diff(n), np.diff(e)
+    chord_heading = np.arctan2(de, dn)
+    rates = wrap(np.diff(chord_heading)) / (0.5 * (np.diff(t)[1:] + np.diff(t)[:-1]))
+    return {
+        "t": t, "north": n, "east": e,
+        "start": (n[0], e[0]), "end": (n[-1], e[-1]),
+        "heading_first": chord_heading[0], "heading_last": chord_heading[-1],
+        "path_time": t[-1], "length": float(np.hypot(dn, de).sum()),
+        "max_rate_deg_s": float(np.max(np.abs(rates))) / DEG if rates.size else 0.0,
+    }
+
+
+def independent_class(plan, problem, air_start, tr_max=0.01, lim1=7.0, lim2=10.0, heading_tol_deg=20.0):
+    """Return (class, metrics, margin_ok). ``margin_ok`` is False when a figure sits so close to a
+    threshold that sampling differences could legitimately flip the class."""
+    m = path_metrics(plan)
+    t_m = problem.maneuver_time
+    tr = abs(m["path_time"] - t_m) / t_m
+    err_i = abs(wrap(m["heading_first"] - problem.start.heading_rad)) / DEG
+    err_f = abs(wrap(m["heading_last"] - problem.target.heading_rad)) / DEG
+    rate = m["max_rate_deg_s"]
+    if tr >= tr_max or rate >= lim2 or err_i > heading_tol_deg or err_f > heading_tol_deg:
+        cls = "unacceptable"
+    elif rate >= lim1:
+        cls = "suboptimal"
+    else:
+        cls = "optimal"
+    margin_ok = (abs(rate - lim1) > 0.3 and abs(rate - lim2) > 0.3 and abs(tr - tr_max) > 2e-4
+                 and abs(err_i - heading_tol_deg) > 2 and abs(err_f - heading_tol_deg) > 2)
+    return cls, m, margin_ok
 
 
 @pytest.mark.parametrize("mode", ["spo", "tpo", "auto"])
@@ -252,3 +293,24 @@ def test_replanning_a_fallback_plan_reproduces_it():
             assert max(jumps) < 1.0
             return
     raise AssertionError("no fallback problem in the sample")
+
+
+def test_tpo_finds_an_optimal_member_whenever_the_exhaustive_scan_has_one():
+    rng = np.random.default_rng(31)
+    found = 0
+    for _ in range(40):
+        problem = scenarios.random_problem(rng, "tpo")
+        if scenarios.family_reference(problem, P, tau_points=256, psidot_f_points=21) == 0:
+            found += 1
+            assert solve(problem, P).status == "optimal", problem
+    assert found >= 25
+
+
+def test_root_enumeration_beats_the_thesis_local_search():
+    rng = np.random.default_rng(32)
+    ours = theirs = 0
+    for _ in range(40):
+        problem = scenarios.random_problem(rng, "tpo")
+        ours += solve(problem, P).status == "optimal"
+        theirs += scenarios.thesis_local_search(problem, P, two_parameter=True) == 0
+    assert ours >= theirs + 5

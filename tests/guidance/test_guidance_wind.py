@@ -50,3 +50,20 @@ def test_wind_table_is_validated():
         WindTable([0.0, 0.0], [1.0, 2.0], [0.0, 0.0])
     with pytest.raises(ValueError):
         GuidanceProblem(StartState(0, 0, 0), TargetState(0, 0, 0), 15.0, 300.0, wind=WindTable([0.0], [1.0], [0.0]))
+
+
+def test_no_fly_zones_are_ground_fixed_when_there_is_wind():
+    table = WindTable([0.0], [4.0], [0.0])          # 4 m/s towards the north all the way down
+    base = GuidanceProblem(StartState(-3500.0, 600.0, 0.0, 0.0), TargetState(0.0, 0.0, 0.0), 15.0,
+                           altitude_m=1500.0, sink_rate_mps=5.0, wind=table)
+    free = solve(base, GuidanceParams())
+    # a zone on the free plan's ground track (not on its air track)
+    k = len(free.t_s) // 3
+    from flightsw.guidance.cost import inside_any_zone
+    from flightsw.guidance.problem import CircleZone
+    zone = CircleZone(float(free.north_m[k]), float(free.east_m[k]), 120.0)
+    assert inside_any_zone(free.north_m, free.east_m, [zone]).any()
+    plan = solve(GuidanceProblem(base.start, base.target, 15.0, altitude_m=1500.0, sink_rate_mps=5.0, wind=table,
+                                 no_fly_zones=(zone,)), GuidanceParams())
+    assert plan.status == "optimal"
+    assert not inside_any_zone(plan.north_m, plan.east_m, [zone]).any()
