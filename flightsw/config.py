@@ -17,6 +17,9 @@ class ConfigError(ValueError):
     """A configuration key is unknown, mistyped or out of range (the message names it)."""
 
 
+_MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "terminal_guidance"})
+
+
 @dataclass(frozen=True, slots=True)
 class GncConfig:
     # --- executive (thesis section 2.3) ---
@@ -45,11 +48,19 @@ class GncConfig:
     loiter_enter_radii: float = 1.0
     """Energy management starts within this many planning turn radii of the loiter orbit."""
     energy_margin_m: float = 1500.0
-    """ENEMNG ends (the approach is committed) when the air path the height still allows
-    exceeds the shortest approach path by no more than this (m): about one loiter orbit,
-    which the lengthened approach path then absorbs."""
+    """With the simple approach (``terminal_guidance = 0``) ENEMNG ends when the air path the
+    height still allows exceeds the shortest approach path by no more than this (m): about one
+    loiter orbit, which the lengthened approach path then absorbs."""
+    terminal_guidance: int = 1
+    """1: TERGUID flies the direct-method plan (thesis ch. 4 and 6); 0: the simple Dubins approach."""
     h_terguid_m: float = 1500.0
     """h_ThrsE2T: no terminal guidance above this height (m), thesis eq. 228."""
+    h_lim_e2t_m: float = 800.0
+    """h_LimE2T: TERGUID is forced below this height even without an optimal plan (m), eq. 229."""
+    opt_sol_cycles: int = 15
+    """OptSolCycles: PGUI cycles between plan recomputations in TERGUID (15 = 6 s), section 6.3."""
+    backup_trg_thrs: int = 25
+    """BackupTrgThrs: failed searches in a row before the Point-to-Target backup, section 6.3."""
     h_final_m: float = 400.0
     """h_ThrsT2FC: final corrections below this height (m), thesis eq. 230."""
     dhdg_final_deg: float = 10.0
@@ -82,10 +93,11 @@ class GncConfig:
             if f.name.startswith("delta_s"):
                 if not 0.0 <= value <= 1.0:
                     raise ConfigError(f"gnc.{f.name}: must be within [0, 1], got {value!r}")
-            elif value <= 0 and f.name != "sink_per_hdr_m":
+            elif value < 0 or (value == 0 and f.name not in _MAY_BE_ZERO):
                 raise ConfigError(f"gnc.{f.name}: must be positive, got {value!r}")
-        if not isinstance(self.guidance_divider, int):
-            raise ConfigError(f"gnc.guidance_divider: expected an integer, got {self.guidance_divider!r}")
+        for name in ("guidance_divider", "opt_sol_cycles", "backup_trg_thrs", "terminal_guidance"):
+            if not isinstance(getattr(self, name), int):
+                raise ConfigError(f"gnc.{name}: expected an integer, got {getattr(self, name)!r}")
 
     @property
     def frame_period_s(self) -> float:

@@ -13,6 +13,7 @@ from flightsw.config import GncConfig
 from flightsw.control.heading import NEUTRAL_OUTPUT, ControlInput, ControlOutput, HeadingControl
 from flightsw.executive import Executive, TaskSpec
 from flightsw.guidance.simple import IDLE, GuidanceInput, GuidanceOutput, SimpleGuidance
+from flightsw.guidance.terminal import NO_STATUS, TerminalGuidance
 from flightsw.modes.submode import ModeInput, Submode, SubmodeManager
 from flightsw.nav.passthrough import INVALID, NavInput, NavState, PassThroughNav
 from links.messages import GpsSample, ImuSample, LandingPoint, RadaltSample
@@ -56,6 +57,8 @@ class Pgnc:
         self.modes = SubmodeManager(self.config)
         self.guidance = SimpleGuidance(self.config)
         self.control = HeadingControl(self.config)
+        self.terminal = TerminalGuidance(self.config) if self.config.terminal_guidance else None
+        self.terminal_status = NO_STATUS
         self._in = FrameInputs(0.0)
         self._nav_state = INVALID
         self._guidance_out = IDLE
@@ -74,11 +77,19 @@ class Pgnc:
 
     def _run_modes(self) -> None:
         g = self._guidance_out
-        self.modes.update(ModeInput(self._nav_state, self._approach(), g.energy_excess_m, g.dist_to_aim_m))
+        self.modes.update(ModeInput(self._nav_state, self._approach(), g.energy_excess_m, g.dist_to_aim_m,
+                                    self.terminal_status.optimal_available))
 
     def _run_guidance(self) -> None:
-        self._guidance_out = self.guidance.update(
-            GuidanceInput(self._nav_state, self.modes.submode, self._approach(), self._in.wind_table))
+        inp = GuidanceInput(self._nav_state, self.modes.submode, self._approach(), self._in.wind_table)
+        mode, nav = inp.submode, inp.nav
+        if self.terminal is not None and mode == Submode.TERGUID:
+            self._guidance_out, self.terminal_status = self.terminal.update(inp)
+            return
+        self._guidance_out = self.guidance.update(inp)
+        if (self.terminal is not None and mode in (Submode.HOMING, Submode.ENEMNG) and nav.valid
+                and nav.height_agl_m <= self.config.h_terguid_m):
+            self.terminal_status = self.terminal.search_only(inp)
 
     def _run_control(self) -> None:
         self._control_out = self.control.update(ControlInput(self._nav_state, self.modes.submode, self._guidance_out))

@@ -4,7 +4,9 @@ Transitions (each condition a named GncConfig parameter):
 
     STANDBY  -> HOMING   navigation valid (GPS fix, IMU, landing point uploaded)
     HOMING   -> ENEMNG   within the loiter radius of the aim point
-    HOMING/ENEMNG -> TERGUID   air-path length left <= planned path + margin, below h_ThrsE2T
+    HOMING/ENEMNG -> TERGUID   below h_ThrsE2T with an optimal terminal plan, or forced below
+                         h_LimE2T (eqs. 228-229); with the simple approach instead: air-path
+                         length left <= planned path + margin
     TERGUID  -> FINAL    h <= h_ThrsT2FC and |heading - approach heading| <= DeltaHDG_ThrsT2FC
     any flying -> FLARE  h <= h_flare
     FLARE    -> LANDED   h <= h_landed
@@ -41,6 +43,8 @@ class ModeInput:
     """Air path available minus air path needed for the approach (m), from guidance; NaN if unknown."""
     dist_to_aim_m: float
     """Distance still to fly to the energy-management orbit (m), 0 when on it; from guidance."""
+    optimal_plan_available: bool = False
+    """The terminal guidance's last search found an optimal plan (section 6.2)."""
 
 
 def angle_diff_rad(a: float, b: float) -> float:
@@ -70,7 +74,11 @@ class SubmodeManager:
         elif mode == Submode.STANDBY:
             mode = Submode.HOMING
         elif mode in (Submode.HOMING, Submode.ENEMNG):
-            if h <= c.h_terguid_m and inp.energy_excess_m <= c.energy_margin_m:
+            if c.terminal_guidance:
+                enter = (h <= c.h_terguid_m and inp.optimal_plan_available) or h <= c.h_lim_e2t_m
+            else:
+                enter = h <= c.h_terguid_m and inp.energy_excess_m <= c.energy_margin_m
+            if enter:
                 mode = Submode.TERGUID
             elif mode == Submode.HOMING and inp.dist_to_aim_m <= 0.0:
                 mode = Submode.ENEMNG
