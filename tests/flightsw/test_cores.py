@@ -1,0 +1,109 @@
+"""Pure cores of the flight software: config, executive, submode manager, terminal guidance."""
+
+import math
+
+import pytest
+
+from flightsw.config import ConfigError, GncConfig
+from flightsw.executive import Executive, RealTimeClock, TaskSpec
+from flightsw.guidance.params import GuidanceParams
+from flightsw.guidance.simple import GuidanceInput
+from flightsw.guidance.terminal import TerminalGuidance
+from flightsw.modes.submode import ModeInput, Submode, SubmodeManager, angle_diff_rad
+from flightsw.nav.passthrough import NavState, quat_to_euler
+from links.wind_table import NO_TABLE
+
+
+def nav(h_m, heading_deg=0.0, north_m=-800.0, east_m=300.0, t_s=0.0):
+    return NavState(t_s, True, (north_m, east_m, -h_m), (16.0, 0.0, 4.4), (0.0, 0.0, math.radians(heading_deg)),
+                    (0.0, 0.0, 0.0), h_m, "radalt", (0.0, 0.0), math.radians(heading_deg))
+
+
+def test_config_rejects_unknown_mistyped_and_out_of_range_keys():
+    with pytest.raises(ConfigError, match="unknown key.*h_terguid"):
+        GncConfig.from_mapping({"h_terguid": 1500.0})
+    with pytest.raises(ConfigError, match="gnc.opt_sol_cycles: expected an integer"):
+        GncConfig.from_mapping({"opt_sol_cycles": 15.5})
+    with pytest.raises(ConfigError, match="gnc.sink_mps: must be positive"):
+        GncConfig.from_mapping({"sink_mps": -1.0})
+    assert GncConfig.from_mapping({"h_final_m": 300}).h_final_m == 300.0
+
+
+def test_executive_runs_tasks_on_their_divider_and_counts_overruns():
+    calls = []
+    ex = Executive((TaskSpec("fast", 1, 1.0), TaskSpec("slow", 10, 1.0)),
+                   {"fast": lambda: calls.append("fast"), "slow": lambda: calls.append("slow")}, frame_budget_ms=40.0)
+    for k in range(20):
+        ex.run_frame(k)
+    assert calls.count("fast") == 20 and calls.count("slow") == 2
+    ex.record_frame(1.0)
+    ex.record_frame(45.0)
+    ex.record_frame(1.0, late=True)
+    stats = ex.stats()
+    assert (stats.count, stats.overruns, stats.max_ms) == (3, 2, 45.0)
+
+
+def test_realtime_clock_advances_deadlines_by_the_period_not_from_now():
+    now = [100.0]
+    clock = RealTimeClock(0.04, now=lambda: now[0], sleep=lambda s: now.__setitem__(0, now[0] + s))
+    assert clock.wait_next() == (0, 0.0)
+    now[0] += 0.1  # a frame that ran 100 ms: the next two deadlines are already past
+    index, lateness = clock.wait_next()
+    assert index == 1 and lateness == pytest.approx(0.06)
+    assert clock.wait_next()[0] == 2 and clock.next_deadline == pytest.approx(100.12)
+
+
+def test_angle_difference_is_four_quadrant():
+    assert abs(angle_diff_rad(0.0, math.pi)) == pytest.approx(math.pi)
+    assert angle_diff_rad(math.radians(350), math.radians(10)) == pytest.approx(math.radians(-20))
+
+
+def test_quaternion_to_euler_round_trip():
+    from simulator.sensors.models import euler_to_quat
+
+    angles = (0.1, -0.2, 2.5)
+    assert quat_to_euler(euler_to_quat(*angles)) == pytest.approx(angles)
+
+
+def test_submode_transitions_follow_the_thesis_thresholds():
+    c = GncConfig()
+    m = SubmodeManager(c)
+
+    def step(h, optimal=False, heading_deg=0.0):
+        return m.update(ModeInput(nav(h, heading_deg), 0.0, 5000.0, 100.0, optimal))
+
+    assert step(1600) == Submode.HOMING
+    assert step(1600, optimal=True) == Submode.HOMING  # above h_ThrsE2T = 1500 m: no TERGUID
+    assert step(1490, optimal=True) == Submode.TERGUID
+    assert step(399, heading_deg=15.0) == Submode.TERGUID  # heading 15 deg off: no final corrections
+    assert step(399, heading_deg=8.0) == Submode.FINAL
+    assert step(9) == Submode.FLARE
+    assert step(0.4) == Submode.LANDED
+    forced = SubmodeManager(c)
+    forced.update(ModeInput(nav(1000), 0.0, 5000.0, 100.0, False))
+    assert forced.update(ModeInput(nav(790), 0.0, 5000.0, 100.0, False)) == Submode.TERGUID  # h_LimE2T
+
+
+def _inp(h, t_s):
+    return GuidanceInput(nav(h, heading_deg=30.0, t_s=t_s), Submode.TERGUID, 0.0, NO_TABLE)
+
+
+def test_terguid_recomputes_only_on_active_cycles():
+    tg = TerminalGuidance(GncConfig())
+    solved = []
+    for k in range(31):
+        _, status = tg.update(_inp(1400.0 - 1.7 * k, 0.4 * k))
+        solved.append(status.solve_ms > 0.0)
+        assert status.plan_status == "optimal"
+    assert [k for k, s in enumerate(solved) if s] == [0, 15, 30]  # PguiCycCounter == 1 every 15 cycles
+
+
+def test_terguid_counts_lost_solutions_and_falls_back_to_point_to_target():
+    c = GncConfig()
+    strict = GuidanceParams(psidot_lim1_deg_s=0.01, psidot_lim2_deg_s=0.02, use_fallback=False)
+    tg = TerminalGuidance(c, strict)
+    for k in range(c.backup_trg_thrs):
+        out, status = tg.update(_inp(1400.0, 0.4 * k))
+        assert status.solve_ms > 0.0  # searched on every cycle while the solution is lost
+    assert status.sol_lost_counter == c.backup_trg_thrs and status.backup_active
+    assert out.target_ne_m == pytest.approx((0.0, 0.0))  # straight at the landing point (no wind)
