@@ -18,10 +18,8 @@ import argparse
 import math
 import os
 import select
-import signal
 import sys
 import time
-import uuid
 from dataclasses import dataclass, field
 
 from flightsw.config import GncConfig
@@ -35,6 +33,7 @@ from links.mavlink.connection import (COMPID_FSW, SYSID_VEHICLE, LinkError, Sign
                                       open_link, read_key)
 from links.mavlink.transfer import Complete, Failed, ListReceiver, Request
 from links.messages import LandingPoint
+from links.process import add_bus_and_recording_arguments, stop_on_signals
 from links.recording import TIMELINE, open_recording
 from links.wind_table import MAX_LAYERS, NO_TABLE, WindLayer, WindTableError, make_table
 
@@ -323,14 +322,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--sensors", default="udpin:127.0.0.1:14600", help="sensor link URL (default %(default)s)")
     p.add_argument("--ground", default="udpin:127.0.0.1:14550", help="ground link URL (default %(default)s)")
     p.add_argument("--key", help="signing key file (parafoil-gcs keygen); without it the ground link is unsigned")
-    p.add_argument("--can-interface", default="remote", help="python-can interface (default %(default)s)")
-    p.add_argument("--can-channel", default="ws://127.0.0.1:54701/", help="python-can channel (default %(default)s)")
     mode = p.add_mutually_exclusive_group()
     mode.add_argument("--lockstep", action="store_true", default=True, help="one frame per simulator sample (default)")
     mode.add_argument("--realtime", action="store_true", help="frames on the monotonic clock at 25 Hz")
-    p.add_argument("--rrd", help="save this process's rerun log to this file")
-    p.add_argument("--rerun-connect", help="stream to a rerun viewer at this 127.0.0.1 gRPC URL")
-    p.add_argument("--recording-id", default=str(uuid.uuid4()), help="rerun recording id shared with the simulator")
+    add_bus_and_recording_arguments(p, "simulator")
     return p
 
 
@@ -342,11 +337,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"parafoil-fsw: {exc}", file=sys.stderr)
         return 2
 
-    def stop(signum, frame):  # noqa: ARG001
-        fsw.running = False
-
-    signal.signal(signal.SIGTERM, stop)
-    signal.signal(signal.SIGINT, stop)
+    stop_on_signals(lambda: setattr(fsw, "running", False))
     try:
         fsw.loop_realtime() if args.realtime else fsw.loop_lockstep()
     finally:

@@ -144,6 +144,7 @@ def build_parser() -> argparse.ArgumentParser:
     lp.add_argument("--rrd", help="write the merged rerun recording (truth and fsw) to this file")
     lp.add_argument("--rerun-connect", help="also stream to a rerun viewer at this 127.0.0.1 gRPC URL")
     lp.add_argument("--summary", help="write the flight summary JSON to this file")
+    lp.add_argument("--plot", help="draw the ground track and altitude to this PNG")
     lp.add_argument("--key", help="signing key file (default: a fresh key for this flight)")
     lp.add_argument("--seed", type=int, help="override the scenario's seed")
     lp.add_argument("--ground-port", type=int, help="UDP port of the flight software's ground link on 127.0.0.1, "

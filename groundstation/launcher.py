@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import shutil
 import signal
@@ -158,6 +159,8 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
         f"ground {ground_port} (attach with udpout:127.0.0.1:{ground_port}), CAN hub {hub_port}")
 
     status, state, touchdown_state, texts = None, None, None, []
+    track: list[tuple[float, float, float, float]] = []
+    modes: list[tuple[float, str]] = []
     last_progress = 0.0
     last_hb = 0.0
     while True:
@@ -170,10 +173,13 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
                 status = msg
             elif msg.get_type() == "STATUSTEXT":
                 texts.append(msg.text)
+                if msg.text.startswith("submode ") and state is not None:
+                    modes.append((state.time_usec / 1e6, msg.text.split()[1]))
                 say(f"  fsw: {msg.text}")
         while (msg := truth.recv_match(blocking=False)) is not None:
             if msg.get_type() == "PARAFOIL_SIM_STATE":
                 state = msg
+                track.append((msg.time_usec / 1e6, msg.north_m, msg.east_m, msg.altitude_m))
                 if msg.flags & dialect.PARAFOIL_SIM_FLAG_TOUCHDOWN and touchdown_state is None:
                     touchdown_state = msg
         if now - last_progress > PROGRESS_PERIOD_S and state is not None:
@@ -233,6 +239,9 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
         if merged.returncode != 0:
             raise LaunchError(f"rerun rrd merge failed: {merged.stderr.strip()[-300:]}")
         summary["rrd"] = str(args.rrd)
+    if args.plot:
+        plot_flight(Path(args.plot), scn, track, modes, touchdown)
+        summary["plot"] = str(args.plot)
     text = json.dumps(summary, indent=2)
     print(text)
     if args.summary:
@@ -241,3 +250,41 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
         print("parafoil-gcs launch: the flight ended without a touchdown", file=sys.stderr)
         return 1
     return 0
+
+
+def plot_flight(path: Path, scn, track, modes, touchdown) -> None:
+    """Ground track (north up) and altitude against time, with the submode changes marked."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ax_map, ax_alt) = plt.subplots(1, 2, figsize=(12, 5.5), gridspec_kw={"width_ratios": [1, 1.3]})
+    if track:
+        t, n, e, h = zip(*track)
+        ax_map.plot(e, n, color="tab:blue", lw=1.2, label="flown (truth)")
+        ax_map.plot(e[0], n[0], "o", color="tab:blue", label="start")
+        ax_alt.plot(t, h, color="tab:blue")
+    ax_map.plot(0, 0, "*", ms=14, color="tab:red", label="landing point")
+    hdg = scn.landing_point.approach_heading_rad
+    ax_map.annotate("", xy=(150 * math.sin(hdg), 150 * math.cos(hdg)), xytext=(0, 0),
+                    arrowprops={"arrowstyle": "->", "color": "tab:red"})
+    if touchdown:
+        ax_map.plot(touchdown["east_m"], touchdown["north_m"], "x", ms=10, color="k",
+                    label=f"touchdown, miss {touchdown['miss_m']:.1f} m")
+    ax_map.set_xlabel("east (m)")
+    ax_map.set_ylabel("north (m)")
+    ax_map.set_aspect("equal", adjustable="datalim")
+    ax_map.grid(alpha=0.3)
+    ax_map.legend(loc="best", fontsize=8)
+    ax_map.set_title(f"scenario {scn.name}: ground track")
+    for t_mode, name in modes:
+        ax_alt.axvline(t_mode, color="gray", lw=0.8, ls="--")
+        ax_alt.text(t_mode, ax_alt.get_ylim()[1], name, rotation=90, va="top", ha="right", fontsize=8)
+    ax_alt.set_xlabel("simulation time (s)")
+    ax_alt.set_ylabel("altitude above the landing point (m)")
+    ax_alt.grid(alpha=0.3)
+    ax_alt.set_title("altitude and submodes")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

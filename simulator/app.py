@@ -19,10 +19,8 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import signal
 import sys
 import time
-import uuid
 
 import numpy as np
 
@@ -32,6 +30,7 @@ from links.can.bus import CanBusError, CanConfig, open_bus
 from links.deflection import NEUTRAL, LineDeflection, to_sym_asym
 from links.mavlink import codec
 from links.mavlink.connection import COMPID_SIMULATOR, SYSID_SIMULATOR, LinkError, dialect, open_link
+from links.process import add_bus_and_recording_arguments, stop_on_signals
 from links.recording import TIMELINE, open_recording
 from links import scenario as scenario_mod
 from simulator.actuators.winch import WinchPair
@@ -247,12 +246,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, help="override the scenario's seed")
     p.add_argument("--sensors", default="udpout:127.0.0.1:14600", help="sensor link URL to the flight software")
     p.add_argument("--truth", help="truth link URL to the ground station, e.g. udpout:127.0.0.1:14650")
-    p.add_argument("--can-interface", default="remote", help="python-can interface (default %(default)s)")
-    p.add_argument("--can-channel", default="ws://127.0.0.1:54701/", help="python-can channel (default %(default)s)")
     p.add_argument("--realtime", action="store_true", help="run on the monotonic clock instead of lockstep")
-    p.add_argument("--rrd", help="save this process's rerun log to this file")
-    p.add_argument("--rerun-connect", help="stream to a rerun viewer at this 127.0.0.1 gRPC URL")
-    p.add_argument("--recording-id", default=str(uuid.uuid4()), help="rerun recording id shared with the flight software")
+    add_bus_and_recording_arguments(p, "flight software")
     return p
 
 
@@ -269,11 +264,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"parafoil-sim: {exc}", file=sys.stderr)
         return 2
 
-    def stop(signum, frame):  # noqa: ARG001
-        sim.running = False
-
-    signal.signal(signal.SIGTERM, stop)
-    signal.signal(signal.SIGINT, stop)
+    stop_on_signals(lambda: setattr(sim, "running", False))
     try:
         sim.run()
     except RuntimeError as exc:

@@ -18,7 +18,8 @@ SUMMARY_KEYS = {
 @pytest.fixture(scope="module")
 def flight(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("lockstep")
-    result = run(gcs("launch", "--summary", str(tmp / "summary.json"), "--rrd", str(tmp / "flight.rrd"), "--quiet"), tmp)
+    result = run(gcs("launch", "--summary", str(tmp / "summary.json"), "--rrd", str(tmp / "flight.rrd"),
+                     "--plot", str(tmp / "flight.png"), "--quiet"), tmp)
     return tmp, result
 
 
@@ -35,6 +36,8 @@ def test_default_flight_lands_within_100_m(flight):
     assert summary["wind_table"] == {"version": 1, "layers": 2}
     assert summary["can"]["bad_crc"] == 0
     assert project_processes() == []
+    png = (tmp / "flight.png").read_bytes()
+    assert png.startswith(b"\x89PNG") and len(png) > 20_000  # the ground track and altitude plot
 
 
 def test_recording_holds_truth_and_fsw_on_sim_time(flight):
