@@ -23,6 +23,8 @@ XX
     altitude_m = [0.0, 2000.0]
     north_mps = [0.0, 0.0]
     east_mps = [0.0, 0.0]
+    turbulence = "none"             # optional: none, light, moderate, severe (Dryden)
+    shear = true                    # optional: log shear below 300 m
     [wind_table]                    # what the ground uploads (may differ from the truth)
     version = 1
     altitude_m = [0.0, 2000.0]
@@ -47,11 +49,14 @@ _SCHEMA: dict[str, dict[str, type | tuple[type, ...]]] = {
     "vehicle": {"model": str},
     "start": {"north_m": float, "east_m": float, "altitude_m": float, "heading_deg": float},
     "landing_point": {"lat_deg": float, "lon_deg": float, "alt_m": float, "ground_wind_from_deg": float},
-    "wind_truth": {"altitude_m": list, "north_mps": list, "east_mps": list},
+    "wind_truth": {"altitude_m": list, "north_mps": list, "east_mps": list, "turbulence": str, "shear": bool},
     "wind_table": {"version": int, "altitude_m": list, "north_mps": list, "east_mps": list},
 }
 _TOP = {"name": str, "seed": int, "description": str, "realtime_duration_s": float}
 _OPTIONAL = {"description", "realtime_duration_s"}
+_OPTIONAL_IN = {"wind_truth": {"turbulence", "shear"}}
+TURBULENCE_LEVELS = ("none", "light", "moderate", "severe")
+"""Dryden turbulence intensities of MIL-F-8785C (W20 = 15/30/45 kt)."""
 
 
 class ScenarioError(ValueError):
@@ -72,6 +77,10 @@ class Scenario:
     truth_east_mps: tuple[float, ...]
     wind_table_version: int
     wind_table: tuple[WindLayer, ...]
+    turbulence: str = "none"
+    """Dryden turbulence intensity of the wind truth (none, light, moderate, severe)."""
+    shear: bool = True
+    """MIL-F-8785C log shear below 300 m, anchored at the truth profile there."""
     description: str = ""
     realtime_duration_s: float | None = None
     """In real time, stop the flight after this much flight (s); None flies to touchdown."""
@@ -97,6 +106,10 @@ def _number(path: Path, key: str, value: Any, kind: type) -> Any:
     if kind is int:
         if isinstance(value, bool) or not isinstance(value, int):
             raise ScenarioError(f"{path}: {key} must be an integer, got {value!r}")
+        return value
+    if kind is bool:
+        if not isinstance(value, bool):
+            raise ScenarioError(f"{path}: {key} must be true or false, got {value!r}")
         return value
     if kind is str:
         if not isinstance(value, str):
@@ -132,9 +145,13 @@ def load(name_or_path: str) -> Scenario:
     _check_keys(path, "the file", tables, _SCHEMA)
     values: dict[str, dict[str, Any]] = {}
     for section, schema in _SCHEMA.items():
-        _check_keys(path, f"[{section}]", tables[section], schema)
-        values[section] = {k: _number(path, f"{section}.{k}", tables[section][k], t) for k, t in schema.items()}
+        _check_keys(path, f"[{section}]", tables[section], schema, _OPTIONAL_IN.get(section, set()))
+        values[section] = {k: _number(path, f"{section}.{k}", tables[section][k], t) for k, t in schema.items()
+                           if k in tables[section]}
     truth, table = values["wind_truth"], values["wind_table"]
+    turbulence = truth.get("turbulence", "none")
+    if turbulence not in TURBULENCE_LEVELS:
+        raise ScenarioError(f"{path}: wind_truth.turbulence {turbulence!r} is not one of {', '.join(TURBULENCE_LEVELS)}")
     for section, arrays in (("wind_truth", truth), ("wind_table", table)):
         lengths = {len(arrays["altitude_m"]), len(arrays["north_mps"]), len(arrays["east_mps"])}
         if len(lengths) != 1:
@@ -162,6 +179,7 @@ def load(name_or_path: str) -> Scenario:
         start_heading_deg=start["heading_deg"], landing_point=landing_point,
         truth_altitude_m=truth["altitude_m"], truth_north_mps=truth["north_mps"], truth_east_mps=truth["east_mps"],
         wind_table_version=table["version"], wind_table=layers,
+        turbulence=turbulence, shear=truth.get("shear", True),
         description=_number(path, "description", top.get("description", ""), str),
         realtime_duration_s=None if duration is None else _number(path, "realtime_duration_s", duration, float),
     )

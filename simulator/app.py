@@ -36,7 +36,7 @@ from links import scenario as scenario_mod
 from simulator.actuators.winch import WinchPair
 from simulator.dynamics.protocol import StartState
 from simulator.environment.atmosphere import density_kgpm3
-from simulator.environment.wind import WindProfile
+from simulator.environment.wind import WindProfile, WindTruth
 from simulator.sensors.models import RADALT_MAX_RANGE_M, SensorSuite
 
 FRAME_HZ = 25.0
@@ -71,11 +71,13 @@ class Simulator:
         self.args = args
         self.scn = scenario_mod.load(args.scenario)
         self.dt_s = 1.0 / FRAME_HZ
-        self.rng = np.random.default_rng(self.scn.seed if args.seed is None else args.seed)
+        seed = self.scn.seed if args.seed is None else args.seed
+        sensor_seed, gust_seed = np.random.SeedSequence(seed).spawn(2)  # independent streams, one seed
         self.model = make_vehicle(self.scn.model)
-        self.wind = WindProfile(np.array(self.scn.truth_altitude_m), np.array(self.scn.truth_north_mps),
-                                np.array(self.scn.truth_east_mps))
-        self.sensors_model = SensorSuite(self.scn.landing_point, self.rng)
+        profile = WindProfile(np.array(self.scn.truth_altitude_m), np.array(self.scn.truth_north_mps),
+                              np.array(self.scn.truth_east_mps))
+        self.wind = WindTruth(profile, self.scn.turbulence, np.random.default_rng(gust_seed), shear=self.scn.shear)
+        self.sensors_model = SensorSuite(self.scn.landing_point, np.random.default_rng(sensor_seed))
         self.winches = WinchPair()
         self.rx = can_codec.LineCommandReceiver()
         self.command = NEUTRAL
@@ -94,7 +96,7 @@ class Simulator:
         # sample times: simulation time in lockstep; the shared monotonic clock in real time
         self.stamp_offset_s = time.monotonic() if args.realtime else 0.0
         self.say(f"scenario {self.scn.name}: {self.model.name} model, "
-                 f"{'real time' if args.realtime else 'lockstep'}, seed {self.scn.seed}")
+                 f"{'real time' if args.realtime else 'lockstep'}, seed {seed}, turbulence {self.scn.turbulence}")
 
     def say(self, text: str) -> None:
         print(f"[sim] {text}", flush=True)

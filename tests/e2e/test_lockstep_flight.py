@@ -55,3 +55,16 @@ def test_recording_holds_truth_and_fsw_on_sim_time(flight):
     assert any(e.startswith("/fsw/") for e in entities), entities
     assert "sim_time" in timelines
     assert [b.application_id for b in reader.blueprints()] == ["parafoil_stack"]  # the default blueprint
+
+
+def test_a_turbulent_flight_replays_bit_for_bit_from_its_seed(tmp_path):
+    touchdowns = []
+    for run_index, seed in enumerate((11, 11, 12)):
+        summary = tmp_path / f"s{run_index}.json"
+        result = run(gcs("launch", "--scenario", "windy", "--seed", str(seed), "--summary", str(summary), "--quiet"),
+                     tmp_path)
+        assert result.returncode == 0, result.stderr
+        touchdowns.append(json.loads(summary.read_text())["touchdown"])
+    assert touchdowns[0] == touchdowns[1]
+    assert touchdowns[0] != touchdowns[2]  # another seed, other gusts and sensor noise
+    assert touchdowns[0]["miss_m"] < 150.0  # light turbulence, 1 m/s wind-knowledge error
