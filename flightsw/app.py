@@ -181,6 +181,8 @@ class FlightSoftware:
         status = dialect.MAV_STATE_STANDBY if self.submode in (Submode.STANDBY, Submode.LANDED) else dialect.MAV_STATE_ACTIVE
         self.ground.mav.heartbeat_send(dialect.MAV_TYPE_PARAFOIL, dialect.MAV_AUTOPILOT_GENERIC, base,
                                        int(self.submode), status)
+        if self.last_outputs is None:  # no frames yet: still tell the ground what is loaded
+            self.send_status(None, 0.0)
 
     # ------------------------------------------------------------------ sensors and frames
 
@@ -235,15 +237,22 @@ class FlightSoftware:
             roll, pitch, yaw = nav.euler_rad
             p, q, r = nav.omega_body_rad_s
             mav.attitude_send(boot_ms, roll, pitch, yaw, p, q, r)
+        self.send_status(out, t_s)
+
+    def send_status(self, out: FrameOutputs | None, t_s: float) -> None:
+        """PARAFOIL_STATUS: with the frame's outputs, or (before the first frame) the bare state."""
         stats = self.pgnc.executive.stats()
-        g, c = out.guidance, out.control
-        hdg_cmd = math.degrees(g.hdg_cmd_rad) if math.isfinite(g.hdg_cmd_rad) else float("nan")
-        mav.parafoil_status_send(int(t_s * 1e6), stats.count, stats.overruns, stats.p50_ms, stats.p99_ms, stats.max_ms,
-                                 self.wind_table.version, len(self.wind_table.layers), int(out.submode),
-                                 int(self.landing_point is not None), hdg_cmd, math.degrees(c.hdr_cmd_rad_s),
-                                 c.lines.left, c.lines.right,
-                                 self.signing.unsigned_refused if self.signing else 0,
-                                 self.signing.badsig_refused if self.signing else 0)
+        hdg_cmd = hdr_cmd = float("nan")
+        left = right = 0.0
+        if out is not None:
+            g, c = out.guidance, out.control
+            hdg_cmd = math.degrees(g.hdg_cmd_rad) if math.isfinite(g.hdg_cmd_rad) else float("nan")
+            hdr_cmd, left, right = math.degrees(c.hdr_cmd_rad_s), c.lines.left, c.lines.right
+        self.ground.mav.parafoil_status_send(
+            int(t_s * 1e6), stats.count, stats.overruns, stats.p50_ms, stats.p99_ms, stats.max_ms,
+            self.wind_table.version, len(self.wind_table.layers), int(self.submode), int(self.landing_point is not None),
+            hdg_cmd, hdr_cmd, left, right, self.signing.unsigned_refused if self.signing else 0,
+            self.signing.badsig_refused if self.signing else 0)
 
     def log_rerun(self, out: FrameOutputs, t_s: float) -> None:
         import rerun as rr

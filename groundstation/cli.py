@@ -2,6 +2,7 @@
 
     parafoil-gcs launch [--scenario NAME|FILE] [--realtime] [--rrd FILE] [--summary FILE]
     parafoil-gcs upload-wind FILE --target URL --key FILE [--version N]
+    parafoil-gcs upload-landing --target URL --key FILE (--scenario NAME | --lat --lon --alt --approach)
     parafoil-gcs monitor --target URL [--duration S]
     parafoil-gcs keygen FILE [--force]
 
@@ -19,7 +20,9 @@ from pathlib import Path
 
 from links.mavlink.connection import (COMPID_GCS_MONITOR, COMPID_GCS_UPLOADER, COMPID_FSW, SYSID_GCS, SYSID_VEHICLE,
                                       LinkError, dialect, generate_key, open_link, read_key, write_key)
-from links.mavlink.transfer import UploadError, WindTableKind, upload
+from links import scenario as scenario_mod
+from links.mavlink.transfer import MissionKind, UploadError, WindTableKind, upload
+from links.messages import LandingPoint
 from links.wind_table import WindTableError, parse_csv
 
 STATUS_WAIT_S = 5.0
@@ -77,6 +80,32 @@ def cmd_upload_wind(args: argparse.Namespace) -> int:
         conn.close()
     print(f"wind table v{version} ({len(layers)} layers) accepted in {result.round_trip_s * 1e3:.1f} ms"
           f" ({result.retries} retries)")
+    return 0
+
+
+def cmd_upload_landing(args: argparse.Namespace) -> int:
+    try:
+        if args.scenario:
+            landing_point = scenario_mod.load(args.scenario).landing_point
+        else:
+            missing = [f"--{k}" for k in ("lat", "lon", "alt", "approach") if getattr(args, k) is None]
+            if missing:
+                raise ValueError(f"give --scenario, or all of --lat --lon --alt --approach (missing {' '.join(missing)})")
+            landing_point = LandingPoint(args.lat, args.lon, args.alt, args.approach % 360.0)
+        conn = _ground_link(args.target, args.key, COMPID_GCS_UPLOADER)
+    except (scenario_mod.ScenarioError, ValueError, LinkError) as exc:
+        print(f"parafoil-gcs upload-landing: {exc}", file=sys.stderr)
+        return 2
+    try:
+        result = upload(conn, MissionKind(), (SYSID_VEHICLE, COMPID_FSW), 0, [landing_point],
+                        on_text=lambda text: print(f"vehicle: {text}", file=sys.stderr))
+    except UploadError as exc:
+        print(f"parafoil-gcs upload-landing: {exc}", file=sys.stderr)
+        return 1
+    finally:
+        conn.close()
+    print(f"landing point {landing_point.lat_deg:.6f}, {landing_point.lon_deg:.6f}, {landing_point.alt_m:.1f} m,"
+          f" approach {landing_point.approach_heading_deg:.0f} deg accepted in {result.round_trip_s * 1e3:.1f} ms")
     return 0
 
 
@@ -160,6 +189,16 @@ def build_parser() -> argparse.ArgumentParser:
     up.add_argument("--key", help="signing key file (without it the upload is unsigned and a signed vehicle refuses it)")
     up.add_argument("--version", type=int, help="table version (default: the active version + 1)")
     up.set_defaults(func=cmd_upload_wind)
+
+    ul = sub.add_parser("upload-landing", help="upload the landing point and approach heading (signed)")
+    ul.add_argument("--target", required=True, help="the flight software's ground link, e.g. udpout:127.0.0.1:14550")
+    ul.add_argument("--key", help="signing key file")
+    ul.add_argument("--scenario", help="take the landing point from this scenario (name or .toml)")
+    ul.add_argument("--lat", type=float, help="latitude (deg, WGS-84)")
+    ul.add_argument("--lon", type=float, help="longitude (deg, WGS-84)")
+    ul.add_argument("--alt", type=float, help="altitude above mean sea level (m)")
+    ul.add_argument("--approach", type=float, help="approach heading, the direction the ground wind blows from (deg)")
+    ul.set_defaults(func=cmd_upload_landing)
 
     mo = sub.add_parser("monitor", help="a live status line from the flight software")
     mo.add_argument("--target", required=True, help="the flight software's ground link, e.g. udpout:127.0.0.1:14550")
