@@ -15,7 +15,8 @@ from flightsw.executive import Executive, TaskSpec
 from flightsw.guidance.simple import IDLE, GuidanceInput, GuidanceOutput, SimpleGuidance
 from flightsw.guidance.terminal import NO_STATUS, TerminalGuidance
 from flightsw.modes.submode import ModeInput, Submode, SubmodeManager
-from flightsw.nav.passthrough import INVALID, NavInput, NavState, PassThroughNav
+from flightsw.nav.passthrough import NavInput, PassThroughNav
+from links.messages import INVALID, NavState
 from links.messages import GpsSample, ImuSample, LandingPoint, RadaltSample
 from links.wind_table import NO_TABLE, WindTable
 

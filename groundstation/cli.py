@@ -13,7 +13,6 @@ input, 1 for a failed operation, 0 for success.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from pathlib import Path

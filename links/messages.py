@@ -1,7 +1,10 @@
 """Typed samples and states shared by the processes, with unit and frame per field.
 
 The simulator produces the sensor samples, the MAVLink codec (links/mavlink/codec.py)
-carries them, and the flight software's navigation consumes them. Sample times are
+carries them, and the flight software's navigation consumes them and produces the
+navigation state (sent to the ground as GLOBAL_POSITION_INT and ATTITUDE). The line command
+is links.can.codec.LineCommandFrame; the flight-software status is the dialect's
+PARAFOIL_STATUS (links/mavlink/parafoil.xml, units per field). Sample times are
 seconds of simulation time in lockstep and of the monotonic clock in real time.
 """
 
@@ -46,15 +49,6 @@ class RadaltSample:
 
 
 @dataclass(frozen=True, slots=True)
-class LineCommand:
-    """One frame's output to the winches: fractions of maximum stroke, [0, 1]."""
-
-    t_s: float
-    left: float
-    right: float
-
-
-@dataclass(frozen=True, slots=True)
 class LandingPoint:
     """Landing point (geodetic, WGS-84), origin of the local NED frame, and approach heading.
 
@@ -77,3 +71,29 @@ class LandingPoint:
     @property
     def approach_heading_rad(self) -> float:
         return math.radians(self.approach_heading_deg)
+
+
+@dataclass(frozen=True, slots=True)
+class NavState:
+    t_s: float
+    valid: bool
+    """False until a 3D GPS fix, an IMU sample and a landing point are all available."""
+    pos_ned_m: tuple[float, float, float]
+    """Position, NED, origin at the landing point (m)."""
+    v_ned_mps: tuple[float, float, float]
+    """Ground velocity, NED (m/s)."""
+    euler_rad: tuple[float, float, float]
+    """Roll, pitch, yaw (rad)."""
+    omega_body_rad_s: tuple[float, float, float]
+    height_agl_m: float
+    """Height above the landing point's ground (m)."""
+    height_source: str
+    """'radalt' or 'gps'."""
+    wind_ne_mps: tuple[float, float]
+    """Wind at the current height from the uplinked table (m/s)."""
+    air_heading_rad: float
+    """Heading of the air velocity (rad from north); equals yaw with no sideslip."""
+
+
+INVALID = NavState(0.0, False, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
+                   float("nan"), "none", (0.0, 0.0), 0.0)

@@ -27,7 +27,7 @@ import numpy as np
 
 from links.can import codec as can_codec
 from links.can.bus import CanBusError, CanConfig, open_bus
-from links.deflection import NEUTRAL, LineDeflection, to_sym_asym
+from links.deflection import NEUTRAL, to_sym_asym
 from links.mavlink import codec
 from links.mavlink.connection import COMPID_SIMULATOR, SYSID_SIMULATOR, LinkError, dialect, open_link
 from links.process import add_bus_and_recording_arguments, stop_on_signals

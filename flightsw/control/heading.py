@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from flightsw.config import GncConfig
 from flightsw.guidance.simple import GuidanceOutput
 from flightsw.modes.submode import Submode, angle_diff_rad
-from flightsw.nav.passthrough import NavState
+from links.messages import NavState
 from links.deflection import NEUTRAL, LineDeflection, SymAsym, to_lines
 
 

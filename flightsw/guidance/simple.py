@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from flightsw.config import GncConfig
 from flightsw.guidance.dubins import lengthened_path, shortest_path
 from flightsw.modes.submode import Submode, angle_diff_rad
-from flightsw.nav.passthrough import NavState
+from links.messages import NavState
 from links.wind_table import WindTable
 
 DRIFT_STEP_M = 25.0

@@ -22,8 +22,7 @@ from flightsw.guidance.plan import Plan
 from flightsw.guidance.problem import GuidanceProblem, StartState, TargetState, WindTable
 from flightsw.guidance.simple import GuidanceInput, GuidanceOutput, wind_drift_ne_m
 from flightsw.guidance.solver import solve
-from flightsw.modes.submode import Submode
-from flightsw.nav.passthrough import NavState
+from links.messages import NavState
 from links.wind_table import WindTable as UplinkedTable
 
 ACCEPTED = ("optimal", "suboptimal")

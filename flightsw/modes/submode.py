@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from enum import IntEnum
 
 from flightsw.config import GncConfig
-from flightsw.nav.passthrough import NavState
+from links.messages import NavState
 from links.mavlink.connection import dialect
 
 

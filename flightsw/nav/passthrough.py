@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass
 
 from links.geodesy import geodetic_to_ned
-from links.messages import GpsSample, ImuSample, LandingPoint, RadaltSample
+from links.messages import INVALID, GpsSample, ImuSample, LandingPoint, NavState, RadaltSample
 from links.wind_table import WindTable
 
 
@@ -25,32 +25,6 @@ class NavInput:
     radalt: RadaltSample | None
     landing_point: LandingPoint | None
     wind_table: WindTable
-
-
-@dataclass(frozen=True, slots=True)
-class NavState:
-    t_s: float
-    valid: bool
-    """False until a 3D GPS fix, an IMU sample and a landing point are all available."""
-    pos_ned_m: tuple[float, float, float]
-    """Position, NED, origin at the landing point (m)."""
-    v_ned_mps: tuple[float, float, float]
-    """Ground velocity, NED (m/s)."""
-    euler_rad: tuple[float, float, float]
-    """Roll, pitch, yaw (rad)."""
-    omega_body_rad_s: tuple[float, float, float]
-    height_agl_m: float
-    """Height above the landing point's ground (m)."""
-    height_source: str
-    """'radalt' or 'gps'."""
-    wind_ne_mps: tuple[float, float]
-    """Wind at the current height from the uplinked table (m/s)."""
-    air_heading_rad: float
-    """Heading of the air velocity (rad from north); equals yaw with no sideslip."""
-
-
-INVALID = NavState(0.0, False, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
-                   float("nan"), "none", (0.0, 0.0), 0.0)
 
 
 def quat_to_euler(q_wxyz: tuple[float, float, float, float]) -> tuple[float, float, float]:

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import math
 
-from links.mavlink.connection import dialect
 from links.messages import GpsSample, ImuSample, RadaltSample
 
 HIL_SENSOR_UPDATED = 0b1_1111_1111_1111  # accel, gyro, mag, abs/diff pressure, alt, temperature

@@ -10,7 +10,8 @@ from flightsw.guidance.params import GuidanceParams
 from flightsw.guidance.simple import GuidanceInput
 from flightsw.guidance.terminal import TerminalGuidance
 from flightsw.modes.submode import ModeInput, Submode, SubmodeManager, angle_diff_rad
-from flightsw.nav.passthrough import NavState, quat_to_euler
+from flightsw.nav.passthrough import quat_to_euler
+from links.messages import NavState
 from links.wind_table import NO_TABLE
 
 
