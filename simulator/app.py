@@ -11,7 +11,8 @@ tagged k, re-sending the samples if the flight software is slow to answer, then 
 one frame. Real time: frames on monotonic deadlines, the newest valid command applies.
 With no valid command for ``COMMAND_TIMEOUT_S`` of simulated time the winches go to neutral.
 
-Subcommand ``parafoil-sim envelope`` draws the command domain of a vehicle (thesis Fig. 3-2).
+Subcommands: ``parafoil-sim envelope`` draws the command domain of a vehicle (thesis Fig.
+3-2); ``parafoil-sim linearize`` prints the analytical and numerical linear models (Table 5).
 """
 
 from __future__ import annotations
@@ -243,7 +244,8 @@ class Simulator:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="parafoil-sim", description="Parafoil simulator process (vehicle, wind, sensors, winches).")
+    p = argparse.ArgumentParser(prog="parafoil-sim", description="Parafoil simulator process (vehicle, wind, sensors, winches). "
+                                "Also: 'parafoil-sim envelope --help', 'parafoil-sim linearize --help'.")
     p.add_argument("--scenario", default="default", help="shipped scenario name or .toml path (default %(default)s)")
     p.add_argument("--seed", type=int, help="override the scenario's seed")
     p.add_argument("--sensors", default="udpout:127.0.0.1:14600", help="sensor link URL to the flight software")
@@ -259,6 +261,10 @@ def main(argv: list[str] | None = None) -> int:
         from simulator.envelope import main as envelope_main
 
         return envelope_main(argv[1:])
+    if argv[:1] == ["linearize"]:
+        from simulator.linearize import main as linearize_main
+
+        return linearize_main(argv[1:])
     args = build_parser().parse_args(argv)
     try:
         sim = Simulator(args)

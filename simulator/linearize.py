@@ -25,6 +25,7 @@
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -190,3 +191,35 @@ def table5_comparison(vehicle: str = "snowflake", delta_s: float = 0.0, rho_kgpm
         "b_analytical": ana.b, "b_numerical": num.b, "b_error_percent": relative_error_percent(num.b, ana.b),
         "a9": nine.a, "b9": nine.b,
     }
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``parafoil-sim linearize``: print the Table-5 style comparison for a vehicle."""
+    import argparse
+
+    from simulator.vehicles.loader import VehicleFileError
+
+    parser = argparse.ArgumentParser(prog="parafoil-sim linearize",
+                                     description="Linearise the 6DOF model about straight-glide trim and compare the "
+                                                 "analytical reduced (phi, psi, p, r) model with central differences "
+                                                 "(thesis section 3.6, Table 5).")
+    parser.add_argument("--vehicle", default="snowflake", help="vehicle name or .toml path (default %(default)s)")
+    parser.add_argument("--form", choices=ANALYTICAL_FORMS, default="eq117",
+                        help="analytical form: eq117 as printed, eq116 with all rate derivatives, or the complete "
+                             "first-order form (default %(default)s)")
+    parser.add_argument("--delta-s", type=float, default=0.0, help="symmetric deflection of the trim, [0, 1]")
+    parser.add_argument("--rho", type=float, default=1.225, help="air density, kg/m^3 (default %(default)s)")
+    args = parser.parse_args(argv)
+    try:
+        result = table5_comparison(args.vehicle, args.delta_s, args.rho, args.form)
+    except (VehicleFileError, ValueError) as exc:
+        print(f"parafoil-sim linearize: {exc}", file=sys.stderr)
+        return 2
+    np.set_printoptions(precision=6, suppress=True, linewidth=120)
+    print(f"{args.vehicle}, delta_s {args.delta_s}, rho {args.rho} kg/m^3; states (phi, psi, p, r), inputs delta_a")
+    for name in ("a_analytical", "a_numerical", "a_error_percent", "b_analytical", "b_numerical", "b_error_percent"):
+        print(f"{name} ({args.form if 'analytical' in name else 'central differences' if 'numerical' in name else '%'}):")
+        print(result[name])
+    print("9-state A (phi, theta, psi, p, q, r, u, v, w):")
+    print(result["a9"])
+    return 0

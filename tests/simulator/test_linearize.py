@@ -90,3 +90,17 @@ def test_reduced_block_is_cut_from_the_nine_state_model():
     red = numerical_reduced(nine)
     assert red.a.shape == (4, 4) and red.b.shape == (4, 1)
     assert red.a[2, 2] == nine.a[3, 3] and red.b[3, 0] == nine.b[5, 1]
+
+
+def test_linearize_command_prints_both_matrices_and_the_error():
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-m", "simulator.app", "linearize", "--vehicle", "snowflake", "--form",
+                          "complete"], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    for header in ("a_analytical (complete)", "a_numerical (central differences)", "a_error_percent", "9-state A"):
+        assert header in out.stdout
+    bad = subprocess.run([sys.executable, "-m", "simulator.app", "linearize", "--vehicle", "nope"],
+                         capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and "unknown vehicle 'nope'" in bad.stderr
