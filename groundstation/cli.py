@@ -35,6 +35,12 @@ def _ground_link(target: str, key_path: str | None, component: int):
     return conn
 
 
+def _upload(conn, kind, version: int, items: list):
+    """Upload to the flight software, echoing what the vehicle says (UploadError on refusal)."""
+    return upload(conn, kind, (SYSID_VEHICLE, COMPID_FSW), version, items,
+                  on_text=lambda text: print(f"vehicle: {text}", file=sys.stderr))
+
+
 def wait_status(conn, timeout_s: float):
     """The vehicle's next PARAFOIL_STATUS, or None (heartbeats are sent to stay known)."""
     deadline = time.monotonic() + timeout_s
@@ -70,8 +76,7 @@ def cmd_upload_wind(args: argparse.Namespace) -> int:
                       file=sys.stderr)
                 return 1
             version = status.wind_table_version + 1
-        result = upload(conn, WindTableKind(), (SYSID_VEHICLE, COMPID_FSW), version, layers,
-                        on_text=lambda text: print(f"vehicle: {text}", file=sys.stderr))
+        result = _upload(conn, WindTableKind(), version, layers)
     except UploadError as exc:
         print(f"parafoil-gcs upload-wind: {exc}", file=sys.stderr)
         return 1
@@ -96,8 +101,7 @@ def cmd_upload_landing(args: argparse.Namespace) -> int:
         print(f"parafoil-gcs upload-landing: {exc}", file=sys.stderr)
         return 2
     try:
-        result = upload(conn, MissionKind(), (SYSID_VEHICLE, COMPID_FSW), 0, [landing_point],
-                        on_text=lambda text: print(f"vehicle: {text}", file=sys.stderr))
+        result = _upload(conn, MissionKind(), 0, [landing_point])
     except UploadError as exc:
         print(f"parafoil-gcs upload-landing: {exc}", file=sys.stderr)
         return 1
