@@ -264,8 +264,12 @@ class FlightSoftware:
             n, e, d = nav.pos_ned_m
             rec.log("/fsw/nav/position", rr.Points3D([[n, e, d]], radii=3.0, colors=[[40, 120, 255]]))
             rec.log("/fsw/nav/height_agl_m", rr.Scalars(nav.height_agl_m))
-        if out.guidance.planned_path_ne_m:
-            strip = [[pn, pe, -max(nav.height_agl_m, 0.0)] for pn, pe in out.guidance.planned_path_ne_m]
+        path = out.guidance.planned_path_ne_m
+        if path:
+            # the plan descends from the present height to the ground at its end (constant sink)
+            h = max(nav.height_agl_m, 0.0)
+            last = max(len(path) - 1, 1)
+            strip = [[pn, pe, -h * (1.0 - k / last)] for k, (pn, pe) in enumerate(path)]
             rec.log("/fsw/guidance/planned_path", rr.LineStrips3D([strip], colors=[[255, 170, 0]]))
         rec.log("/fsw/control/line_left", rr.Scalars(out.control.lines.left))
         rec.log("/fsw/control/line_right", rr.Scalars(out.control.lines.right))
