@@ -3,10 +3,14 @@ UDP MAVLink, the real python-can-remote hub, a real rerun recording read back.""
 
 import json
 import math
+import socket
+import sys
+import time
 
 import pytest
+from rerun.chunk import RrdReader
 
-from tests.e2e.helpers import gcs, project_processes, run
+from tests.e2e.helpers import free_port, gcs, project_processes, run, start, stop
 
 SUMMARY_KEYS = {
     "touchdown": {"north_m", "east_m", "miss_m", "heading_deg", "ground_speed_mps", "sink_mps", "t_s"},
@@ -43,8 +47,6 @@ def test_default_flight_lands_within_100_m(flight):
 def test_recording_holds_truth_and_fsw_on_sim_time(flight):
     tmp, result = flight
     assert result.returncode == 0, result.stderr
-    from rerun.chunk import RrdReader
-
     reader = RrdReader(tmp / "flight.rrd")
     summary = json.loads((tmp / "summary.json").read_text())
     assert summary["recording_id"] in {str(entry.recording_id) for entry in reader.recordings()}
@@ -68,3 +70,28 @@ def test_a_turbulent_flight_replays_bit_for_bit_from_its_seed(tmp_path):
     assert touchdowns[0] == touchdowns[1]
     assert touchdowns[0] != touchdowns[2]  # another seed, other gusts and sensor noise
     assert touchdowns[0]["miss_m"] < 150.0  # light turbulence, 1 m/s wind-knowledge error
+
+
+@pytest.mark.filterwarnings("ignore:RRD file has no footer")  # a streamed file has no footer by design
+def test_streaming_to_a_rerun_server_on_loopback(tmp_path):
+    port = free_port(socket.SOCK_STREAM)
+    server = start([sys.executable, "-m", "rerun", "--save", str(tmp_path / "stream.rrd"), "--bind", "127.0.0.1",
+                    "--port", str(port)], tmp_path, "rerun.log")
+    try:
+        deadline = time.monotonic() + 20
+        while True:
+            try:
+                socket.create_connection(("127.0.0.1", port), timeout=0.2).close()
+                break
+            except OSError:
+                assert time.monotonic() < deadline, (tmp_path / "rerun.log").read_text()
+                time.sleep(0.1)
+        result = run(gcs("launch", "--scenario", "short", "--quiet", "--rerun-connect",
+                         f"rerun+http://127.0.0.1:{port}/proxy"), tmp_path)
+        time.sleep(1.0)
+    finally:
+        stop(server)
+    assert result.returncode == 0, result.stderr
+    store = RrdReader(tmp_path / "stream.rrd").stream().collect()
+    entities = {col.entity_path for col in store.schema().component_columns()}
+    assert any(e.startswith("/truth/") for e in entities) and any(e.startswith("/fsw/") for e in entities)
