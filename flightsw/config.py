@@ -17,7 +17,7 @@ class ConfigError(ValueError):
     """A configuration key is unknown, mistyped or out of range (the message names it)."""
 
 
-_MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "terminal_guidance"})
+_MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "terminal_guidance", "terminal_time_margin"})
 
 
 @dataclass(frozen=True, slots=True)
@@ -57,6 +57,10 @@ class GncConfig:
     """h_ThrsE2T: no terminal guidance above this height (m), thesis eq. 228."""
     h_lim_e2t_m: float = 800.0
     """h_LimE2T: TERGUID is forced below this height even without an optimal plan (m), eq. 229."""
+    terminal_time_margin: float = 0.05
+    """Fraction of the time still to fly above h_final_m that the TERGUID plan keeps in hand (-):
+    a plan that needs exactly all of it fails at the first shortfall (a stronger headwind, a turn
+    that sinks more); re-planning every 6 s spends the slack, and none is left at h_final_m."""
     opt_sol_cycles: int = 15
     """OptSolCycles: PGUI cycles between plan recomputations in TERGUID (15 = 6 s), section 6.3."""
     backup_trg_thrs: int = 25

@@ -12,13 +12,20 @@ from dataclasses import dataclass
 from flightsw.config import GncConfig
 from flightsw.control.heading import NEUTRAL_OUTPUT, ControlInput, ControlOutput, HeadingControl
 from flightsw.executive import Executive, TaskSpec
-from flightsw.guidance.simple import IDLE, GuidanceInput, GuidanceOutput, SimpleGuidance
+from flightsw.guidance.interface import IDLE, GuidanceInput, GuidanceOutput
+from flightsw.guidance.simple import SimpleGuidance
 from flightsw.guidance.terminal import NO_STATUS, TerminalGuidance
 from flightsw.modes.submode import ModeInput, Submode, SubmodeManager
 from flightsw.nav.passthrough import NavInput, PassThroughNav
 from links.messages import INVALID, NavState
 from links.messages import GpsSample, ImuSample, LandingPoint, RadaltSample
 from links.wind_table import NO_TABLE, WindTable
+
+
+TERMINAL_MODES = (Submode.TERGUID, Submode.FINAL, Submode.FLARE)
+"""Submodes flown on the direct-method plan when terminal guidance is on: the final
+corrections and the flare keep re-planning to the landing point instead of jumping to
+another law near the ground."""
 
 
 def task_table(config: GncConfig) -> tuple[TaskSpec, ...]:
@@ -54,7 +61,7 @@ class FrameOutputs:
 class Pgnc:
     def __init__(self, config: GncConfig | None = None) -> None:
         self.config = config if config is not None else GncConfig()
-        self.nav = PassThroughNav()
+        self.nav = PassThroughNav(self.config)
         self.modes = SubmodeManager(self.config)
         self.guidance = SimpleGuidance(self.config)
         self.control = HeadingControl(self.config)
@@ -82,9 +89,11 @@ class Pgnc:
                                     self.terminal_status.optimal_available))
 
     def _run_guidance(self) -> None:
-        inp = GuidanceInput(self._nav_state, self.modes.submode, self._approach(), self._in.wind_table)
+        lp = self._in.landing_point
+        inp = GuidanceInput(self._nav_state, self.modes.submode, self._approach(), self._in.wind_table,
+                            lp.alt_m if lp is not None else 0.0)
         mode, nav = inp.submode, inp.nav
-        if self.terminal is not None and mode == Submode.TERGUID:
+        if self.terminal is not None and mode in TERMINAL_MODES:
             self._guidance_out, self.terminal_status = self.terminal.update(inp)
             return
         self._guidance_out = self.guidance.update(inp)

@@ -90,9 +90,11 @@ class NavState:
     height_source: str
     """'radalt' or 'gps'."""
     wind_ne_mps: tuple[float, float]
-    """Wind at the current height from the uplinked table (m/s)."""
+    """Estimated wind at the vehicle: ground velocity minus estimated air velocity (m/s)."""
     air_heading_rad: float
     """Heading of the air velocity (rad from north); equals yaw with no sideslip."""
+    wind_table_ne_mps: tuple[float, float] = (0.0, 0.0)
+    """Wind of the uplinked table at the current height (m/s)."""
 
 
 INVALID = NavState(0.0, False, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0),

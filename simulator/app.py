@@ -36,7 +36,7 @@ from links.recording import TIMELINE, open_recording
 from links import scenario as scenario_mod
 from simulator.actuators.winch import WinchPair
 from simulator.dynamics.protocol import StartState
-from simulator.environment.atmosphere import density_kgpm3
+from links.atmosphere import density_kgpm3
 from simulator.environment.wind import WindProfile, WindTruth
 from simulator.sensors.models import RADALT_MAX_RANGE_M, SensorSuite
 

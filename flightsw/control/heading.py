@@ -18,7 +18,7 @@ import math
 from dataclasses import dataclass
 
 from flightsw.config import GncConfig
-from flightsw.guidance.simple import GuidanceOutput
+from flightsw.guidance.interface import GuidanceOutput
 from flightsw.modes.submode import Submode, angle_diff_rad
 from links.messages import NavState
 from links.deflection import NEUTRAL, LineDeflection, SymAsym, to_lines

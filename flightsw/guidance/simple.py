@@ -1,4 +1,7 @@
-"""PGUI, simple version: homing, energy management and a Dubins final approach in the air.
+"""PGUI, simple version: homing, energy management, final line, and a Dubins approach.
+
+With the direct-method TERGUID enabled (the default) this law flies HOMING, ENEMNG, FINAL
+and FLARE; with ``GncConfig.terminal_guidance = 0`` it also flies TERGUID as below.
 
 Planning happens in the wind-fixed (air) frame of thesis section 4.4.2: the vehicle will
 drift with the air by D(h) = integral of wind / sink over the remaining descent, so it aims
@@ -13,16 +16,12 @@ pursuit of a look-ahead point. Runs at 2.5 Hz; the heading loop in PCON runs at 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-
 from flightsw.config import GncConfig
 from flightsw.guidance.dubins import lengthened_path, shortest_path
+from flightsw.guidance.interface import IDLE, GuidanceInput, GuidanceOutput, wind_bias_ne_mps, wind_drift_ne_m
 from flightsw.modes.submode import Submode, angle_diff_rad
 from links.messages import NavState
-from links.wind_table import WindTable
 
-DRIFT_STEP_M = 25.0
-"""Altitude step of the wind-drift integration (m)."""
 ON_FINAL_CROSS_TRACK_M = 40.0
 """Within this distance of the final line, heading within ON_FINAL_HDG_DEG, the vehicle
 follows the final line itself instead of the planned path (m)."""
@@ -34,51 +33,6 @@ LENGTHEN_SCAN_POINTS = 65
 """Scan resolution of the lengthened-path search (fewer points, shorter guidance slot)."""
 PATH_SAMPLES = 24
 """Points of the planned path kept for telemetry."""
-
-
-@dataclass(frozen=True, slots=True)
-class GuidanceInput:
-    nav: NavState
-    submode: Submode
-    approach_heading_rad: float
-    wind_table: WindTable
-
-
-@dataclass(frozen=True, slots=True)
-class GuidanceOutput:
-    hdg_cmd_rad: float
-    """Air-heading command (rad from north); NaN when pursuing ``target_ne_m``."""
-    hdr_ff_rad_s: float
-    """Heading-rate feed-forward (rad/s, positive right)."""
-    target_ne_m: tuple[float, float] | None
-    """Point to pursue (air frame of ``t_plan_s``, landing-point NED, m), or None."""
-    t_plan_s: float
-    """Time the plan was made; the air frame drifts with ``wind_ne_mps`` from then on (s)."""
-    wind_ne_mps: tuple[float, float]
-    energy_excess_m: float
-    """Air path available minus needed (m)."""
-    dist_to_aim_m: float
-    aim_ne_m: tuple[float, float]
-    """Aim point in the air frame, relative to the current air position origin (m)."""
-    planned_path_ne_m: tuple[tuple[float, float], ...]
-    """Planned air path, coarse samples, landing-point NED (m) (for telemetry)."""
-
-
-IDLE = GuidanceOutput(0.0, 0.0, None, 0.0, (0.0, 0.0), float("nan"), float("nan"), (0.0, 0.0), ())
-
-
-def wind_drift_ne_m(table: WindTable, height_m: float, sink_mps: float) -> tuple[float, float]:
-    """Drift over the remaining descent, integral of wind(h) dh / sink from 0 to height (m)."""
-    if not table.layers or height_m <= 0.0:
-        return (0.0, 0.0)
-    steps = max(1, math.ceil(height_m / DRIFT_STEP_M))
-    dh = height_m / steps
-    dn = de = 0.0
-    for i in range(steps):
-        wn, we = table.wind_ne_mps((i + 0.5) * dh)
-        dn += wn * dh / sink_mps
-        de += we * dh / sink_mps
-    return (dn, de)
 
 
 def height_needed_m(config: GncConfig, path) -> float:
@@ -107,9 +61,13 @@ class SimpleGuidance:
             return IDLE
         n, e, _ = nav.pos_ned_m
         h_avail = max(nav.height_agl_m, 0.0)  # the flare glides on about as far as straight flight would
-        drift_n, drift_e = wind_drift_ne_m(inp.wind_table, max(nav.height_agl_m, 0.0), c.sink_mps)
+        drift_n, drift_e = wind_drift_ne_m(inp.wind_table, h_avail, c.sink_mps, wind_bias_ne_mps(nav))
         aim = (-drift_n, -drift_e)
         chi_f = inp.approach_heading_rad
+        lookahead_m = c.airspeed_mps * c.lookahead_s
+        along_m = (n - aim[0]) * math.cos(chi_f) + (e - aim[1]) * math.sin(chi_f)
+        if inp.submode in (Submode.FINAL, Submode.FLARE):
+            return self._final_line(nav, aim, chi_f, along_m + lookahead_m)
         radius = c.plan_radius_m
         shortest = shortest_path((n, e), nav.air_heading_rad, aim, chi_f, radius)
         excess_m = (h_avail - height_needed_m(c, shortest)) * c.airspeed_mps / c.sink_mps
@@ -122,19 +80,22 @@ class SimpleGuidance:
         length_m = path_length_for_height_m(c, h_avail, shortest_turn_m / max(shortest.length_m, 1.0))
         path = lengthened_path((n, e), nav.air_heading_rad, aim, chi_f, radius, length_m, rel_tol=1e-3,
                                scan_points=LENGTHEN_SCAN_POINTS) or shortest
-        lookahead_m = c.airspeed_mps * c.lookahead_s
-        along_m = (n - aim[0]) * math.cos(chi_f) + (e - aim[1]) * math.sin(chi_f)
         cross_m = -(n - aim[0]) * math.sin(chi_f) + (e - aim[1]) * math.cos(chi_f)
         on_final = (along_m < 0.0 and abs(cross_m) < ON_FINAL_CROSS_TRACK_M and -along_m > 0.9 * path.length_m
                     and abs(angle_diff_rad(nav.air_heading_rad, chi_f)) < math.radians(ON_FINAL_HDG_DEG))
-        if on_final or lookahead_m >= path.length_m or inp.submode in (Submode.FINAL, Submode.FLARE):
-            ahead_m = along_m + lookahead_m
-            target = (aim[0] + ahead_m * math.cos(chi_f), aim[1] + ahead_m * math.sin(chi_f))
-        else:
-            ln, le, _ = path.sample(lookahead_m)
-            target = (float(ln[0]), float(le[0]))
-        return GuidanceOutput(float("nan"), 0.0, target, nav.t_s, nav.wind_ne_mps, excess_m,
+        if on_final or lookahead_m >= path.length_m:
+            return self._final_line(nav, aim, chi_f, along_m + lookahead_m, excess_m, _samples(path))
+        ln, le, _ = path.sample(lookahead_m)
+        return GuidanceOutput(float("nan"), 0.0, (float(ln[0]), float(le[0])), nav.t_s, nav.wind_ne_mps, excess_m,
                               math.hypot(aim[0] - n, aim[1] - e), aim, _samples(path))
+
+    def _final_line(self, nav: NavState, aim, chi_f: float, ahead_m: float, excess_m: float = float("nan"),
+                    path: tuple = ()) -> GuidanceOutput:
+        """Pursue the point ``ahead_m`` along the final line (through the aim point, on the approach heading)."""
+        target = (aim[0] + ahead_m * math.cos(chi_f), aim[1] + ahead_m * math.sin(chi_f))
+        n, e, _ = nav.pos_ned_m
+        return GuidanceOutput(float("nan"), 0.0, target, nav.t_s, nav.wind_ne_mps, excess_m,
+                              math.hypot(aim[0] - n, aim[1] - e), aim, path or ((n, e), aim))
 
     def _lose_height(self, nav: NavState, aim, chi_f: float, excess_m: float, shortest) -> GuidanceOutput:
         """HOMING to, then ENEMNG on, a right-hand orbit before the aim point on the approach line."""

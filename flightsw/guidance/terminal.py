@@ -6,13 +6,13 @@ every ``opt_sol_cycles`` PGUI cycles (PguiCycCounter, 15 cycles = 6 s), and on e
 while the last search failed (SolLostCounter). A not-acceptable result keeps the plan in
 force; after ``backup_trg_thrs`` failed cycles in a row the Point-to-Target backup is flown.
 Between active cycles ("idle" cycles) the plan in force is followed: PCON pursues the plan's
-wind-fixed path a look-ahead ahead of the plan time, expressed in the current air frame.
+wind-fixed path a look-ahead ahead of the vehicle's place on it, in the current air frame.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -20,12 +20,19 @@ from flightsw.config import GncConfig
 from flightsw.guidance.params import GuidanceParams
 from flightsw.guidance.plan import Plan
 from flightsw.guidance.problem import GuidanceProblem, StartState, TargetState, WindTable
-from flightsw.guidance.simple import GuidanceInput, GuidanceOutput, wind_drift_ne_m
+from flightsw.guidance.interface import GuidanceInput, GuidanceOutput, wind_bias_ne_mps, wind_drift_ne_m
 from flightsw.guidance.solver import solve
-from links.messages import NavState
+from links.atmosphere import density_ratio
 from links.wind_table import WindTable as UplinkedTable
 
 ACCEPTED = ("optimal", "suboptimal")
+TURN_SINK_MIN_CHANGE_S = 1.0
+"""Below this shortening of T_m by the plan's turns, the first plan is kept (s)."""
+DESCENT_STEPS = 16
+"""Layers of the time-to-ground integration over the remaining height (-)."""
+PROGRESS_BACK_S = 5.0
+PROGRESS_AHEAD_S = 20.0
+"""Window (s of plan time) searched around the last progress for the vehicle's place on the plan."""
 PATH_SAMPLES = 24
 
 
@@ -47,11 +54,15 @@ class TerminalStatus:
 NO_STATUS = TerminalStatus(False, "none", "none", 0, 0, False, 0.0)
 
 
-def _wind_for_solver(table: UplinkedTable) -> WindTable | None:
+def _wind_for_solver(table: UplinkedTable, bias_ne_mps: tuple[float, float]) -> WindTable | None:
+    """The uplinked table shifted by the knowledge error estimated at the vehicle (m/s)."""
     if not table.layers:
-        return None
-    return WindTable(np.array([l.altitude_m for l in table.layers]), np.array([l.wind_north_mps for l in table.layers]),
-                     np.array([l.wind_east_mps for l in table.layers]))
+        if bias_ne_mps == (0.0, 0.0):
+            return None
+        return WindTable(np.array([0.0]), np.array([bias_ne_mps[0]]), np.array([bias_ne_mps[1]]))
+    return WindTable(np.array([l.altitude_m for l in table.layers]),
+                     np.array([l.wind_north_mps for l in table.layers]) + bias_ne_mps[0],
+                     np.array([l.wind_east_mps for l in table.layers]) + bias_ne_mps[1])
 
 
 class TerminalGuidance:
@@ -62,28 +73,64 @@ class TerminalGuidance:
         self.params = params if params is not None else GuidanceParams()
         self.plan: Plan | None = None
         self.plan_t0_s = 0.0
+        self._tau_s = 0.0
         self.pgui_cycle_counter = 0
         self.sol_lost_counter = 0
         self.backup_active = False
         self.status = NO_STATUS
-        self._wind_cache: tuple[int, WindTable | None] = (-1, None)
 
-    def _problem(self, nav: NavState, approach_rad: float, table: UplinkedTable) -> GuidanceProblem:
-        if self._wind_cache[0] != table.version:
-            self._wind_cache = (table.version, _wind_for_solver(table))
+    def descent(self, height_m: float, landing_alt_m: float) -> tuple[float, float]:
+        """Time to the ground (s) and mean horizontal airspeed (m/s) over the remaining descent.
+
+        Airspeed and sink scale with 1/sqrt(sigma) (same lift in thinner air), so the glide
+        ratio and the air path, V * T, do not depend on density but the time does: the
+        configured sea-level values would overestimate T, and with it the wind drift, by about
+        8 % from 1500 m. Integrated in DESCENT_STEPS layers of the ISA atmosphere."""
+        c = self.config
+        h = max(height_m, 1.0)
+        dh = h / DESCENT_STEPS
+        t_s = sum(dh * math.sqrt(density_ratio(landing_alt_m + (i + 0.5) * dh)) / c.sink_mps
+                  for i in range(DESCENT_STEPS))
+        path_m = h * c.airspeed_mps / c.sink_mps
+        return t_s, path_m / t_s
+
+    def _problem(self, inp: GuidanceInput) -> GuidanceProblem:
+        nav = inp.nav
+        wind = _wind_for_solver(inp.wind_table, wind_bias_ne_mps(nav))
+        h = max(nav.height_agl_m, 1.0)
+        t_ground, airspeed = self.descent(h, inp.landing_alt_m)
+        # slack in hand above the final-corrections height, none left by the time FINAL starts
+        t_final, _ = self.descent(min(h, self.config.h_final_m), inp.landing_alt_m)
+        t_m = t_ground - self.config.terminal_time_margin * (t_ground - t_final)
         return GuidanceProblem(
             StartState(nav.pos_ned_m[0], nav.pos_ned_m[1], nav.air_heading_rad, nav.omega_body_rad_s[2]),
-            TargetState(0.0, 0.0, approach_rad), self.config.airspeed_mps,
-            altitude_m=max(nav.height_agl_m, 1.0), sink_rate_mps=self.config.sink_mps, wind=self._wind_cache[1])
+            TargetState(0.0, 0.0, inp.approach_heading_rad), airspeed, maneuver_time_s=t_m,
+            altitude_m=h, sink_rate_mps=h / t_m, wind=wind)
 
     def _search(self, inp: GuidanceInput) -> Plan:
-        return solve(self._problem(inp.nav, inp.approach_heading_rad, inp.wind_table), self.params, self.plan)
+        """Solve, then once more with the time the plan's own turns leave (eq. 50).
+
+        Turning sinks ``sink_per_hdr_m * |hdr|`` faster than straight flight, so a plan with
+        much turning reaches the ground before T_m; the second solve uses the time that the
+        first plan's mean |hdr| gives. Plans that barely turn are kept as they are."""
+        problem = self._problem(inp)
+        plan = solve(problem, self.params, self.plan)
+        if plan.status == "backup" or plan.hdr_rad_s.size == 0:
+            return plan
+        extra_sink = self.config.sink_per_hdr_m * float(np.mean(np.abs(plan.hdr_rad_s)))
+        sink = problem.altitude_m / problem.maneuver_time_s
+        t_turning = problem.maneuver_time_s * sink / (sink + extra_sink)
+        if problem.maneuver_time_s - t_turning < TURN_SINK_MIN_CHANGE_S:
+            return plan
+        second = solve(replace(problem, maneuver_time_s=t_turning, sink_rate_mps=problem.altitude_m / t_turning),
+                       self.params, self.plan)
+        return second if second.status in ACCEPTED or plan.status not in ACCEPTED else plan
 
     def search_only(self, inp: GuidanceInput) -> TerminalStatus:
         """ENEMNG: look for an optimal plan (adopted as the first TERGUID plan if found)."""
         plan = self._search(inp)
         if plan.status == "optimal":
-            self.plan, self.plan_t0_s = plan, inp.nav.t_s
+            self.plan, self.plan_t0_s, self._tau_s = plan, inp.nav.t_s, 0.0
         self.status = TerminalStatus(plan.status == "optimal", self.plan.status if self.plan else "none",
                                      plan.method, 0, 0, False, plan.solve_ms)
         return self.status
@@ -99,7 +146,7 @@ class TerminalGuidance:
             plan = self._search(inp)
             solve_ms = plan.solve_ms
             if plan.status in ACCEPTED or (plan.status == "backup" and self.plan is None):
-                self.plan, self.plan_t0_s = plan, inp.nav.t_s
+                self.plan, self.plan_t0_s, self._tau_s = plan, inp.nav.t_s, 0.0
                 self.sol_lost_counter = 0
                 self.backup_active = plan.status == "backup"
                 found = plan.status == "optimal"
@@ -112,20 +159,34 @@ class TerminalGuidance:
                                      self.sol_lost_counter, self.backup_active, solve_ms)
         return self._follow(inp), self.status
 
+    def _progress_s(self, plan: Plan, pos_ne_m: np.ndarray) -> float:
+        """Plan time of the vehicle's place along the plan: the nearest ground-track sample in a
+        window around the last one. Progress, not the clock, indexes the plan, so a vehicle
+        that flies faster or slower than the planning airspeed (thin air up high) still
+        pursues the path ahead of it instead of a point that runs ahead or lags behind."""
+        dt = plan.t_s[1] - plan.t_s[0] if plan.t_s.size > 1 else 1.0
+        last = int(round(self._tau_s / dt))
+        lo = max(0, last - int(PROGRESS_BACK_S / dt))
+        hi = min(plan.t_s.size, last + int(PROGRESS_AHEAD_S / dt) + 1)
+        d2 = (plan.north_m[lo:hi] - pos_ne_m[0]) ** 2 + (plan.east_m[lo:hi] - pos_ne_m[1]) ** 2
+        self._tau_s = float(plan.t_s[lo + int(np.argmin(d2))])
+        return self._tau_s
+
     def _follow(self, inp: GuidanceInput) -> GuidanceOutput:
         c, nav = self.config, inp.nav
         n, e = nav.pos_ned_m[0], nav.pos_ned_m[1]
         if self.backup_active or self.plan is None:
             # Point-to-Target (6.1.2): straight at the landing point's air position
-            drift_n, drift_e = wind_drift_ne_m(inp.wind_table, max(nav.height_agl_m, 0.0), c.sink_mps)
+            drift_n, drift_e = wind_drift_ne_m(inp.wind_table, max(nav.height_agl_m, 0.0), c.sink_mps,
+                                               wind_bias_ne_mps(nav))
             return GuidanceOutput(float("nan"), 0.0, (-drift_n, -drift_e), nav.t_s, nav.wind_ne_mps, 0.0,
                                   math.hypot(n, e), (-drift_n, -drift_e), ((n, e), (-drift_n, -drift_e)))
         plan = self.plan
-        tau = min(max(nav.t_s - self.plan_t0_s, 0.0), plan.path_time_s)
+        tau = self._progress_s(plan, np.array([n, e]))
         lookahead = tau + c.lookahead_s
         wf_now = plan.position_wf_at(tau)
         ground_now = np.array([np.interp(tau, plan.t_s, plan.north_m), np.interp(tau, plan.t_s, plan.east_m)])
-        offset = wf_now - ground_now  # wind-fixed minus ground position along the plan at this time
+        offset = wf_now - ground_now  # wind-fixed minus ground position along the plan at this point
         if lookahead <= plan.path_time_s:
             target_wf = plan.position_wf_at(lookahead)
         else:  # past the end: on along the final heading

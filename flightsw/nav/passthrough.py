@@ -12,9 +12,17 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from flightsw.config import GncConfig
+from links.atmosphere import density_ratio
 from links.geodesy import geodetic_to_ned
 from links.messages import INVALID, GpsSample, ImuSample, LandingPoint, NavState, RadaltSample
 from links.wind_table import WindTable
+
+
+WIND_TIME_CONSTANT_S = 20.0
+"""Low-pass time constant of the wind estimate (s)."""
+WIND_MAX_RATE_DEG_S = 3.0
+"""The wind estimate is held while the yaw rate exceeds this (deg/s)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -37,7 +45,19 @@ def quat_to_euler(q_wxyz: tuple[float, float, float, float]) -> tuple[float, flo
 
 
 class PassThroughNav:
-    """Stateless apart from nothing: the newest samples arrive in the input each frame."""
+    """Pass-through navigation with a wind estimator (the one state it keeps).
+
+    There is no air-data sensor, so the air velocity is estimated from the IMU yaw (no
+    sideslip, eq. 44) and the trim airspeed scaled to the local density (ISA): V = V0 / sqrt(sigma).
+    The wind estimate is the GPS ground velocity minus that air velocity, low-pass filtered
+    with ``WIND_TIME_CONSTANT_S`` and frozen in turns faster than ``WIND_MAX_RATE_DEG_S``
+    (the sideslip of a turn would bias it). It starts at the uplinked table's wind.
+    """
+
+    def __init__(self, config: GncConfig) -> None:
+        self.config = config
+        self._wind: tuple[float, float] | None = None
+        self._t_s: float | None = None
 
     def update(self, inp: NavInput) -> NavState:
         if inp.gps is None or inp.gps.fix_type < 3 or inp.imu is None or inp.landing_point is None:
@@ -52,8 +72,23 @@ class PassThroughNav:
         else:
             height, source = -pos[2], "gps"
         euler = quat_to_euler(inp.imu.quat_wxyz)
-        wind = inp.wind_table.wind_ne_mps(height)
-        v_air_n, v_air_e = vn - wind[0], ve - wind[1]
-        air_heading = math.atan2(v_air_e, v_air_n) if math.hypot(v_air_n, v_air_e) > 1.0 else euler[2]
+        table_wind = inp.wind_table.wind_ne_mps(height)
+        wind = self._estimate_wind(inp.t_s, (vn, ve), euler[2], inp.imu.omega_body_rad_s[2], lp.alt_m + height,
+                                   table_wind)
         return NavState(inp.t_s, True, pos, (vn, ve, vd), euler, inp.imu.omega_body_rad_s, height, source,
-                        wind, air_heading)
+                        wind, euler[2], table_wind)
+
+    def _estimate_wind(self, t_s: float, v_ne_mps, yaw_rad: float, yaw_rate_rad_s: float, alt_amsl_m: float,
+                       table_wind: tuple[float, float]) -> tuple[float, float]:
+        if self._wind is None:
+            self._wind, self._t_s = table_wind, t_s
+            return self._wind
+        dt_s = max(0.0, t_s - self._t_s)
+        self._t_s = t_s
+        if abs(yaw_rate_rad_s) > math.radians(WIND_MAX_RATE_DEG_S):
+            return self._wind
+        airspeed = self.config.airspeed_mps / math.sqrt(density_ratio(alt_amsl_m))
+        raw = (v_ne_mps[0] - airspeed * math.cos(yaw_rad), v_ne_mps[1] - airspeed * math.sin(yaw_rad))
+        gain = min(1.0, dt_s / WIND_TIME_CONSTANT_S)
+        self._wind = (self._wind[0] + gain * (raw[0] - self._wind[0]), self._wind[1] + gain * (raw[1] - self._wind[1]))
+        return self._wind

@@ -13,7 +13,7 @@ import numpy as np
 from links.geodesy import ned_to_geodetic
 from links.messages import GpsSample, ImuSample, LandingPoint, RadaltSample
 from simulator.dynamics.protocol import VehicleTruth
-from simulator.environment.atmosphere import pressure_pa
+from links.atmosphere import pressure_pa
 
 RADALT_MAX_RANGE_M = 1500.0
 """Radar altimeter valid range, thesis section 2.2 (750-1500 m class of units)."""

@@ -13,6 +13,9 @@ from links.mavlink.connection import SYSID_GCS, dialect, open_link
 from tests.e2e.helpers import free_port, gcs, project_processes, run, start, start_hub, stop
 
 
+SIM_START_TIMEOUT_S = 60.0
+
+
 def _latest_state(truth, seconds):
     end = time.monotonic() + seconds
     last = None
@@ -32,7 +35,9 @@ def test_simulator_drops_bad_frames_and_goes_neutral_without_commands(tmp_path):
                  "--can-channel", hub_channel(hub_port)], tmp_path, "sim.log")
     bus = None
     try:
-        assert _latest_state(truth, 3.0) is not None, (tmp_path / "sim.log").read_text()
+        deadline = time.monotonic() + SIM_START_TIMEOUT_S  # a first start compiles the 6DOF kernel
+        while truth.recv_match(type="PARAFOIL_SIM_STATE", blocking=True, timeout=0.2) is None:
+            assert time.monotonic() < deadline and sim.poll() is None, (tmp_path / "sim.log").read_text()
         bus = open_bus(CanConfig("remote", hub_channel(hub_port)))
         counter = 0
         for _ in range(25):  # one second of good commands: hard right

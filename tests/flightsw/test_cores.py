@@ -7,7 +7,7 @@ import pytest
 from flightsw.config import ConfigError, GncConfig
 from flightsw.executive import Executive, RealTimeClock, TaskSpec
 from flightsw.guidance.params import GuidanceParams
-from flightsw.guidance.simple import GuidanceInput
+from flightsw.guidance.interface import GuidanceInput
 from flightsw.guidance.terminal import TerminalGuidance
 from flightsw.modes.submode import ModeInput, Submode, SubmodeManager, angle_diff_rad
 from flightsw.nav.passthrough import quat_to_euler

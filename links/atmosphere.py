@@ -1,4 +1,8 @@
-"""ISA troposphere (ICAO standard atmosphere, 0-11 km): density against geometric altitude."""
+"""ISA troposphere (ICAO standard atmosphere, 0-11 km): density against geometric altitude.
+
+A shared reference model, not a process contract: the simulator's world uses it for the truth
+and the flight software for its onboard airspeed and sink scaling (both read this one copy).
+"""
 
 from __future__ import annotations
 
@@ -35,3 +39,8 @@ def pressure_altitude_m(p_pa: float) -> float:
 
 if not math.isclose(density_kgpm3(0.0), SEA_LEVEL_DENSITY_KGPM3, rel_tol=1e-3):  # pragma: no cover
     raise AssertionError("ISA constants are inconsistent")
+
+
+def density_ratio(altitude_m: float) -> float:
+    """sigma = rho(altitude) / rho(sea level), ISA (-)."""
+    return density_kgpm3(altitude_m) / SEA_LEVEL_DENSITY_KGPM3
