@@ -108,3 +108,41 @@ def test_terguid_counts_lost_solutions_and_falls_back_to_point_to_target():
         assert status.solve_ms > 0.0  # searched on every cycle while the solution is lost
     assert status.sol_lost_counter == c.backup_trg_thrs and status.backup_active
     assert out.target_ne_m == pytest.approx((0.0, 0.0))  # straight at the landing point (no wind)
+
+
+def _nav_input(t_s, v_ne, yaw_rad, yaw_rate, table=NO_TABLE):
+    from flightsw.nav.passthrough import NavInput
+    from links.messages import GpsSample, ImuSample, LandingPoint, RadaltSample
+    from simulator.sensors.models import euler_to_quat
+
+    lp = LandingPoint(43.6, 1.37, 150.0, 0.0)
+    gps = GpsSample(t_s, 43.59, 1.37, 150.0 + 1000.0, (v_ne[0], v_ne[1], 4.5), 3)
+    imu = ImuSample(t_s, (0.0, 0.0, -9.8), (0.0, 0.0, yaw_rate), euler_to_quat(0.0, 0.0, yaw_rad), 900.0)
+    return NavInput(t_s, gps, imu, RadaltSample(t_s, 1000.0, True), lp, table)
+
+
+def test_wind_estimate_converges_in_straight_flight_and_holds_in_turns():
+    from flightsw.nav.passthrough import PassThroughNav
+    from links.atmosphere import density_ratio
+
+    c = GncConfig()
+    nav_core = PassThroughNav(c)
+    airspeed = c.airspeed_mps / math.sqrt(density_ratio(1150.0))
+    yaw, wind = math.radians(30.0), (3.0, -2.0)
+    v = (airspeed * math.cos(yaw) + wind[0], airspeed * math.sin(yaw) + wind[1])
+    for k in range(25 * 150):
+        state = nav_core.update(_nav_input(k * 0.04, v, yaw, 0.0))
+    assert state.wind_ne_mps == pytest.approx(wind, abs=0.05)
+    assert state.wind_table_ne_mps == (0.0, 0.0)
+    # in a hard turn the sideslip would bias it: the estimate is held
+    turning = nav_core.update(_nav_input(200.0, (0.0, 0.0), yaw, math.radians(6.0)))
+    assert turning.wind_ne_mps == pytest.approx(state.wind_ne_mps)
+
+
+def test_time_to_ground_scales_with_density_and_keeps_the_glide_ratio():
+    c = GncConfig()
+    t_s, airspeed = TerminalGuidance(c).descent(1500.0, 150.0)
+    assert t_s < 1500.0 / c.sink_mps  # thinner air up high: faster sink
+    assert airspeed * t_s == pytest.approx(1500.0 * c.airspeed_mps / c.sink_mps)  # the air path does not change
+    t_sea, v_sea = TerminalGuidance(c).descent(1.0, -1.0)
+    assert v_sea == pytest.approx(c.airspeed_mps, rel=1e-3)
