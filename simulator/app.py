@@ -8,8 +8,9 @@ It applies only what arrives on CAN (LINE_COMMAND frames that pass the E2E check
 
 Lockstep (default): after sending frame k's samples the simulator waits for the command
 tagged k, re-sending the samples if the flight software is slow to answer, then integrates
-one frame. Real time: frames on monotonic deadlines, the newest valid command applies.
-With no valid command for ``COMMAND_TIMEOUT_S`` of simulated time the winches go to neutral.
+one frame; it gives up after ``FSW_SILENT_LIMIT_S`` without an answer. Real time: frames on
+monotonic deadlines, the newest valid command applies, and with no valid command for
+``COMMAND_TIMEOUT_S`` the winches go to neutral.
 
 Subcommands: ``parafoil-sim envelope`` draws the command domain of a vehicle (thesis Fig.
 3-2); ``parafoil-sim linearize`` prints the analytical and numerical linear models (Table 5).
@@ -47,9 +48,6 @@ COMMAND_TIMEOUT_S = 0.5
 """No valid line command for this long (simulated time): winches to neutral."""
 LOCKSTEP_RESEND_S = 0.2
 """Lockstep: re-send a frame's samples after this long (wall) without its command."""
-LOCKSTEP_ADVANCE_AFTER = 3
-"""Lockstep: after this many re-sends without an answer, integrate the frame anyway
-(so a dead flight software still sees time pass and the winch timeout applies)."""
 FSW_SILENT_LIMIT_S = 30.0
 """Lockstep: give up when the flight software has not answered for this long (wall)."""
 TRUTH_DIVIDER = 5
@@ -107,12 +105,19 @@ class Simulator:
 
     # ------------------------------------------------------------------ I/O
 
-    def send_samples(self, truth) -> None:
-        mav, t = self.sensors.mav, self.t_s + self.stamp_offset_s
-        if self.k % GPS_DIVIDER == 0:
-            codec.send_gps(mav, self.sensors_model.gps(t, truth))
-        codec.send_radalt(mav, self.sensors_model.radalt(t, truth), RADALT_MAX_RANGE_M)
-        codec.send_imu(mav, self.sensors_model.imu(t, truth), int(t * 1e3) & 0xFFFFFFFF)
+    def sample(self, truth) -> tuple:
+        """This frame's sensor samples (noise drawn once per frame, so a re-send repeats them)."""
+        t = self.t_s + self.stamp_offset_s
+        gps = self.sensors_model.gps(t, truth) if self.k % GPS_DIVIDER == 0 else None
+        return gps, self.sensors_model.radalt(t, truth), self.sensors_model.imu(t, truth)
+
+    def send_samples(self, samples: tuple) -> None:
+        gps, radalt, imu = samples
+        mav = self.sensors.mav
+        if gps is not None:
+            codec.send_gps(mav, gps)
+        codec.send_radalt(mav, radalt, RADALT_MAX_RANGE_M)
+        codec.send_imu(mav, imu, int(imu.t_s * 1e3) & 0xFFFFFFFF)
 
     def drain_can(self, timeout_s: float, want_tag: int | None) -> bool:
         """Read CAN frames for up to ``timeout_s``; True once a valid command (with the wanted tag) arrived."""
@@ -199,7 +204,8 @@ class Simulator:
         next_deadline = time.monotonic()
         while self.running:
             truth = self.truth()
-            self.send_samples(truth)
+            samples = self.sample(truth)
+            self.send_samples(samples)
             if self.k % TRUTH_DIVIDER == 0:
                 self.send_truth(truth, self.flags())
                 if self.rec is not None:
@@ -211,14 +217,14 @@ class Simulator:
                     self.say(f"real-time duration {self.scn.realtime_duration_s} s reached")
                     return None
             else:
-                for attempt in range(LOCKSTEP_ADVANCE_AFTER + 1):
-                    if self.drain_can(LOCKSTEP_RESEND_S, self.k):
-                        silent_since = time.monotonic()
-                        break
+                # strict barrier: the frame is integrated only with its own command, so a flight
+                # replays bit for bit however slow the machine is; samples are re-sent meanwhile
+                while not self.drain_can(LOCKSTEP_RESEND_S, self.k):
                     if time.monotonic() - silent_since > FSW_SILENT_LIMIT_S:
-                        raise RuntimeError(f"flight software silent for {FSW_SILENT_LIMIT_S:.0f} s at t={self.t_s:.2f} s")
-                    if attempt < LOCKSTEP_ADVANCE_AFTER:
-                        self.send_samples(truth)
+                        raise RuntimeError(f"no line command for frame {self.k} (t={self.t_s:.2f} s) within "
+                                           f"{FSW_SILENT_LIMIT_S:.0f} s: is the flight software running?")
+                    self.send_samples(samples)
+                silent_since = time.monotonic()
             before_pos, before_t = truth.pos_ned_m.copy(), self.t_s
             self.integrate()
             if self.x[2] >= 0.0:

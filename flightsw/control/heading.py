@@ -8,7 +8,7 @@ Heading loop (25 Hz), either
 - heading hold: ``hdr = hdr_ff + k * sin(hdg_cmd - hdg)``,
 saturated at ``hdr_max``. The inverse of the steady turn gain maps the rate to asymmetric deflection,
 ``delta_a = hdr / hdr_per_delta_a`` (the steady state of thesis eq. 48). The symmetric
-deflection is the cruise value, or full in the flare. links.deflection mixes the two into
+deflection is the cruise value; in the flare both lines are pulled fully (no steering). links.deflection mixes the two into
 left/right lines with saturation.
 """
 
@@ -67,7 +67,11 @@ class HeadingControl:
             hdr += c.k_heading_per_s * math.sin(angle_diff_rad(g.hdg_cmd_rad, nav.air_heading_rad))
         hdr_max = math.radians(c.hdr_max_deg_s)
         hdr = max(-hdr_max, min(hdr_max, hdr))
-        delta_s = c.delta_s_flare if inp.submode == Submode.FLARE else c.delta_s_cruise
+        if inp.submode == Submode.FLARE:
+            # thesis 2.1: the flare is full symmetric deflection at once; wings level, no steering
+            # (steering would take stroke from the symmetric pull through the mixer's priority)
+            command = SymAsym(delta_s=c.delta_s_flare, delta_a=0.0)
+            return ControlOutput(0.0, command, to_lines(command))
         delta_a = hdr / math.radians(c.hdr_per_delta_a_deg_s)
-        command = SymAsym(delta_s=delta_s, delta_a=max(-1.0, min(1.0, delta_a)))
+        command = SymAsym(delta_s=c.delta_s_cruise, delta_a=max(-1.0, min(1.0, delta_a)))
         return ControlOutput(hdr, command, to_lines(command))

@@ -8,9 +8,14 @@ import socket
 import subprocess
 import sys
 import time
+import uuid
 from pathlib import Path
 
-ENV = dict(os.environ, CI="1", RERUN_ANALYTICS="false", PYTHONUNBUFFERED="1")
+SESSION_TAG = f"PARAFOIL_TEST_SESSION={uuid.uuid4()}"
+"""Every process this test session starts inherits this variable, so leftovers can be found by
+it (and processes of another session running on the same machine are not mistaken for ours)."""
+ENV = dict(os.environ, CI="1", RERUN_ANALYTICS="false", PYTHONUNBUFFERED="1",
+           PARAFOIL_TEST_SESSION=SESSION_TAG.split("=", 1)[1])
 
 
 def free_port(kind=socket.SOCK_DGRAM) -> int:
@@ -58,15 +63,17 @@ def start_hub(cwd: Path) -> tuple[subprocess.Popen, int]:
 
 
 def project_processes() -> list[int]:
-    """Pids of running processes of this project (hub, fsw, sim)."""
+    """Pids of running processes of this project (hub, fsw, sim) started by this test session."""
     pids = []
+    marker = SESSION_TAG.encode()
     for entry in Path("/proc").iterdir():
         if not entry.name.isdigit():
             continue
         try:
             cmd = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode()
+            environ = (entry / "environ").read_bytes().split(b"\0")
         except OSError:
             continue
-        if any(k in cmd for k in ("-m can_remote", "-m flightsw.app", "-m simulator.app")):
+        if marker in environ and any(k in cmd for k in ("-m can_remote", "-m flightsw.app", "-m simulator.app")):
             pids.append(int(entry.name))
     return pids

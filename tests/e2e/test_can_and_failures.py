@@ -17,9 +17,10 @@ SIM_START_TIMEOUT_S = 60.0
 
 
 def _latest_state(truth, seconds):
+    """The newest PARAFOIL_SIM_STATE after ``seconds`` (waiting longer for one if none came)."""
     end = time.monotonic() + seconds
     last = None
-    while time.monotonic() < end:
+    while time.monotonic() < end or (last is None and time.monotonic() < end + SIM_START_TIMEOUT_S):
         msg = truth.recv_match(type="PARAFOIL_SIM_STATE", blocking=True, timeout=0.05)
         if msg is not None:
             last = msg
