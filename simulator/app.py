@@ -120,12 +120,15 @@ class Simulator:
         codec.send_imu(mav, imu, int(imu.t_s * 1e3) & 0xFFFFFFFF)
 
     def drain_can(self, timeout_s: float, want_tag: int | None) -> bool:
-        """Read CAN frames for up to ``timeout_s``; True once a valid command (with the wanted tag) arrived."""
+        """Read the CAN frames that arrive within ``timeout_s``; each valid one becomes the command.
+
+        Lockstep (``want_tag`` given): return True as soon as the command for that frame is in.
+        Real time (``want_tag`` None): read everything until the timeout, so the newest valid
+        command applies however many queued up; True if any valid one came."""
         deadline = time.monotonic() + timeout_s
         got = False
         while True:
-            remaining = deadline - time.monotonic()
-            msg = self.bus.recv(timeout=max(remaining, 0.0)) if remaining > 0 or not got else None
+            msg = self.bus.recv(timeout=max(deadline - time.monotonic(), 0.0))
             if msg is None:
                 return got
             frame = self.rx.accept(msg)
@@ -133,11 +136,9 @@ class Simulator:
                 continue
             self.command = frame.lines
             self.last_valid_t_s = self.t_s
-            if want_tag is None or frame.frame_tag == want_tag % can_codec.FRAME_TAG_MODULO:
-                if want_tag is not None:
-                    return True
-                got = True
-                deadline = time.monotonic()  # keep reading what is already queued, then stop
+            got = True
+            if want_tag is not None and frame.frame_tag == want_tag % can_codec.FRAME_TAG_MODULO:
+                return True
 
     def send_truth(self, truth, flags: int) -> None:
         if self.truth_link is None:

@@ -37,7 +37,10 @@ def test_simulator_drops_bad_frames_and_goes_neutral_without_commands(tmp_path):
     bus = None
     try:
         deadline = time.monotonic() + SIM_START_TIMEOUT_S  # a first start compiles the 6DOF kernel
-        while truth.recv_match(type="PARAFOIL_SIM_STATE", blocking=True, timeout=0.2) is None:
+        while True:  # wait until the simulator is flying (past its first integration step)
+            msg = truth.recv_match(type="PARAFOIL_SIM_STATE", blocking=True, timeout=0.2)
+            if msg is not None and msg.time_usec > 500_000:
+                break
             assert time.monotonic() < deadline and sim.poll() is None, (tmp_path / "sim.log").read_text()
         bus = open_bus(CanConfig("remote", hub_channel(hub_port)))
         counter = 0
