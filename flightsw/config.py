@@ -57,7 +57,7 @@ class GncConfig:
     """h_ThrsE2T: no terminal guidance above this height (m), thesis eq. 228."""
     h_lim_e2t_m: float = 800.0
     """h_LimE2T: TERGUID is forced below this height even without an optimal plan (m), eq. 229."""
-    terminal_time_margin: float = 0.05
+    terminal_time_margin: float = 0.10
     """Fraction of the time still to fly above h_final_m that the TERGUID plan keeps in hand (-):
     a plan that needs exactly all of it fails at the first shortfall (a stronger headwind, a turn
     that sinks more); re-planning every 6 s spends the slack, and none is left at h_final_m."""
