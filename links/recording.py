@@ -1,8 +1,9 @@
 """The rerun recording all processes log into: one application id, one recording id.
 
 Each process opens its share here (``open_recording``); entity paths are ``/truth/...``
-(simulator) and ``/fsw/...`` (flight software), on the ``sim_time`` timeline (seconds of
-simulation time in lockstep, of the monotonic clock in real time). Each process saves its
+(simulator) and ``/fsw/...`` (flight software), on the ``sim_time`` timeline: the sensor
+samples' time, seconds of simulation time in lockstep and of the shared monotonic clock in
+real time, so both processes' entities line up in either mode. Each process saves its
 own part file; ``parafoil-gcs launch --rrd FILE`` merges the parts into FILE with
 ``rerun rrd merge``. Streaming to a viewer uses ``rr.connect_grpc`` to a 127.0.0.1 URL.
 """

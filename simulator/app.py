@@ -153,7 +153,8 @@ class Simulator:
     def log_truth(self, truth) -> None:
         import rerun as rr
 
-        rr.set_time(TIMELINE, duration=self.t_s, recording=self.rec)
+        # the samples' time base, as the flight software logs it: one timeline in both modes
+        rr.set_time(TIMELINE, duration=self.t_s + self.stamp_offset_s, recording=self.rec)
         self.rec.log("/truth/position", rr.Points3D([truth.pos_ned_m.tolist()], radii=3.0, colors=[[255, 60, 60]]))
         self.rec.log("/truth/altitude_m", rr.Scalars(-float(truth.pos_ned_m[2])))
         self.rec.log("/truth/airspeed_mps", rr.Scalars(float(truth.airspeed_mps)))
