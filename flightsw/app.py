@@ -20,7 +20,7 @@ import os
 import select
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from flightsw.config import GncConfig
 from flightsw.executive import RealTimeClock
@@ -60,9 +60,8 @@ class Latest:
 
 @dataclass
 class Counters:
-    frames: int = 0
     duplicate_samples: int = 0
-    statustexts: list[str] = field(default_factory=list)
+    """Sensor batches the simulator re-sent (answered again with the last command)."""
 
 
 class FlightSoftware:
@@ -218,7 +217,6 @@ class FlightSoftware:
         if self.rec is not None and frame_index % RERUN_DIVIDER == 0:
             self.log_rerun(out, t_s)
         self.last_frame_t_s = t_s
-        self.counters.frames += 1
         late = deadline_s is not None and time.monotonic() > deadline_s
         if late:
             print(f"[fsw] frame {frame_index} overran its deadline by {(time.monotonic() - deadline_s) * 1e3:.1f} ms"

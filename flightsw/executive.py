@@ -20,8 +20,10 @@ from typing import Callable
 
 import numpy as np
 
-TIMING_WINDOW = 1 << 16
-"""Frame times kept for percentiles (the newest ones, about 44 min at 25 Hz)."""
+HISTOGRAM_BIN_MS = 0.005
+"""Width of the frame-time histogram bins (ms): percentiles are exact to this."""
+HISTOGRAM_TOP_MS = 200.0
+"""Frame times above this fall in the last bin (the maximum is kept exactly)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -64,7 +66,8 @@ class Executive:
     task_stats: dict[str, TaskStats] = field(default_factory=dict)
     frame_count: int = 0
     overruns: int = 0
-    _times_ms: np.ndarray = field(default_factory=lambda: np.zeros(TIMING_WINDOW))
+    _histogram: np.ndarray = field(default_factory=lambda: np.zeros(int(HISTOGRAM_TOP_MS / HISTOGRAM_BIN_MS) + 1,
+                                                                    dtype=np.int64))
     _max_ms: float = 0.0
 
     def __post_init__(self) -> None:
@@ -92,19 +95,20 @@ class Executive:
 
     def record_frame(self, elapsed_ms: float, late: bool = False) -> None:
         """Book a whole frame (cores plus I/O); over budget or late counts as an overrun."""
-        self._times_ms[self.frame_count % TIMING_WINDOW] = elapsed_ms
+        self._histogram[min(int(elapsed_ms / HISTOGRAM_BIN_MS), self._histogram.size - 1)] += 1
         self.frame_count += 1
         self._max_ms = max(self._max_ms, elapsed_ms)
         if late or elapsed_ms > self.frame_budget_ms:
             self.overruns += 1
 
     def stats(self) -> FrameStats:
-        n = min(self.frame_count, TIMING_WINDOW)
-        if n == 0:
+        """Whole-flight frame statistics from the histogram: cheap enough for every telemetry frame."""
+        if self.frame_count == 0:
             return FrameStats(0, 0, 0.0, 0.0, 0.0)
-        window = self._times_ms[:n]
-        p50, p99 = np.percentile(window, [50.0, 99.0])
-        return FrameStats(self.frame_count, self.overruns, float(p50), float(p99), self._max_ms)
+        cumulative = np.cumsum(self._histogram)
+        p50, p99 = ((np.searchsorted(cumulative, q * self.frame_count) + 1) * HISTOGRAM_BIN_MS for q in (0.5, 0.99))
+        return FrameStats(self.frame_count, self.overruns, min(float(p50), self._max_ms), min(float(p99), self._max_ms),
+                          self._max_ms)
 
 
 class RealTimeClock:

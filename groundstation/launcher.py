@@ -69,17 +69,18 @@ class Processes:
                 proc.wait()
 
 
-def _wait_tcp(port: int, timeout_s: float, proc: subprocess.Popen) -> None:
+def wait_for_tcp(port: int, timeout_s: float, proc: subprocess.Popen, what: str) -> None:
+    """Return once ``what`` (started as ``proc``) accepts TCP connections on 127.0.0.1:port."""
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         if proc.poll() is not None:
-            raise LaunchError(f"the CAN hub exited at start (code {proc.returncode})")
+            raise LaunchError(f"{what} exited at start (code {proc.returncode})")
         try:
             with socket.create_connection(("127.0.0.1", port), timeout=0.2):
                 return
         except OSError:
             time.sleep(0.05)
-    raise LaunchError(f"the CAN hub did not listen on 127.0.0.1:{port} within {timeout_s:.0f} s")
+    raise LaunchError(f"{what} did not listen on 127.0.0.1:{port} within {timeout_s:.0f} s")
 
 
 def _tail(path: Path, lines: int = 8) -> str:
@@ -129,7 +130,7 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
 
     hub = procs.start("hub", [py, "-m", "can_remote", "--interface=virtual", "--channel=parafoil",
                               "-H", "127.0.0.1", "-p", str(hub_port)], work)
-    _wait_tcp(hub_port, HUB_START_TIMEOUT_S, hub)
+    wait_for_tcp(hub_port, HUB_START_TIMEOUT_S, hub, "the CAN hub")
     truth = open_link(f"udpin:127.0.0.1:{truth_port}", SYSID_GCS, COMPID_GCS_LAUNCHER)
     fsw = procs.start("fsw", [py, "-m", "flightsw.app", "--sensors", f"udpin:127.0.0.1:{sensor_port}",
                               "--ground", f"udpin:127.0.0.1:{ground_port}", "--key", str(key_path),
@@ -158,7 +159,7 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
     say(f"flying scenario {scn.name} ({'real time' if args.realtime else 'lockstep'}); ports: sensors {sensor_port}, "
         f"ground {ground_port} (attach with udpout:127.0.0.1:{ground_port}), CAN hub {hub_port}")
 
-    status, state, touchdown_state, texts = None, None, None, []
+    status, state = None, None
     track: list[tuple[float, float, float, float]] = []
     modes: list[tuple[float, str]] = []
     last_progress = 0.0
@@ -172,7 +173,6 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
             if msg.get_type() == "PARAFOIL_STATUS":
                 status = msg
             elif msg.get_type() == "STATUSTEXT":
-                texts.append(msg.text)
                 if msg.text.startswith("submode ") and state is not None:
                     modes.append((state.time_usec / 1e6, msg.text.split()[1]))
                 say(f"  fsw: {msg.text}")
@@ -180,8 +180,6 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
             if msg.get_type() == "PARAFOIL_SIM_STATE":
                 state = msg
                 track.append((msg.time_usec / 1e6, msg.north_m, msg.east_m, msg.altitude_m))
-                if msg.flags & dialect.PARAFOIL_SIM_FLAG_TOUCHDOWN and touchdown_state is None:
-                    touchdown_state = msg
         if now - last_progress > PROGRESS_PERIOD_S and state is not None:
             last_progress = now
             say(f"  t {state.time_usec / 1e6:6.1f} s  alt {state.altitude_m:7.1f} m  "

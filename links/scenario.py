@@ -46,7 +46,7 @@ from links.wind_table import WindLayer, WindTableError, validate_layers
 SCENARIO_DIR = Path(__file__).resolve().parents[1] / "groundstation" / "scenarios"
 
 _SCHEMA: dict[str, dict[str, type | tuple[type, ...]]] = {
-    "vehicle": {"model": str},
+    "vehicle": {"model": str, "dof": int},
     "start": {"north_m": float, "east_m": float, "altitude_m": float, "heading_deg": float},
     "landing_point": {"lat_deg": float, "lon_deg": float, "alt_m": float, "ground_wind_from_deg": float},
     "wind_truth": {"altitude_m": list, "north_mps": list, "east_mps": list, "turbulence": str, "shear": bool},
@@ -54,7 +54,9 @@ _SCHEMA: dict[str, dict[str, type | tuple[type, ...]]] = {
 }
 _TOP = {"name": str, "seed": int, "description": str, "realtime_duration_s": float}
 _OPTIONAL = {"description", "realtime_duration_s"}
-_OPTIONAL_IN = {"wind_truth": {"turbulence", "shear"}}
+_OPTIONAL_IN = {"wind_truth": {"turbulence", "shear"}, "vehicle": {"dof"}}
+VEHICLE_DOF = (3, 4, 6)
+"""Model fidelities the simulator flies (thesis sections 3.5.1-3.5.3)."""
 TURBULENCE_LEVELS = ("none", "light", "moderate", "severe")
 """Dryden turbulence intensities of MIL-F-8785C (W20 = 15/30/45 kt)."""
 
@@ -69,6 +71,8 @@ class Scenario:
     name: str
     seed: int
     model: str
+    """Vehicle name (simulator/vehicles/<name>.toml)."""
+    dof: int
     start_ned_m: tuple[float, float, float]
     start_heading_deg: float
     landing_point: LandingPoint
@@ -149,6 +153,9 @@ def load(name_or_path: str) -> Scenario:
         values[section] = {k: _number(path, f"{section}.{k}", tables[section][k], t) for k, t in schema.items()
                            if k in tables[section]}
     truth, table = values["wind_truth"], values["wind_table"]
+    dof = values["vehicle"].get("dof", 6)
+    if dof not in VEHICLE_DOF:
+        raise ScenarioError(f"{path}: vehicle.dof {dof} is not one of {', '.join(map(str, VEHICLE_DOF))}")
     turbulence = truth.get("turbulence", "none")
     if turbulence not in TURBULENCE_LEVELS:
         raise ScenarioError(f"{path}: wind_truth.turbulence {turbulence!r} is not one of {', '.join(TURBULENCE_LEVELS)}")
@@ -175,7 +182,7 @@ def load(name_or_path: str) -> Scenario:
     duration = top.get("realtime_duration_s")
     return Scenario(
         path=path, name=_number(path, "name", top["name"], str), seed=_number(path, "seed", top["seed"], int),
-        model=values["vehicle"]["model"], start_ned_m=(start["north_m"], start["east_m"], -start["altitude_m"]),
+        model=values["vehicle"]["model"], dof=dof, start_ned_m=(start["north_m"], start["east_m"], -start["altitude_m"]),
         start_heading_deg=start["heading_deg"], landing_point=landing_point,
         truth_altitude_m=truth["altitude_m"], truth_north_mps=truth["north_mps"], truth_east_mps=truth["east_mps"],
         wind_table_version=table["version"], wind_table=layers,

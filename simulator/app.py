@@ -36,10 +36,12 @@ from links.process import add_bus_and_recording_arguments, stop_on_signals
 from links.recording import TIMELINE, open_recording
 from links import scenario as scenario_mod
 from simulator.actuators.winch import WinchPair
+from simulator.dynamics import make_model
 from simulator.dynamics.protocol import StartState
 from links.atmosphere import density_kgpm3
 from simulator.environment.wind import WindProfile, WindTruth
 from simulator.sensors.models import RADALT_MAX_RANGE_M, SensorSuite
+from simulator.vehicles.loader import VehicleFileError
 
 FRAME_HZ = 25.0
 GPS_DIVIDER = 5
@@ -54,17 +56,6 @@ TRUTH_DIVIDER = 5
 TOUCHDOWN_REPEATS = 5
 
 
-def make_vehicle(model_name: str):
-    """The vehicle model of a scenario: '3dof' or a vehicle name of simulator.dynamics."""
-    if model_name == "3dof":
-        from simulator.dynamics.threedof import ThreeDofModel
-
-        return ThreeDofModel()
-    from simulator.dynamics import make_model
-
-    return make_model(model_name)
-
-
 class Simulator:
     def __init__(self, args: argparse.Namespace) -> None:
         self.args = args
@@ -72,7 +63,7 @@ class Simulator:
         self.dt_s = 1.0 / FRAME_HZ
         seed = self.scn.seed if args.seed is None else args.seed
         sensor_seed, gust_seed = np.random.SeedSequence(seed).spawn(2)  # independent streams, one seed
-        self.model = make_vehicle(self.scn.model)
+        self.model = make_model(self.scn.model, dof=self.scn.dof)
         profile = WindProfile(np.array(self.scn.truth_altitude_m), np.array(self.scn.truth_north_mps),
                               np.array(self.scn.truth_east_mps))
         self.wind = WindTruth(profile, self.scn.turbulence, np.random.default_rng(gust_seed), shear=self.scn.shear)
@@ -276,7 +267,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         sim = Simulator(args)
-    except (scenario_mod.ScenarioError, LinkError, CanBusError, OSError, ValueError) as exc:
+    except (scenario_mod.ScenarioError, VehicleFileError, LinkError, CanBusError, OSError, ValueError) as exc:
         print(f"parafoil-sim: {exc}", file=sys.stderr)
         return 2
 

@@ -21,6 +21,7 @@ def test_shipped_scenarios_load(name):
      r"\[wind_truth\] layer 1.*must increase"),
     (lambda t: t.replace("[wind_truth]\n", '[wind_truth]\nturbulence = "storm"\n'), "turbulence 'storm'"),
     (lambda t: t.replace("lat_deg = 43.6", "lat_deg = 143.6"), "lat/lon out of range"),
+    (lambda t: t.replace('model = "space_rider_class"', 'model = "space_rider_class"\ndof = 5'), "vehicle.dof 5"),
 ])
 def test_malformed_scenarios_are_refused(tmp_path, edit, words):
     path = tmp_path / "bad.toml"

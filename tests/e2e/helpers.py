@@ -7,21 +7,16 @@ import signal
 import socket
 import subprocess
 import sys
-import time
 import uuid
 from pathlib import Path
+
+from groundstation.launcher import free_port, wait_for_tcp  # noqa: F401  (re-exported for the tests)
 
 SESSION_TAG = f"PARAFOIL_TEST_SESSION={uuid.uuid4()}"
 """Every process this test session starts inherits this variable, so leftovers can be found by
 it (and processes of another session running on the same machine are not mistaken for ours)."""
 ENV = dict(os.environ, CI="1", RERUN_ANALYTICS="false", PYTHONUNBUFFERED="1",
            PARAFOIL_TEST_SESSION=SESSION_TAG.split("=", 1)[1])
-
-
-def free_port(kind=socket.SOCK_DGRAM) -> int:
-    with socket.socket(socket.AF_INET, kind) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def start(argv: list[str], cwd: Path, log_name: str) -> subprocess.Popen:
@@ -51,15 +46,12 @@ def start_hub(cwd: Path) -> tuple[subprocess.Popen, int]:
     port = free_port(socket.SOCK_STREAM)
     proc = start([sys.executable, "-m", "can_remote", "--interface=virtual", "--channel=parafoil", "-H", "127.0.0.1",
                   "-p", str(port)], cwd, "hub.log")
-    deadline = time.monotonic() + 15
-    while time.monotonic() < deadline:
-        try:
-            with socket.create_connection(("127.0.0.1", port), timeout=0.2):
-                return proc, port
-        except OSError:
-            time.sleep(0.05)
-    stop(proc)
-    raise RuntimeError("CAN hub did not start")
+    try:
+        wait_for_tcp(port, 15.0, proc, "the CAN hub")
+    except Exception:
+        stop(proc)
+        raise
+    return proc, port
 
 
 def project_processes() -> list[int]:

@@ -10,7 +10,7 @@ import time
 import pytest
 from rerun.chunk import RrdReader
 
-from tests.e2e.helpers import free_port, gcs, project_processes, run, start, stop
+from tests.e2e.helpers import free_port, gcs, project_processes, run, start, stop, wait_for_tcp
 
 SUMMARY_KEYS = {
     "touchdown": {"north_m", "east_m", "miss_m", "heading_deg", "ground_speed_mps", "sink_mps", "t_s"},
@@ -78,14 +78,7 @@ def test_streaming_to_a_rerun_server_on_loopback(tmp_path):
     server = start([sys.executable, "-m", "rerun", "--save", str(tmp_path / "stream.rrd"), "--bind", "127.0.0.1",
                     "--port", str(port)], tmp_path, "rerun.log")
     try:
-        deadline = time.monotonic() + 20
-        while True:
-            try:
-                socket.create_connection(("127.0.0.1", port), timeout=0.2).close()
-                break
-            except OSError:
-                assert time.monotonic() < deadline, (tmp_path / "rerun.log").read_text()
-                time.sleep(0.1)
+        wait_for_tcp(port, 20.0, server, "the rerun server")
         result = run(gcs("launch", "--scenario", "short", "--quiet", "--rerun-connect",
                          f"rerun+http://127.0.0.1:{port}/proxy"), tmp_path)
         time.sleep(1.0)
