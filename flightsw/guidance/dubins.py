@@ -280,12 +280,69 @@ def _word_lengths_scalar(n0: float, e0: float, h0: float, n1: float, e1: float, 
     return out
 
 
+def _shortest_normalised(alpha: np.ndarray, beta: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """Normalised length ``t + p + q`` of the shortest of the six words (units of the radius).
+
+    ``alpha``/``beta`` are the start/end headings relative to the start-to-end direction (rad,
+    in [0, 2 pi)), ``d`` the distance over the radius. The same formulas, in the same
+    floating-point order, as :func:`word_lengths` (so the result is bit for bit
+    ``nanmin(t + p + q)``), without building the per-word arrays: the length scans of
+    :func:`lengthened_paths` call this thousands of times per plan."""
+    sa, sb, ca, cb = np.sin(alpha), np.sin(beta), np.cos(alpha), np.cos(beta)
+    c_ab = np.cos(alpha - beta)
+    dd = d * d
+    with np.errstate(invalid="ignore"):
+        # LSL
+        p_sq = 2.0 + dd - 2.0 * c_ab + 2.0 * d * (sa - sb)
+        tmp1 = np.arctan2(cb - ca, d + sa - sb)
+        best = np.where(p_sq >= -_EPS, _mod2pi(tmp1 - alpha) + np.sqrt(np.maximum(p_sq, 0.0))
+                        + _mod2pi(beta - tmp1), np.nan)
+        # LSR
+        p_sq = -2.0 + dd + 2.0 * c_ab + 2.0 * d * (sa + sb)
+        p = np.sqrt(np.maximum(p_sq, 0.0))
+        tmp0 = np.arctan2(-ca - cb, d + sa + sb) - np.arctan2(-2.0, p)
+        best = np.fmin(best, np.where(p_sq >= -_EPS, _mod2pi(tmp0 - alpha) + p + _mod2pi(tmp0 - beta), np.nan))
+        # RSL
+        p_sq = -2.0 + dd + 2.0 * c_ab - 2.0 * d * (sa + sb)
+        p = np.sqrt(np.maximum(p_sq, 0.0))
+        tmp0 = np.arctan2(ca + cb, d - sa - sb) - np.arctan2(2.0, p)
+        best = np.fmin(best, np.where(p_sq >= -_EPS, _mod2pi(alpha - tmp0) + p + _mod2pi(beta - tmp0), np.nan))
+        # RSR
+        p_sq = 2.0 + dd - 2.0 * c_ab + 2.0 * d * (sb - sa)
+        tmp1 = np.arctan2(ca - cb, d - sa + sb)
+        best = np.fmin(best, np.where(p_sq >= -_EPS, _mod2pi(alpha - tmp1) + np.sqrt(np.maximum(p_sq, 0.0))
+                                      + _mod2pi(tmp1 - beta), np.nan))
+        # RLR
+        tmp0 = (6.0 - dd + 2.0 * c_ab + 2.0 * d * (sa - sb)) / 8.0
+        phi = np.arctan2(ca - cb, d - sa + sb)
+        p = _mod2pi(TWO_PI - np.arccos(np.clip(tmp0, -1.0, 1.0)))
+        t = _mod2pi(alpha - phi + _mod2pi(p / 2.0))
+        best = np.fmin(best, np.where(np.abs(tmp0) <= 1.0 + _EPS, t + p + _mod2pi(alpha - beta - t + _mod2pi(p)),
+                                      np.nan))
+        # LRL
+        tmp0 = (6.0 - dd + 2.0 * c_ab + 2.0 * d * (sb - sa)) / 8.0
+        phi = np.arctan2(ca - cb, d + sa - sb)
+        p = _mod2pi(TWO_PI - np.arccos(np.clip(tmp0, -1.0, 1.0)))
+        t = _mod2pi(-alpha - phi + p / 2.0)
+        best = np.fmin(best, np.where(np.abs(tmp0) <= 1.0 + _EPS, t + p + _mod2pi(beta - alpha - t + _mod2pi(p)),
+                                      np.nan))
+    return best
+
+
 def shortest_length_m(start_ne_m, start_heading_rad, end_ne_m, end_heading_rad, radius_m) -> np.ndarray:
     """Length (m) of the Dubins shortest path, vectorised over broadcast inputs (see
-    :func:`word_lengths`)."""
-    t, p, q = word_lengths(start_ne_m, start_heading_rad, end_ne_m, end_heading_rad, radius_m)
-    total = np.nanmin(t + p + q, axis=-1)
-    return total * np.asarray(radius_m, dtype=float)
+    :func:`word_lengths`; the same value bit for bit, computed without the per-word arrays)."""
+    p0 = np.asarray(start_ne_m, dtype=float)
+    p1 = np.asarray(end_ne_m, dtype=float)
+    r = np.asarray(radius_m, dtype=float)
+    dn = p1[..., 0] - p0[..., 0]
+    de = p1[..., 1] - p0[..., 1]
+    dist = np.hypot(dn, de)
+    theta = np.where(dist > 0.0, _mod2pi(np.arctan2(de, dn)), 0.0)
+    alpha = _mod2pi(np.asarray(start_heading_rad, dtype=float) - theta)
+    beta = _mod2pi(np.asarray(end_heading_rad, dtype=float) - theta)
+    alpha, beta, d = np.broadcast_arrays(alpha, beta, dist / r)
+    return _shortest_normalised(alpha, beta, d) * r
 
 
 def shortest_path(start_ne_m, start_heading_rad: float, end_ne_m, end_heading_rad: float,
@@ -374,94 +431,119 @@ def lengthened_paths(start_ne_m, start_heading_rad: float, end_ne_m, end_heading
     u0 = np.array([np.cos(h0), np.sin(h0)])
     side = np.array([-np.sin(h1), np.cos(h1)])
     d_max = length_m  # any extension longer than the whole path cannot help
-
-    def fam_final(d):
-        w = p1[None, :] - d[:, None] * u1[None, :]
-        return shortest_length_m(p0, h0, w, h1, radius_m) + d
+    zero = np.zeros(2)
 
     def build_final(d):
         w = p1 - d * u1
         first = shortest_path(p0, h0, w, h1, radius_m)
         return _concat(first, SegmentPath(tuple(w), h1, radius_m, (Segment("S", float(d)),), "S"))
 
-    def fam_initial(d):
-        w = p0[None, :] + d[:, None] * u0[None, :]
-        return d + shortest_length_m(w, h0, p1, h1, radius_m)
-
     def build_initial(d):
         w = p0 + d * u0
         second = shortest_path(w, h0, p1, h1, radius_m)
         return _concat(SegmentPath(tuple(p0), h0, radius_m, (Segment("S", float(d)),), "S"), second)
 
-    def fam_offset(sign):
-        def f(d):
-            w = p1[None, :] + sign * d[:, None] * side[None, :]
-            return (shortest_length_m(p0, h0, w, h1, radius_m)
-                    + shortest_length_m(w, h1, p1, h1, radius_m))
-
-        def b(d):
-            w = p1 + sign * d * side
-            return _concat(shortest_path(p0, h0, w, h1, radius_m), shortest_path(w, h1, p1, h1, radius_m))
-        return f, b
-
-    def fam_via(origin, direction, heading):
-        """Two Dubins legs through an intermediate pose ``origin + d * direction`` with ``heading``."""
-        def f(d):
-            w = origin[None, :] + d[:, None] * direction[None, :]
-            return (shortest_length_m(p0, h0, w, heading, radius_m)
-                    + shortest_length_m(w, heading, p1, h1, radius_m))
-
-        def b(d):
-            w = origin + d * direction
-            return _concat(shortest_path(p0, h0, w, heading, radius_m), shortest_path(w, heading, p1, h1, radius_m))
-        return f, b
-
-    def fam_radius(d):
-        # a wider turn is a legal turn: the Dubins path with radius R + d
-        return shortest_length_m(p0, h0, p1, h1, radius_m + d)
-
     def build_radius(d):
         return shortest_path(p0, h0, p1, h1, radius_m + d)
 
+    def via(origin, direction, heading) -> _Family:
+        """Two Dubins legs through an intermediate pose ``origin + d * direction`` with ``heading``."""
+        def build(d):
+            w = origin + d * direction
+            return _concat(shortest_path(p0, h0, w, heading, radius_m), shortest_path(w, heading, p1, h1, radius_m))
+        return _Family(((p0, zero, h0, origin, direction, heading, 0.0),
+                        (origin, direction, heading, p1, zero, h1, 0.0)), 0.0, build)
+
     side0 = np.array([-np.sin(h0), np.cos(h0)])
-
-    def bulge(sign):
-        mn, me, mh = (float(x[0]) for x in base.sample(0.5 * base.length_m))
-        return fam_via(np.array([mn, me]), sign * np.array([-np.sin(mh), np.cos(mh)]), mh)
-
-    # built lazily, in order: the later ones only matter in rare geometries
-    families = [lambda: (fam_final, build_final), lambda: (fam_initial, build_initial),
-                lambda: fam_offset(1.0), lambda: fam_offset(-1.0),
-                lambda: (fam_radius, build_radius),                  # wider turns
-                lambda: bulge(1.0), lambda: bulge(-1.0),             # bulge the shortest path
-                lambda: fam_via(p0, u0, h0 + np.pi),                 # fly ahead, turn back
-                lambda: fam_via(p0, side0, h0), lambda: fam_via(p0, -side0, h0),
-                lambda: fam_via(p1, -u1, h1 + np.pi)]                # overfly the target, come back
+    mn, me, mh = (float(x[0]) for x in base.sample(0.5 * base.length_m))
+    mid = np.array([mn, me])
+    normal = np.array([-np.sin(mh), np.cos(mh)])
+    # in order (the yield order): the later ones only matter in rare geometries
+    families = (
+        _Family(((p0, zero, h0, p1, -u1, h1, 0.0),), 1.0, build_final),      # final-approach extension
+        _Family(((p0, u0, h0, p1, zero, h1, 0.0),), 1.0, build_initial),     # initial extension
+        via(p1, 1.0 * side, h1), via(p1, -1.0 * side, h1),                  # offset extension, both sides
+        _Family(((p0, zero, h0, p1, zero, h1, 1.0),), 0.0, build_radius),    # wider turns
+        via(mid, 1.0 * normal, mh), via(mid, -1.0 * normal, mh),            # bulge the shortest path
+        via(p0, u0, h0 + np.pi),                                            # fly ahead, turn back
+        via(p0, side0, h0), via(p0, -side0, h0),
+        via(p1, -u1, h1 + np.pi))                                           # overfly the target, come back
+    lengths = _FamilyLengths(families, radius_m)
     # scan denser near zero, where the Dubins distance varies fastest
     grid = d_max * np.linspace(0.0, 1.0, scan_points) ** 2
-    for family in families:
-        length_fn, build = family()
-        values = length_fn(grid) - length_m
-        sign_change = np.nonzero((values[:-1] <= 0.0) & (values[1:] > 0.0)
-                                 | (values[:-1] >= 0.0) & (values[1:] < 0.0))[0]
-        if sign_change.size == 0:
-            continue
-        a = grid[sign_change].copy()
-        b = grid[sign_change + 1].copy()
-        fa = values[sign_change].copy()
-        fb = values[sign_change + 1].copy()
-        for _ in range(40):
-            with np.errstate(divide="ignore", invalid="ignore"):
-                c = b - fb * (b - a) / (fb - fa)
-            c = np.where(np.isfinite(c), np.clip(c, np.minimum(a, b), np.maximum(a, b)), 0.5 * (a + b))
-            fc = length_fn(c) - length_m
-            opposite = np.sign(fc) != np.sign(fb)
-            a = np.where(opposite, b, a)
-            fa = np.where(opposite, fb, 0.5 * fa)
-            b, fb = c, fc
-            if np.all((np.abs(fb) <= 0.1 * tol) | (np.abs(b - a) < 1e-9 * length_m)):
-                break
-        for k in np.nonzero(np.abs(fb) <= tol)[0]:
-            path = build(float(b[k]))
-            if abs(path.length_m - length_m) <= tol:
-                yield path
+    fam_all = np.repeat(np.arange(len(families)), grid.size)
+    values = (lengths(np.tile(grid, len(families)), fam_all) - length_m).reshape(len(families), grid.size)
+    fam, k = np.nonzero((values[:, :-1] <= 0.0) & (values[:, 1:] > 0.0)
+                        | (values[:, :-1] >= 0.0) & (values[:, 1:] < 0.0))
+    if fam.size == 0:
+        return
+    a, b = grid[k], grid[k + 1]
+    fa, fb = values[fam, k], values[fam, k + 1]
+    # Illinois iteration on every bracket of every family at once; a family's brackets stop
+    # together, when all of them have converged (or shrunk to nothing: a jump)
+    running = np.zeros(len(families), dtype=bool)
+    running[fam] = True
+    for _ in range(40):
+        idx = np.nonzero(running[fam])[0]
+        if idx.size == 0:
+            break
+        ai, bi, fai, fbi = a[idx], b[idx], fa[idx], fb[idx]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            c = bi - fbi * (bi - ai) / (fbi - fai)
+        c = np.where(np.isfinite(c), np.clip(c, np.minimum(ai, bi), np.maximum(ai, bi)), 0.5 * (ai + bi))
+        fc = lengths(c, fam[idx]) - length_m
+        opposite = np.sign(fc) != np.sign(fbi)
+        a[idx] = np.where(opposite, bi, ai)
+        fa[idx] = np.where(opposite, fbi, 0.5 * fai)
+        b[idx], fb[idx] = c, fc
+        done = (np.abs(fb) <= 0.1 * tol) | (np.abs(b - a) < 1e-9 * length_m)
+        running &= np.bincount(fam, weights=~done, minlength=len(families)) > 0.0
+    for j in np.nonzero(np.abs(fb) <= tol)[0]:
+        path = families[fam[j]].build(float(b[j]))
+        if abs(path.length_m - length_m) <= tol:
+            yield path
+
+
+@dataclass(frozen=True)
+class _Family:
+    """A one-parameter family of paths for :func:`lengthened_paths`, ``d`` >= 0 in metres.
+
+    ``legs`` are one or two Dubins legs, each ``(start0, start1, start_heading, end0, end1,
+    end_heading, radius_slope)``: the leg runs from ``start0 + d * start1`` to ``end0 + d * end1``
+    (``(north_m, east_m)``, headings rad) with radius ``R + d * radius_slope``. The family's
+    length is the sum of the legs plus ``straight * d`` (a straight of length ``d``);
+    ``build(d)`` makes the path itself."""
+
+    legs: tuple
+    straight: float
+    build: object
+
+
+class _FamilyLengths:
+    """``L(d)`` of several families, vectorised over (d, family index) pairs (m).
+
+    Each family's legs are the affine data of :class:`_Family`; one-leg families repeat their
+    leg in the second slot and ignore it, so one :func:`shortest_length_m` call per slot serves
+    every family. Bit for bit the per-family formulas (``D(p0, h0, p1 - d u1, h1, R) + d`` and
+    so on): adding a zero offset, a unit or zero slope and a zero straight is exact."""
+
+    def __init__(self, families: Sequence[_Family], radius_m: float):
+        legs = [f.legs + f.legs[:1] if len(f.legs) == 1 else f.legs for f in families]
+        self.two = np.array([len(f.legs) == 2 for f in families])
+        self.straight = np.array([f.straight for f in families])
+        self.radius = float(radius_m)
+        # arrays (slot, family, ...) of the affine leg data
+        self.s0, self.s1, self.hs, self.e0, self.e1, self.he, self.r1 = (
+            np.array([[np.asarray(leg[i], dtype=float) for leg in slot] for slot in zip(*legs)])
+            for i in range(7))
+
+    def __call__(self, d: np.ndarray, family: np.ndarray) -> np.ndarray:
+        d = np.asarray(d, dtype=float)
+        total = []
+        for slot in range(2):
+            start = self.s0[slot, family] + d[:, None] * self.s1[slot, family]
+            end = self.e0[slot, family] + d[:, None] * self.e1[slot, family]
+            radius = self.radius + d * self.r1[slot, family]
+            total.append(shortest_length_m(start, self.hs[slot, family], end, self.he[slot, family], radius))
+        legs = np.where(self.two[family], total[0] + total[1], total[0])
+        return legs + self.straight[family] * d
