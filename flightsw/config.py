@@ -17,7 +17,8 @@ class ConfigError(ValueError):
     """A configuration key is unknown, mistyped or out of range (the message names it)."""
 
 
-_MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "terminal_guidance", "terminal_time_margin"})
+_MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "terminal_guidance", "terminal_time_margin", "fault_hold_s",
+                          "radalt_gps_tolerance_fraction"})
 
 
 @dataclass(frozen=True, slots=True)
@@ -26,7 +27,13 @@ class GncConfig:
     frame_hz: float = 25.0
     """PGNC frame rate (Hz)."""
     guidance_divider: int = 10
-    """PGUI runs every this many frames: 2.5 Hz at 25 Hz."""
+    """PGUI runs every this many frames: 2.5 Hz at 25 Hz. Its own rate group: a cycle started
+    at one slot is taken up at the next."""
+    guidance_budget_ms: float = 20.0
+    """Worker time budget of one PGUI cycle (ms); an active TERGUID cycle solves up to twice."""
+    fault_hold_s: float = 1.0
+    """After a core fault the frame commands the last good lines for up to this long (s), then
+    neutral lines, until the chain runs clean again."""
 
     # --- vehicle knowledge used by guidance and control ---
     # defaults: the Space-Rider-class canopy at delta_s = 0 (simulator/vehicles/space_rider_class.toml
@@ -88,6 +95,37 @@ class GncConfig:
     # --- landing detection ---
     h_landed_m: float = 0.5
     """Height below which the vehicle is on the ground (m)."""
+    transition_confirm_frames: int = 3
+    """A submode transition needs its condition on this many consecutive frames (-): one sample
+    never latches a submode (a flare needs a confirmed low height: 3 frames, 0.12 s, 0.5 m of sink)."""
+
+    # --- input checks at the link boundary (flightsw/nav/sample_check.py) ---
+    sample_lead_max_s: float = 0.5
+    """A sample stamped more than this after the last frame time is refused as from the future (s).
+    Lockstep samples lead the last frame by one period (0.04 s)."""
+    gps_speed_max_mps: float = 150.0
+    """Largest ground speed a fix may report, and the largest speed between two fixes (m/s)."""
+    gps_jump_tolerance_m: float = 50.0
+    """A fix farther than speed x elapsed time plus this from the last one is refused (m)."""
+    gps_jump_reanchor: int = 5
+    """After this many fixes in a row refused as jumps, the next consistent pair is believed (-):
+    the last good fix was the wrong one."""
+    altitude_range_m: float = 40000.0
+    """GPS altitudes beyond +-this (m above mean sea level) are refused."""
+    accel_max_mps2: float = 200.0
+    """Largest specific force accepted from the IMU (m/s^2, about 20 g)."""
+    gyro_max_rad_s: float = 10.0
+    """Largest body rate accepted from the IMU (rad/s)."""
+    pressure_range_hpa: float = 1100.0
+    """Static pressures outside (0, this] are refused (hPa)."""
+    quat_norm_tolerance: float = 0.01
+    """|q| must be within 1 +- this for the attitude to be accepted (-)."""
+    radalt_range_max_m: float = 1600.0
+    """Radar heights above this are refused (m; the sensor is valid to 1500 m)."""
+    radalt_gps_tolerance_m: float = 25.0
+    """A radar height differing from the GPS height above the landing point by more than this
+    plus ``radalt_gps_tolerance_fraction`` of it is refused (m)."""
+    radalt_gps_tolerance_fraction: float = 0.05
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
@@ -99,7 +137,8 @@ class GncConfig:
                     raise ConfigError(f"gnc.{f.name}: must be within [0, 1], got {value!r}")
             elif value < 0 or (value == 0 and f.name not in _MAY_BE_ZERO):
                 raise ConfigError(f"gnc.{f.name}: must be positive, got {value!r}")
-        for name in ("guidance_divider", "opt_sol_cycles", "backup_trg_thrs", "terminal_guidance"):
+        for name in ("guidance_divider", "opt_sol_cycles", "backup_trg_thrs", "terminal_guidance",
+                     "transition_confirm_frames", "gps_jump_reanchor"):
             if not isinstance(getattr(self, name), int):
                 raise ConfigError(f"gnc.{name}: expected an integer, got {getattr(self, name)!r}")
 

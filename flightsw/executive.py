@@ -1,114 +1,359 @@
-"""The executive: a fixed-rate frame scheduler with a task table, budgets and timing.
+"""The executive: a fixed-rate frame scheduler with rate groups, budgets, faults and timing.
 
-Like ArduPilot's scheduler table, every task's rate divider and time budget is declared
-in one place (flightsw/pgnc.py: TASK_TABLE). Each frame runs the due tasks in order and
-records per-task and whole-frame execution times; a task over its budget and a frame over
-the frame budget are counted as overruns, never hidden.
+Like ArduPilot's scheduler table, every task's rate divider, slot and time budget is
+declared in one place (flightsw/pgnc.py: ``task_table``). There are two kinds of task:
+
+- a *frame task* (PNAV, PMNG, PCON) runs inside the frame, in table order, on the frames
+  where ``frame_index % divider == offset``;
+- a *beside task* (PGUI) is its own rate group: at its slot the frame snapshots the task's
+  inputs and hands the job to a :class:`Runner` (a worker thread onboard), and at the task's
+  next slot, ``divider`` frames later, takes the result up. The frame never runs the job.
+  With ``wait_for_beside`` (lockstep) the uptake waits for the result, so a flight is the
+  same bit for bit however fast the worker is; in real time a result not ready at its slot
+  is a *slot miss*: the output in force is kept, no new cycle starts, and the late result
+  is taken up at the first slot where it is ready.
+
+A task that raises (or whose output its own check refuses, :class:`CoreFault`) is a *fault*:
+it is counted, the task's ``recover`` resets its core, the frame goes on with the output in
+force. Timing books are kept per task and for whole frames: a task over its budget, a frame
+over the frame budget (``over_budget``: our code ran long) and a frame that missed its
+deadline within budget (``late_start``: it woke late, the host) are counted, never hidden.
 
 Two clocks drive frames:
 - lockstep: the caller runs a frame when the simulator's sensor sample for it arrives;
-  the frame time is the sample time;
 - real time (:class:`RealTimeClock`): monotonic deadlines advance by a fixed period
   (``next += period``, never ``next = now + period``), so lateness does not accumulate.
 """
 
 from __future__ import annotations
 
+import queue
+import threading
 import time
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Any, Callable, Protocol
 
 import numpy as np
 
 HISTOGRAM_BIN_MS = 0.005
-"""Width of the frame-time histogram bins (ms): percentiles are exact to this."""
+"""Width of the timing histogram bins (ms): percentiles are exact to this."""
 HISTOGRAM_TOP_MS = 200.0
-"""Frame times above this fall in the last bin (the maximum is kept exactly)."""
+"""Times above this fall in the last bin (the maximum is kept exactly)."""
+
+
+class CoreFault(RuntimeError):
+    """A core returned an output its frame check refuses (e.g. a non-finite value)."""
 
 
 @dataclass(frozen=True, slots=True)
 class TaskSpec:
+    """One row of the task table."""
+
     name: str
     divider: int
-    """Run on frames where ``frame_index % divider == offset``."""
+    """Runs (frame task) or starts (beside task) on frames where ``frame_index % divider == offset``."""
     budget_ms: float
+    """Execution-time budget of one run (ms); a run above it is counted ``over_budget``."""
     offset: int = 0
+    beside: bool = False
+    """Its own rate group: started at its slot, result taken up at its next slot (``divider`` frames on)."""
+
+    def due(self, frame_index: int) -> bool:
+        return frame_index % self.divider == self.offset
+
+
+class FrameTask(Protocol):
+    """A core run inside the frame."""
+
+    def run(self) -> None: ...
+
+    def recover(self, error: BaseException) -> None:
+        """Reset the core after ``run`` raised: the frame goes on with the output in force."""
+
+
+class BesideTask(Protocol):
+    """A core in its own rate group."""
+
+    def start(self) -> Callable[[], Any]:
+        """Frame thread, at the slot: snapshot the inputs; return the job (self-contained)."""
+
+    def adopt(self, result: Any) -> None:
+        """Frame thread, at the next slot: take the job's result up (may raise CoreFault)."""
+
+    def recover(self, error: BaseException) -> None:
+        """Reset the core after its job or ``adopt`` raised (the worker is idle then)."""
+
+
+class TimingBook:
+    """Run count, histogram percentiles, maximum and budget overruns of one timed thing."""
+
+    def __init__(self, budget_ms: float) -> None:
+        self.budget_ms = budget_ms
+        self.count = 0
+        self.over_budget = 0
+        self.max_ms = 0.0
+        self.total_ms = 0.0
+        self._histogram = np.zeros(int(HISTOGRAM_TOP_MS / HISTOGRAM_BIN_MS) + 1, dtype=np.int64)
+
+    def add(self, elapsed_ms: float) -> bool:
+        """Book one run; True if it was over budget."""
+        self._histogram[min(int(elapsed_ms / HISTOGRAM_BIN_MS), self._histogram.size - 1)] += 1
+        self.count += 1
+        self.total_ms += elapsed_ms
+        self.max_ms = max(self.max_ms, elapsed_ms)
+        over = elapsed_ms > self.budget_ms
+        self.over_budget += over
+        return over
+
+    def percentile_ms(self, q: float) -> float:
+        """Percentile ``q`` in [0, 1] from the histogram (upper bin edge, capped at the maximum)."""
+        if self.count == 0:
+            return 0.0
+        cumulative = np.cumsum(self._histogram)
+        upper = (np.searchsorted(cumulative, q * self.count) + 1) * HISTOGRAM_BIN_MS
+        return min(float(upper), self.max_ms)
 
 
 @dataclass
-class TaskStats:
-    runs: int = 0
-    overruns: int = 0
-    total_ms: float = 0.0
-    max_ms: float = 0.0
+class TaskBooks:
+    """Timing and fault books of one task."""
+
+    spec: TaskSpec
+    timing: TimingBook
+    slot_misses: int = 0
+    """Beside task: results not ready at their slot (the output in force was kept)."""
+    faults: int = 0
+    last_fault: str = ""
+
+    def as_dict(self) -> dict[str, Any]:
+        t = self.timing
+        return {"runs": t.count, "p50_ms": round(t.percentile_ms(0.5), 4), "p99_ms": round(t.percentile_ms(0.99), 4),
+                "max_ms": round(t.max_ms, 4), "budget_ms": self.spec.budget_ms, "over_budget": t.over_budget,
+                "slot_misses": self.slot_misses, "faults": self.faults}
 
 
 @dataclass(frozen=True, slots=True)
 class FrameStats:
     count: int
     overruns: int
+    """Frames that missed their deadline or ran over budget: ``late_start + over_budget``."""
     p50_ms: float
     p99_ms: float
     max_ms: float
+    late_start: int = 0
+    over_budget: int = 0
 
     def as_dict(self) -> dict[str, float]:
-        return {"count": self.count, "overruns": self.overruns, "p50_ms": round(self.p50_ms, 4),
-                "p99_ms": round(self.p99_ms, 4), "max_ms": round(self.max_ms, 4)}
+        return {"count": self.count, "overruns": self.overruns, "late_start": self.late_start,
+                "over_budget": self.over_budget, "p50_ms": round(self.p50_ms, 4), "p99_ms": round(self.p99_ms, 4),
+                "max_ms": round(self.max_ms, 4)}
+
+
+# ---------------------------------------------------------------------------------------------- runners
+
+
+class Handle(Protocol):
+    def done(self) -> bool: ...
+
+    def result(self) -> tuple[Any, float]:
+        """(the job's return value, its execution time in ms); re-raises the job's exception."""
+
+
+class Runner(Protocol):
+    """Where a beside task's jobs run."""
+
+    def submit(self, job: Callable[[], Any]) -> Handle: ...
+
+    def close(self) -> None: ...
+
+
+class _Done:
+    """Handle of a job that has already run."""
+
+    def __init__(self, value: Any, elapsed_ms: float, error: BaseException | None) -> None:
+        self._value, self._elapsed_ms, self._error = value, elapsed_ms, error
+
+    def done(self) -> bool:
+        return True
+
+    def result(self) -> tuple[Any, float]:
+        if self._error is not None:
+            raise self._error
+        return self._value, self._elapsed_ms
+
+
+def _timed(job: Callable[[], Any]) -> _Done:
+    start = time.perf_counter()
+    try:
+        value, error = job(), None
+    except Exception as exc:  # noqa: BLE001 - a core fault, handed to the frame at uptake
+        value, error = None, exc
+    return _Done(value, (time.perf_counter() - start) * 1e3, error)
+
+
+class InlineRunner:
+    """Runs each job at once, in the caller's thread (in-process campaigns, unit tests).
+
+    The result is still taken up at the next slot, so a flight is the same as with
+    :class:`ThreadRunner` in lockstep, bit for bit."""
+
+    def submit(self, job: Callable[[], Any]) -> Handle:
+        return _timed(job)
+
+    def close(self) -> None:
+        pass
+
+
+class _Pending:
+    def __init__(self) -> None:
+        self._event = threading.Event()
+        self._done: _Done | None = None
+
+    def done(self) -> bool:
+        return self._event.is_set()
+
+    def wait(self) -> None:
+        self._event.wait()
+
+    def result(self) -> tuple[Any, float]:
+        self._event.wait()
+        assert self._done is not None
+        return self._done.result()
+
+
+class ThreadRunner:
+    """One worker thread, one job at a time (the onboard process).
+
+    Guidance is numpy and Python; a thread shares the GIL with the frame, so the onboard
+    process shortens the interpreter's switch interval (flightsw/app.py) to bound how long
+    the frame waits for it: the frame's timing books show what is left of that wait."""
+
+    def __init__(self, name: str = "beside") -> None:
+        self._jobs: queue.SimpleQueue[tuple[Callable[[], Any], _Pending] | None] = queue.SimpleQueue()
+        self._thread = threading.Thread(target=self._work, name=name, daemon=True)
+        self._thread.start()
+
+    def _work(self) -> None:
+        while (item := self._jobs.get()) is not None:
+            job, pending = item
+            pending._done = _timed(job)
+            pending._event.set()
+
+    def submit(self, job: Callable[[], Any]) -> Handle:
+        pending = _Pending()
+        self._jobs.put((job, pending))
+        return pending
+
+    def close(self) -> None:
+        self._jobs.put(None)
+        self._thread.join(timeout=5.0)
+
+
+# ---------------------------------------------------------------------------------------------- executive
 
 
 @dataclass
 class Executive:
-    """Runs the task table frame by frame and keeps the timing books."""
+    """Runs the task table frame by frame and keeps the timing and fault books."""
 
     tasks: tuple[TaskSpec, ...]
-    functions: dict[str, Callable[[], None]]
+    functions: dict[str, Any]
+    """Task name to its :class:`FrameTask` or :class:`BesideTask` (by the spec's ``beside``)."""
     frame_budget_ms: float
-    task_stats: dict[str, TaskStats] = field(default_factory=dict)
-    frame_count: int = 0
-    overruns: int = 0
-    _histogram: np.ndarray = field(default_factory=lambda: np.zeros(int(HISTOGRAM_TOP_MS / HISTOGRAM_BIN_MS) + 1,
-                                                                    dtype=np.int64))
-    _max_ms: float = 0.0
+    runner: Runner = field(default_factory=InlineRunner)
+    wait_for_beside: bool = True
+    """Lockstep: the uptake waits for the beside task's result (bit-exact flights). Real time: False."""
+    books: dict[str, TaskBooks] = field(default_factory=dict)
+    frame: TimingBook = field(init=False)
+    late_start: int = 0
+    _pending: dict[str, Handle | None] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         missing = [t.name for t in self.tasks if t.name not in self.functions]
         if missing:
             raise ValueError(f"task table names tasks without a function: {missing}")
-        self.task_stats = {t.name: TaskStats() for t in self.tasks}
+        self.books = {t.name: TaskBooks(t, TimingBook(t.budget_ms)) for t in self.tasks}
+        self.frame = TimingBook(self.frame_budget_ms)
+        self._pending = {t.name: None for t in self.tasks if t.beside}
+
+    def _fault(self, task: TaskSpec, error: BaseException) -> None:
+        books = self.books[task.name]
+        books.faults += 1
+        books.last_fault = f"{type(error).__name__}: {error}"
+        try:
+            self.functions[task.name].recover(error)
+        except Exception as exc:  # noqa: BLE001 - a recover that fails is a second fault, not a crash
+            books.faults += 1
+            books.last_fault = f"recover failed, {type(exc).__name__}: {exc}"
 
     def run_frame(self, frame_index: int, clock: Callable[[], float] = time.perf_counter) -> float:
         """Run the tasks due on ``frame_index``; returns the frame's execution time (ms)."""
         frame_start = clock()
         for task in self.tasks:
-            if frame_index % task.divider != task.offset:
+            if not task.due(frame_index):
+                continue
+            if task.beside:
+                self._beside_slot(task)
                 continue
             start = clock()
-            self.functions[task.name]()
-            elapsed_ms = (clock() - start) * 1e3
-            stats = self.task_stats[task.name]
-            stats.runs += 1
-            stats.total_ms += elapsed_ms
-            stats.max_ms = max(stats.max_ms, elapsed_ms)
-            if elapsed_ms > task.budget_ms:
-                stats.overruns += 1
+            try:
+                self.functions[task.name].run()
+            except Exception as exc:  # noqa: BLE001 - a core fault must not end the flight
+                self._fault(task, exc)
+            self.books[task.name].timing.add((clock() - start) * 1e3)
         return (clock() - frame_start) * 1e3
 
-    def record_frame(self, elapsed_ms: float, late: bool = False) -> None:
-        """Book a whole frame (cores plus I/O); over budget or late counts as an overrun."""
-        self._histogram[min(int(elapsed_ms / HISTOGRAM_BIN_MS), self._histogram.size - 1)] += 1
-        self.frame_count += 1
-        self._max_ms = max(self._max_ms, elapsed_ms)
-        if late or elapsed_ms > self.frame_budget_ms:
-            self.overruns += 1
+    def _beside_slot(self, task: TaskSpec) -> None:
+        """Take up the last cycle's result (if ready, or waited for), then start the next cycle."""
+        function, books = self.functions[task.name], self.books[task.name]
+        pending = self._pending[task.name]
+        if pending is not None:
+            if not (self.wait_for_beside or pending.done()):
+                books.slot_misses += 1
+                return  # the worker is still busy: the output in force stays, no new cycle
+            self._pending[task.name] = None
+            try:
+                result, elapsed_ms = pending.result()
+                books.timing.add(elapsed_ms)
+                function.adopt(result)
+            except Exception as exc:  # noqa: BLE001 - a core fault must not end the flight
+                self._fault(task, exc)
+        try:
+            job = function.start()
+        except Exception as exc:  # noqa: BLE001
+            self._fault(task, exc)
+            return
+        self._pending[task.name] = self.runner.submit(job)
+
+    def drain(self) -> None:
+        """Wait for jobs still running (before the cores are inspected or the process stops)."""
+        for name, pending in self._pending.items():
+            if pending is not None:
+                try:
+                    pending.result()
+                except Exception:  # noqa: BLE001 - counted if it is ever taken up; nothing to adopt now
+                    pass
+
+    def record_frame(self, elapsed_ms: float, missed_deadline: bool = False) -> None:
+        """Book a whole frame (cores plus I/O). A frame over the frame budget is ``over_budget``
+        (our code); one that missed its deadline within budget started late (the host)."""
+        over = self.frame.add(elapsed_ms)
+        if missed_deadline and not over:
+            self.late_start += 1
+
+    @property
+    def faults(self) -> int:
+        return sum(b.faults for b in self.books.values())
 
     def stats(self) -> FrameStats:
         """Whole-flight frame statistics from the histogram: cheap enough for every telemetry frame."""
-        if self.frame_count == 0:
-            return FrameStats(0, 0, 0.0, 0.0, 0.0)
-        cumulative = np.cumsum(self._histogram)
-        p50, p99 = ((np.searchsorted(cumulative, q * self.frame_count) + 1) * HISTOGRAM_BIN_MS for q in (0.5, 0.99))
-        return FrameStats(self.frame_count, self.overruns, min(float(p50), self._max_ms), min(float(p99), self._max_ms),
-                          self._max_ms)
+        f = self.frame
+        return FrameStats(f.count, f.over_budget + self.late_start, f.percentile_ms(0.5), f.percentile_ms(0.99),
+                          f.max_ms, self.late_start, f.over_budget)
+
+    def report(self) -> dict[str, Any]:
+        """Timing books of the frame and of every task (the summary's ``frames`` and ``tasks``)."""
+        return {"frames": self.stats().as_dict(), "tasks": {name: b.as_dict() for name, b in self.books.items()}}
 
 
 class RealTimeClock:

@@ -1,20 +1,34 @@
 """The PGNC chain (PNAV -> PMNG -> PGUI -> PCON) and its task table; pure, no I/O.
 
-The onboard process (flightsw/app.py) feeds each frame's newest samples and uplinked data
-in and takes the line command out; the Monte Carlo campaign can fly the same object
-in-process. TASK_TABLE is the one place where rates and budgets are declared.
+The onboard process (flightsw/app.py) feeds each frame's newest checked samples and uplinked
+data in and takes the line command out; a Monte Carlo campaign can fly the same object
+in-process (with :class:`flightsw.executive.InlineRunner`, same flight bit for bit).
+``task_table`` is the one place where rates, slots and budgets are declared.
+
+PGUI is its own rate group (thesis 2.3 and 6.3: 2.5 Hz, every 10th frame): at its slot the
+frame snapshots the guidance input (navigation state, submode, landing point, wind table)
+and hands the cycle to the worker; the cycle's output (and the terminal guidance status
+PMNG reads) is in force from the next slot on, 0.4 s later. PCON tracks the output in
+force every frame; it is made for that delay (the pursuit point lives in the air frame of
+the plan's time and is moved with the wind to the present frame).
+
+Core faults (an exception, or a non-finite output refused by the frame's checks) are caught
+by the executive: the faulty core is reset, and for up to ``GncConfig.fault_hold_s`` the
+frame commands the last good lines, then neutral lines, until the chain runs clean again.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from typing import Any, Callable
 
 from flightsw.config import GncConfig
 from flightsw.control.heading import NEUTRAL_OUTPUT, ControlInput, ControlOutput, HeadingControl
-from flightsw.executive import Executive, TaskSpec
+from flightsw.executive import CoreFault, Executive, InlineRunner, Runner, TaskSpec
 from flightsw.guidance.interface import IDLE, GuidanceInput, GuidanceOutput
 from flightsw.guidance.simple import SimpleGuidance
-from flightsw.guidance.terminal import NO_STATUS, TerminalGuidance
+from flightsw.guidance.terminal import NO_STATUS, TerminalGuidance, TerminalStatus
 from flightsw.modes.submode import ModeInput, Submode, SubmodeManager
 from flightsw.nav.passthrough import NavInput, PassThroughNav
 from links.messages import INVALID, NavState
@@ -29,18 +43,22 @@ another law near the ground."""
 
 
 def task_table(config: GncConfig) -> tuple[TaskSpec, ...]:
-    """Rates and budgets of the PGNC tasks, in execution order (budget in ms)."""
+    """Rates, slots and budgets of the PGNC tasks, in execution order (budget in ms).
+
+    PGUI is a beside task: its budget is the worker's time for one cycle (an active TERGUID
+    cycle solves up to twice); its result is taken up at its next slot, ``guidance_divider``
+    frames (0.4 s) after it started."""
     return (
         TaskSpec("pnav", divider=1, budget_ms=2.0),
         TaskSpec("pmng", divider=1, budget_ms=0.5),
-        TaskSpec("pgui", divider=config.guidance_divider, budget_ms=20.0),
+        TaskSpec("pgui", divider=config.guidance_divider, budget_ms=config.guidance_budget_ms, beside=True),
         TaskSpec("pcon", divider=1, budget_ms=1.0),
     )
 
 
 @dataclass
 class FrameInputs:
-    """Newest data available at the start of a frame."""
+    """Newest checked data available at the start of a frame."""
 
     t_s: float
     gps: GpsSample | None = None
@@ -56,10 +74,54 @@ class FrameOutputs:
     submode: Submode
     guidance: GuidanceOutput
     control: ControlOutput
+    faulted: bool = False
+    """A core faulted in this frame: ``control`` holds the last good (or neutral) lines."""
+
+
+def _finite(*values: float) -> bool:
+    return all(math.isfinite(v) for v in values)
+
+
+def check_nav(nav: NavState) -> None:
+    """CoreFault unless a valid navigation state is finite everywhere the chain reads it."""
+    if nav.valid and not _finite(*nav.pos_ned_m, *nav.v_ned_mps, *nav.euler_rad, *nav.omega_body_rad_s,
+                                 nav.height_agl_m, *nav.wind_ne_mps, nav.air_heading_rad, *nav.wind_table_ne_mps):
+        raise CoreFault("PNAV returned a non-finite navigation state")
+
+
+def check_guidance(out: GuidanceOutput) -> None:
+    """CoreFault unless the guidance output PCON tracks is finite (NaN heading means pursuit)."""
+    ok = _finite(out.hdr_ff_rad_s, out.t_plan_s, *out.wind_ne_mps)
+    ok = ok and (_finite(*out.target_ne_m) if out.target_ne_m is not None else _finite(out.hdg_cmd_rad))
+    if not ok:
+        raise CoreFault("PGUI returned a non-finite guidance output")
+
+
+def check_control(out: ControlOutput) -> None:
+    lines = (out.lines.left, out.lines.right)
+    if not (_finite(out.hdr_cmd_rad_s, *lines) and all(0.0 <= v <= 1.0 for v in lines)):
+        raise CoreFault("PCON returned non-finite or out-of-range lines")
+
+
+@dataclass(frozen=True, slots=True)
+class _FrameTask:
+    run: Callable[[], None]
+    recover: Callable[[BaseException], None]
+
+
+@dataclass(frozen=True, slots=True)
+class _BesideTask:
+    start: Callable[[], Callable[[], Any]]
+    adopt: Callable[[Any], None]
+    recover: Callable[[BaseException], None]
 
 
 class Pgnc:
-    def __init__(self, config: GncConfig | None = None) -> None:
+    """The four cores behind one executive. ``runner`` runs PGUI's cycles (default inline);
+    ``wait_for_guidance`` is the lockstep rule (take up every cycle at its slot)."""
+
+    def __init__(self, config: GncConfig | None = None, runner: Runner | None = None,
+                 wait_for_guidance: bool = True) -> None:
         self.config = config if config is not None else GncConfig()
         self.nav = PassThroughNav(self.config)
         self.modes = SubmodeManager(self.config)
@@ -71,41 +133,95 @@ class Pgnc:
         self._nav_state = INVALID
         self._guidance_out = IDLE
         self._control_out = NEUTRAL_OUTPUT
+        self._last_good_control = NEUTRAL_OUTPUT
+        self._last_good_t_s: float | None = None
+        self._faults_before = 0
         self.executive = Executive(task_table(self.config), {
-            "pnav": self._run_nav, "pmng": self._run_modes, "pgui": self._run_guidance, "pcon": self._run_control,
-        }, frame_budget_ms=1e3 * self.config.frame_period_s)
+            "pnav": _FrameTask(self._run_nav, self._recover_nav),
+            "pmng": _FrameTask(self._run_modes, self._recover_modes),
+            "pgui": _BesideTask(self._start_guidance, self._adopt_guidance, self._recover_guidance),
+            "pcon": _FrameTask(self._run_control, self._recover_control),
+        }, frame_budget_ms=1e3 * self.config.frame_period_s, runner=runner or InlineRunner(),
+            wait_for_beside=wait_for_guidance)
 
     def _approach(self) -> float:
         lp = self._in.landing_point
         return lp.approach_heading_rad if lp is not None else 0.0
 
+    # -- PNAV
     def _run_nav(self) -> None:
         i = self._in
-        self._nav_state = self.nav.update(NavInput(i.t_s, i.gps, i.imu, i.radalt, i.landing_point, i.wind_table))
+        self._nav_state = INVALID  # what the rest of the frame sees if PNAV faults
+        nav = self.nav.update(NavInput(i.t_s, i.gps, i.imu, i.radalt, i.landing_point, i.wind_table))
+        check_nav(nav)
+        self._nav_state = nav
 
+    def _recover_nav(self, error: BaseException) -> None:
+        self.nav.reset()
+
+    # -- PMNG
     def _run_modes(self) -> None:
         g = self._guidance_out
         self.modes.update(ModeInput(self._nav_state, self._approach(), g.energy_excess_m, g.dist_to_aim_m,
                                     self.terminal_status.optimal_available))
 
-    def _run_guidance(self) -> None:
+    def _recover_modes(self, error: BaseException) -> None:
+        self.modes.reset_confirmations()  # the submode itself is kept: a fault never restarts the flight
+
+    # -- PGUI (beside the frame)
+    def _start_guidance(self) -> Callable[[], tuple[GuidanceOutput, TerminalStatus]]:
         lp = self._in.landing_point
         inp = GuidanceInput(self._nav_state, self.modes.submode, self._approach(), self._in.wind_table,
                             lp.alt_m if lp is not None else 0.0)
+        return lambda: self._guidance_cycle(inp)
+
+    def _guidance_cycle(self, inp: GuidanceInput) -> tuple[GuidanceOutput, TerminalStatus]:
+        """One PGUI cycle; runs in the worker and touches only the guidance cores."""
         mode, nav = inp.submode, inp.nav
         if self.terminal is not None and mode in TERMINAL_MODES:
-            self._guidance_out, self.terminal_status = self.terminal.update(inp)
-            return
-        self._guidance_out = self.guidance.update(inp)
-        if (self.terminal is not None and mode in (Submode.HOMING, Submode.ENEMNG) and nav.valid
-                and nav.height_agl_m <= self.config.h_terguid_m):
-            self.terminal_status = self.terminal.search_only(inp)
+            return self.terminal.update(inp)
+        out = self.guidance.update(inp)
+        if self.terminal is None:
+            return out, NO_STATUS
+        if mode in (Submode.HOMING, Submode.ENEMNG) and nav.valid and nav.height_agl_m <= self.config.h_terguid_m:
+            return out, self.terminal.search_only(inp)
+        return out, self.terminal.status
 
+    def _adopt_guidance(self, result: tuple[GuidanceOutput, TerminalStatus]) -> None:
+        out, status = result
+        check_guidance(out)
+        self._guidance_out, self.terminal_status = out, status
+
+    def _recover_guidance(self, error: BaseException) -> None:
+        if self.terminal is not None:
+            self.terminal.reset()  # the next cycle searches afresh; the output in force stays until then
+
+    # -- PCON
     def _run_control(self) -> None:
-        self._control_out = self.control.update(ControlInput(self._nav_state, self.modes.submode, self._guidance_out))
+        out = self.control.update(ControlInput(self._nav_state, self.modes.submode, self._guidance_out))
+        check_control(out)
+        self._control_out = out
 
+    def _recover_control(self, error: BaseException) -> None:
+        self._control_out = NEUTRAL_OUTPUT
+
+    # -- the frame
     def step(self, frame_index: int, inputs: FrameInputs) -> tuple[FrameOutputs, float]:
         """Run one frame; returns the outputs and the cores' execution time (ms)."""
         self._in = inputs
         elapsed_ms = self.executive.run_frame(frame_index)
-        return FrameOutputs(self._nav_state, self.modes.submode, self._guidance_out, self._control_out), elapsed_ms
+        faults = self.executive.faults
+        faulted, self._faults_before = faults != self._faults_before, faults
+        if not faulted:
+            self._last_good_control, self._last_good_t_s = self._control_out, inputs.t_s
+            control = self._control_out
+        elif self._last_good_t_s is not None and inputs.t_s - self._last_good_t_s <= self.config.fault_hold_s:
+            control = self._last_good_control
+        else:
+            control = NEUTRAL_OUTPUT
+        return FrameOutputs(self._nav_state, self.modes.submode, self._guidance_out, control, faulted), elapsed_ms
+
+    def close(self) -> None:
+        """Stop the guidance worker (after its running cycle ends)."""
+        self.executive.drain()
+        self.executive.runner.close()

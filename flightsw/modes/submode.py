@@ -11,6 +11,8 @@ Transitions (each condition a named GncConfig parameter):
     any flying -> FLARE  h <= h_flare
     FLARE    -> LANDED   h <= h_landed
 
+Every transition needs its condition on ``transition_confirm_frames`` consecutive frames,
+so one bad sample never latches a submode (the flare needs a confirmed low height).
 The energy figures come from the guidance's last cycle (2.5 Hz); PMNG itself is cheap.
 """
 
@@ -56,14 +58,31 @@ class SubmodeManager:
     def __init__(self, config: GncConfig) -> None:
         self.config = config
         self.submode = Submode.STANDBY
+        self._candidate: Submode | None = None
+        self._confirmations = 0
+
+    def reset_confirmations(self) -> None:
+        """Forget a transition being confirmed (after a fault); the submode is kept."""
+        self._candidate, self._confirmations = None, 0
 
     def update(self, inp: ModeInput) -> Submode:
+        """The submode after this frame: a transition condition met on enough consecutive frames."""
+        wanted = self._wanted(inp)
+        if wanted == self.submode:
+            self.reset_confirmations()
+            return self.submode
+        if wanted != self._candidate:
+            self._candidate, self._confirmations = wanted, 0
+        self._confirmations += 1
+        if self._confirmations >= self.config.transition_confirm_frames:
+            self.submode = wanted
+            self.reset_confirmations()
+        return self.submode
+
+    def _wanted(self, inp: ModeInput) -> Submode:
+        """The submode this frame's conditions call for (thesis 2.1, 6.2; eqs. 228-231)."""
         c, nav, mode = self.config, inp.nav, self.submode
-        if mode == Submode.LANDED:
-            return mode
-        if not nav.valid:
-            if mode == Submode.STANDBY:
-                return mode
+        if mode == Submode.LANDED or not nav.valid:
             return mode  # keep the mode through a navigation drop-out; guidance holds its last output
         h = nav.height_agl_m
         if mode == Submode.FLARE:
@@ -86,5 +105,4 @@ class SubmodeManager:
             dhdg = abs(angle_diff_rad(nav.air_heading_rad, inp.approach_heading_rad))
             if h <= c.h_final_m and dhdg <= math.radians(c.dhdg_final_deg):
                 mode = Submode.FINAL
-        self.submode = mode
         return mode

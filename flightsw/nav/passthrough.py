@@ -59,6 +59,10 @@ class PassThroughNav:
         self._wind: tuple[float, float] | None = None
         self._t_s: float | None = None
 
+    def reset(self) -> None:
+        """Forget the wind estimate (after a fault): it restarts from the uplinked table."""
+        self._wind, self._t_s = None, None
+
     def update(self, inp: NavInput) -> NavState:
         if inp.gps is None or inp.gps.fix_type < 3 or inp.imu is None or inp.landing_point is None:
             return INVALID
@@ -80,7 +84,7 @@ class PassThroughNav:
 
     def _estimate_wind(self, t_s: float, v_ne_mps, yaw_rad: float, yaw_rate_rad_s: float, alt_amsl_m: float,
                        table_wind: tuple[float, float]) -> tuple[float, float]:
-        if self._wind is None:
+        if self._wind is None or not all(map(math.isfinite, self._wind)):
             self._wind, self._t_s = table_wind, t_s
             return self._wind
         dt_s = max(0.0, t_s - self._t_s)
@@ -89,6 +93,8 @@ class PassThroughNav:
             return self._wind
         airspeed = self.config.airspeed_mps / math.sqrt(density_ratio(alt_amsl_m))
         raw = (v_ne_mps[0] - airspeed * math.cos(yaw_rad), v_ne_mps[1] - airspeed * math.sin(yaw_rad))
+        if not (math.isfinite(raw[0]) and math.isfinite(raw[1]) and math.isfinite(dt_s)):
+            return self._wind  # the filter never takes a NaN in
         gain = min(1.0, dt_s / WIND_TIME_CONSTANT_S)
         self._wind = (self._wind[0] + gain * (raw[0] - self._wind[0]), self._wind[1] + gain * (raw[1] - self._wind[1]))
         return self._wind

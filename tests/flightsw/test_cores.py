@@ -5,7 +5,7 @@ import math
 import pytest
 
 from flightsw.config import ConfigError, GncConfig
-from flightsw.executive import Executive, RealTimeClock, TaskSpec
+from flightsw.executive import RealTimeClock
 from flightsw.guidance.params import GuidanceParams
 from flightsw.guidance.interface import GuidanceInput
 from flightsw.guidance.terminal import TerminalGuidance
@@ -28,20 +28,6 @@ def test_config_rejects_unknown_mistyped_and_out_of_range_keys():
     with pytest.raises(ConfigError, match="gnc.sink_mps: must be positive"):
         GncConfig.from_mapping({"sink_mps": -1.0})
     assert GncConfig.from_mapping({"h_final_m": 300}).h_final_m == 300.0
-
-
-def test_executive_runs_tasks_on_their_divider_and_counts_overruns():
-    calls = []
-    ex = Executive((TaskSpec("fast", 1, 1.0), TaskSpec("slow", 10, 1.0)),
-                   {"fast": lambda: calls.append("fast"), "slow": lambda: calls.append("slow")}, frame_budget_ms=40.0)
-    for k in range(20):
-        ex.run_frame(k)
-    assert calls.count("fast") == 20 and calls.count("slow") == 2
-    ex.record_frame(1.0)
-    ex.record_frame(45.0)
-    ex.record_frame(1.0, late=True)
-    stats = ex.stats()
-    assert (stats.count, stats.overruns, stats.max_ms) == (3, 2, 45.0)
 
 
 def test_realtime_clock_advances_deadlines_by_the_period_not_from_now():
@@ -71,7 +57,10 @@ def test_submode_transitions_follow_the_thesis_thresholds():
     m = SubmodeManager(c)
 
     def step(h, optimal=False, heading_deg=0.0):
-        return m.update(ModeInput(nav(h, heading_deg), 0.0, 5000.0, 100.0, optimal))
+        # each condition held for the frames a transition needs
+        for _ in range(c.transition_confirm_frames):
+            mode = m.update(ModeInput(nav(h, heading_deg), 0.0, 5000.0, 100.0, optimal))
+        return mode
 
     assert step(1600) == Submode.HOMING
     assert step(1600, optimal=True) == Submode.HOMING  # above h_ThrsE2T = 1500 m: no TERGUID
@@ -81,8 +70,20 @@ def test_submode_transitions_follow_the_thesis_thresholds():
     assert step(9) == Submode.FLARE
     assert step(0.4) == Submode.LANDED
     forced = SubmodeManager(c)
-    forced.update(ModeInput(nav(1000), 0.0, 5000.0, 100.0, False))
+    for h in (1000, 1000, 1000, 790, 790):
+        assert forced.update(ModeInput(nav(h), 0.0, 5000.0, 100.0, False)) != Submode.TERGUID
     assert forced.update(ModeInput(nav(790), 0.0, 5000.0, 100.0, False)) == Submode.TERGUID  # h_LimE2T
+
+
+def test_one_low_height_sample_never_latches_the_flare():
+    c = GncConfig()
+    m = SubmodeManager(c)
+    m.submode = Submode.TERGUID
+    heights = [275.0, 0.3, 275.0, 274.0] + [0.3] * (c.transition_confirm_frames - 1) + [273.0]
+    assert [m.update(ModeInput(nav(h), 0.0, 0.0, 0.0, True)) for h in heights] == [Submode.TERGUID] * len(heights)
+    for _ in range(c.transition_confirm_frames):
+        mode = m.update(ModeInput(nav(8.0), 0.0, 0.0, 0.0, True))
+    assert mode == Submode.FLARE  # a confirmed low height does
 
 
 def _inp(h, t_s):
