@@ -79,6 +79,13 @@ class TerminalGuidance:
         self.backup_active = False
         self.status = NO_STATUS
 
+    def reset(self) -> None:
+        """Drop the plan in force and the counters (after a fault): the next cycle searches afresh."""
+        self.plan, self.plan_t0_s, self._tau_s = None, 0.0, 0.0
+        self.pgui_cycle_counter = self.sol_lost_counter = 0
+        self.backup_active = False
+        self.status = NO_STATUS
+
     def descent(self, height_m: float, landing_alt_m: float) -> tuple[float, float]:
         """Time to the ground (s) and mean horizontal airspeed (m/s) over the remaining descent.
 
