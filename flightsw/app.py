@@ -20,48 +20,39 @@ import os
 import select
 import sys
 import time
-from dataclasses import dataclass
 
 from flightsw.config import GncConfig
-from flightsw.executive import RealTimeClock
+from flightsw.executive import RealTimeClock, ThreadRunner
 from flightsw.modes.submode import Submode
+from flightsw.intake import SensorIntake
+from flightsw.nav.sample_check import Verdict
 from flightsw.pgnc import FrameInputs, FrameOutputs, Pgnc
 from links.can import codec as can_codec
 from links.can.bus import CanBusError, CanConfig, open_bus
-from links.mavlink import codec
+from links.deflection import LineDeflection
 from links.mavlink.connection import (COMPID_FSW, SYSID_VEHICLE, LinkError, SignedGroundLink, dialect,
-                                      open_link, read_key)
+                                      open_link, read_key, recv_datagram)
 from links.mavlink.transfer import Complete, Failed, ListReceiver, Request
-from links.messages import LandingPoint
+from links.messages import REFUSAL_REASONS, LandingPoint
 from links.process import add_bus_and_recording_arguments, stop_on_signals
 from links.recording import TIMELINE, open_recording
 from links.wind_table import MAX_LAYERS, NO_TABLE, WindLayer, WindTableError, make_table
 
 TELEMETRY_DIVIDER = 5
-"""Position/attitude/status telemetry every this many frames (5 Hz)."""
+"""Position/attitude/status telemetry, and one task's timing books, every this many frames (5 Hz)."""
+INTEGRITY_DIVIDER = 25
+"""PARAFOIL_INTEGRITY every this many frames (1 Hz)."""
 HEARTBEAT_PERIOD_S = 1.0
 RERUN_DIVIDER = 5
 LOCKSTEP_IDLE_POLL_S = 0.05
+"""Lockstep: after this long without a sample the flight software sends its full books."""
+FAULT_TEXT_PERIOD_S = 1.0
+"""At most one STATUSTEXT per task about its core faults this often (wall s)."""
 REALTIME_NICE = -10
 """Niceness increment in real time (negative raises priority; needs root or CAP_SYS_NICE)."""
-
-
-def frame_tag(t_s: float, period_s: float) -> int:
-    return int(round(t_s / period_s))
-
-
-@dataclass
-class Latest:
-    gps: object = None
-    imu: object = None
-    attitude: object = None
-    radalt: object = None
-
-
-@dataclass
-class Counters:
-    duplicate_samples: int = 0
-    """Sensor batches the simulator re-sent (answered again with the last command)."""
+GIL_SWITCH_INTERVAL_S = 0.0005
+"""Interpreter switch interval: how long the frame may wait for the GIL held by the guidance
+worker thread before it gets it (Python's default, 5 ms, would be an eighth of the frame)."""
 
 
 class FlightSoftware:
@@ -69,16 +60,22 @@ class FlightSoftware:
         self.args = args
         self.config = GncConfig()
         self.period_s = self.config.frame_period_s
-        self.pgnc = Pgnc(self.config)
-        self.latest = Latest()
-        self.counters = Counters()
+        sys.setswitchinterval(GIL_SWITCH_INTERVAL_S)
+        self.pgnc = Pgnc(self.config, ThreadRunner("pgui"), wait_for_guidance=not args.realtime)
+        self.intake = SensorIntake(self.config)
+        self.faults_told: dict[str, tuple[int, float]] = {}
+        """Per task: the fault count last reported by STATUSTEXT, and when (wall s)."""
+        self.books_sent_frames = -1
+        self.task_cursor = 0
         self.landing_point: LandingPoint | None = None
         self.wind_table = NO_TABLE
         self.wind_rx = ListReceiver(MAX_LAYERS)
         self.mission_rx = ListReceiver(1)
         self.last_frame_t_s: float | None = None
-        self.last_can: object = None
+        self.last_lines: LineDeflection | None = None
+        self.last_tag = 0
         self.can_counter = 0
+        self.frames_run = 0
         self.submode = Submode.STANDBY
         self.last_outputs: FrameOutputs | None = None
         self.last_heartbeat_wall = 0.0
@@ -167,8 +164,9 @@ class FlightSoftware:
 
     def poll_ground(self) -> None:
         now_s = time.monotonic()
-        while (msg := self.ground.recv_match(blocking=False)) is not None:
-            self.handle_ground(msg, now_s)
+        while (batch := recv_datagram(self.ground)) is not None:
+            for msg in batch:
+                self.handle_ground(msg, now_s)
         self._wind_actions(self.wind_rx.tick(now_s))
         self._mission_actions(self.mission_rx.tick(now_s))
         if now_s - self.last_heartbeat_wall >= HEARTBEAT_PERIOD_S:
@@ -185,28 +183,21 @@ class FlightSoftware:
 
     # ------------------------------------------------------------------ sensors and frames
 
-    def handle_sensor(self, msg) -> float | None:
-        """Store a sample; returns the frame time when ``msg`` closes a frame's batch."""
-        kind = msg.get_type()
-        if kind == "HIL_GPS":
-            self.latest.gps = codec.decode_gps(msg)
-        elif kind == "PARAFOIL_RADALT":
-            self.latest.radalt = codec.decode_radalt(msg)
-        elif kind == "ATTITUDE_QUATERNION":
-            self.latest.attitude = msg
-        elif kind == "HIL_SENSOR" and self.latest.attitude is not None:
-            self.latest.imu = codec.decode_imu(msg, self.latest.attitude)
-            return self.latest.imu.t_s
-        return None
+    def send_lines(self, lines: LineDeflection, tag: int) -> None:
+        """One LINE_COMMAND frame, each with the next E2E counter (a repeat too: the receiver
+        refuses a repeated counter, so an identical frame would never be taken)."""
+        self.bus.send(can_codec.encode(lines, self.can_counter, tag))
+        self.can_counter = (self.can_counter + 1) % can_codec.COUNTER_MODULO
+        self.last_lines, self.last_tag = lines, tag
 
     def run_frame(self, frame_index: int, t_s: float, tag: int, deadline_s: float | None = None) -> None:
         started = time.perf_counter()
-        inputs = FrameInputs(t_s, self.latest.gps, self.latest.imu, self.latest.radalt, self.landing_point,
-                             self.wind_table)
+        latest = self.intake.latest
+        inputs = FrameInputs(t_s, latest.gps, latest.imu, latest.radalt, self.landing_point, self.wind_table)
         out, _ = self.pgnc.step(frame_index, inputs)
-        self.last_can = can_codec.encode(out.control.lines, self.can_counter, tag)
-        self.can_counter = (self.can_counter + 1) % can_codec.COUNTER_MODULO
-        self.bus.send(self.last_can)
+        self.send_lines(out.control.lines, tag)
+        if out.faulted:
+            self.report_faults()
         if out.submode != self.submode:
             self.submode = out.submode
             self.text(f"submode {out.submode.name} at h={out.nav.height_agl_m:.0f} m")
@@ -214,17 +205,31 @@ class FlightSoftware:
         self.last_outputs = out
         if frame_index % TELEMETRY_DIVIDER == 0:
             self.send_telemetry(out, t_s)
+            self.send_task_timing(t_s)
+        if frame_index % INTEGRITY_DIVIDER == 0:
+            self.send_integrity(t_s)
         if self.rec is not None and frame_index % RERUN_DIVIDER == 0:
             self.log_rerun(out, t_s)
         self.last_frame_t_s = t_s
-        late = deadline_s is not None and time.monotonic() > deadline_s
-        if late:
-            print(f"[fsw] frame {frame_index} overran its deadline by {(time.monotonic() - deadline_s) * 1e3:.1f} ms"
-                  f" (ran {(time.perf_counter() - started) * 1e3:.1f} ms)", flush=True)
-        self.pgnc.executive.record_frame((time.perf_counter() - started) * 1e3, late=late)
+        self.frames_run += 1
+        elapsed_ms = (time.perf_counter() - started) * 1e3
+        missed = deadline_s is not None and time.monotonic() > deadline_s
+        if missed:
+            print(f"[fsw] frame {frame_index} missed its deadline by {(time.monotonic() - deadline_s) * 1e3:.1f} ms"
+                  f" (ran {elapsed_ms:.1f} ms)", flush=True)
+        self.pgnc.executive.record_frame(elapsed_ms, missed_deadline=missed)
+
+    def report_faults(self) -> None:
+        """STATUSTEXT for each task with a new core fault (at most one per task per second)."""
+        now = time.monotonic()
+        for name, books in self.pgnc.executive.books.items():
+            told, told_wall = self.faults_told.get(name, (0, -math.inf))
+            if books.faults != told and now - told_wall >= FAULT_TEXT_PERIOD_S:
+                self.faults_told[name] = (books.faults, now)
+                self.text(f"{name} fault {books.faults}: {books.last_fault}", dialect.MAV_SEVERITY_ERROR)
 
     def send_telemetry(self, out: FrameOutputs, t_s: float) -> None:
-        mav, nav, gps = self.ground.mav, out.nav, self.latest.gps
+        mav, nav, gps = self.ground.mav, out.nav, self.intake.latest.gps
         boot_ms = int(t_s * 1e3) & 0xFFFFFFFF
         if nav.valid and gps is not None:
             vn, ve, vd = nav.v_ned_mps
@@ -252,6 +257,36 @@ class FlightSoftware:
             hdg_cmd, hdr_cmd, left, right, self.signing.unsigned_refused if self.signing else 0,
             self.signing.badsig_refused if self.signing else 0)
 
+    def send_task_timing(self, t_s: float, index: int | None = None) -> None:
+        """PARAFOIL_TASK_TIMING of one task: the next in round robin, or ``index``."""
+        books = list(self.pgnc.executive.books.values())
+        if index is None:
+            index, self.task_cursor = self.task_cursor, (self.task_cursor + 1) % len(books)
+        b = books[index]
+        t = b.timing
+        self.ground.mav.parafoil_task_timing_send(
+            int(t_s * 1e6), index, len(books), b.spec.name.encode(), b.spec.divider, int(b.spec.beside),
+            b.spec.budget_ms, t.count, t.percentile_ms(0.5), t.percentile_ms(0.99), t.max_ms, t.over_budget,
+            b.slot_misses, b.faults)
+
+    def send_integrity(self, t_s: float) -> None:
+        ex, intake = self.pgnc.executive, self.intake
+        stats = ex.stats()
+        self.ground.mav.parafoil_integrity_send(
+            int(t_s * 1e6), *(intake.check.refused[r] for r in REFUSAL_REASONS), intake.bad_datagrams,
+            intake.duplicate_samples, ex.faults, stats.late_start, stats.over_budget,
+            ex.books["pgui"].slot_misses)
+
+    def send_books(self) -> None:
+        """Status, integrity and every task's timing: the flight's final books for the ground."""
+        t_s = self.last_frame_t_s or 0.0
+        if self.last_outputs is not None:
+            self.send_status(self.last_outputs, t_s)
+        self.send_integrity(t_s)
+        for index in range(len(self.pgnc.executive.books)):
+            self.send_task_timing(t_s, index)
+        self.books_sent_frames = self.frames_run
+
     def log_rerun(self, out: FrameOutputs, t_s: float) -> None:
         import rerun as rr
 
@@ -277,24 +312,33 @@ class FlightSoftware:
 
     # ------------------------------------------------------------------ loops
 
+    def read_sensors(self) -> list:
+        """Every queued sensor datagram, parsed one by one (a bad one cannot eat the next)."""
+        messages = []
+        while (batch := recv_datagram(self.sensors)) is not None:
+            messages.extend(batch)
+        return messages
+
     def loop_lockstep(self) -> None:
         fds = [self.sensors.port, self.ground.port]
         frame_index = 0
         while self.running:
             readable, _, _ = select.select(fds, [], [], LOCKSTEP_IDLE_POLL_S)
+            if not readable and self.frames_run != self.books_sent_frames:
+                self.send_books()  # the simulator paused or landed: the ground gets the final books
             if self.sensors.port in readable:
-                while (msg := self.sensors.recv_match(blocking=False)) is not None:
-                    t_s = self.handle_sensor(msg)
-                    if t_s is None:
+                for msg in self.read_sensors():
+                    closed = self.intake.take(msg, self.last_frame_t_s, self.landing_point)
+                    if closed is None:
                         continue
-                    if self.last_frame_t_s is not None and t_s <= self.last_frame_t_s:
+                    verdict, t_s = closed
+                    if verdict is Verdict.REPEAT:
                         # the simulator repeated a sample it got no answer for: answer again
-                        self.counters.duplicate_samples += 1
-                        if self.last_can is not None:
-                            self.bus.send(self.last_can)
-                        continue
-                    self.run_frame(frame_index, t_s, frame_tag(t_s, self.period_s))
-                    frame_index += 1
+                        if self.last_lines is not None:
+                            self.send_lines(self.last_lines, self.last_tag)
+                    elif verdict is Verdict.ACCEPT:
+                        self.run_frame(frame_index, t_s, can_codec.frame_tag(t_s, self.period_s))
+                        frame_index += 1
             self.poll_ground()
 
     def loop_realtime(self) -> None:
@@ -308,8 +352,8 @@ class FlightSoftware:
         def idle(timeout_s: float) -> None:
             readable, _, _ = select.select([self.sensors.port, self.ground.port], [], [], timeout_s)
             if self.sensors.port in readable:
-                while (msg := self.sensors.recv_match(blocking=False)) is not None:
-                    self.handle_sensor(msg)
+                for msg in self.read_sensors():
+                    self.intake.take(msg, self.last_frame_t_s, self.landing_point)
             self.poll_ground()
 
         while self.running:
@@ -319,6 +363,11 @@ class FlightSoftware:
             self.run_frame(frame_index, t_s, frame_index, clock.deadline_of(frame_index))
 
     def close(self) -> None:
+        self.pgnc.close()
+        try:
+            self.send_books()
+        except Exception:  # noqa: BLE001 - best effort on the way out
+            pass
         for closer in (self.sensors.close, self.ground.close, self.bus.shutdown):
             try:
                 closer()
@@ -352,12 +401,14 @@ def main(argv: list[str] | None = None) -> int:
     try:
         fsw.loop_realtime() if args.realtime else fsw.loop_lockstep()
     finally:
-        stats = fsw.pgnc.executive.stats()
-        tasks = ", ".join(f"{name} max {t.max_ms:.2f} ms ({t.overruns} over budget)"
-                          for name, t in fsw.pgnc.executive.task_stats.items())
-        print(f"[fsw] stopped after {stats.count} frames, {stats.overruns} overruns, p99 {stats.p99_ms:.3f} ms,"
-              f" max {stats.max_ms:.2f} ms; {tasks}", flush=True)
         fsw.close()
+        stats = fsw.pgnc.executive.stats()
+        tasks = ", ".join(f"{name} p99 {b.timing.percentile_ms(0.99):.2f} max {b.timing.max_ms:.2f} ms "
+                          f"({b.timing.over_budget} over budget, {b.slot_misses} slot misses, {b.faults} faults)"
+                          for name, b in fsw.pgnc.executive.books.items())
+        print(f"[fsw] stopped after {stats.count} frames, {stats.late_start} late starts, {stats.over_budget} over "
+              f"budget, p99 {stats.p99_ms:.3f} ms, max {stats.max_ms:.2f} ms; {tasks}; refused "
+              f"{dict(fsw.intake.check.refused) or 'none'}, {fsw.intake.bad_datagrams} bad datagrams", flush=True)
     return 0
 
 

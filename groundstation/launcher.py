@@ -25,6 +25,7 @@ from links.can.bus import hub_channel
 from links.mavlink.connection import (COMPID_FSW, COMPID_GCS_LAUNCHER, SYSID_GCS, SYSID_VEHICLE, LinkError, dialect,
                                       generate_key, open_link, read_key, write_key)
 from links.mavlink.transfer import MissionKind, UploadError, WindTableKind, upload
+from links.messages import REFUSAL_REASONS
 from links.recording import write_blueprint_part
 from links import scenario as scenario_mod
 
@@ -114,7 +115,8 @@ def launch(args: argparse.Namespace) -> int:
 
 def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
     say = (lambda text: None) if args.quiet else (lambda text: print(text, flush=True))
-    hub_port, sensor_port, truth_port = free_port(socket.SOCK_STREAM), free_port(), free_port()
+    hub_port = args.hub_port or free_port(socket.SOCK_STREAM)
+    sensor_port, truth_port = args.sensor_port or free_port(), free_port()
     ground_port = args.ground_port or free_port()
     key_path = Path(args.key) if args.key else work / "flight.key"
     if not args.key:
@@ -159,7 +161,8 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
     say(f"flying scenario {scn.name} ({'real time' if args.realtime else 'lockstep'}); ports: sensors {sensor_port}, "
         f"ground {ground_port} (attach with udpout:127.0.0.1:{ground_port}), CAN hub {hub_port}")
 
-    status, state = None, None
+    books = FswBooks()
+    state = None
     track: list[tuple[float, float, float, float]] = []
     modes: list[tuple[float, str]] = []
     last_progress = 0.0
@@ -170,9 +173,9 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
             gcs.mav.heartbeat_send(dialect.MAV_TYPE_GCS, dialect.MAV_AUTOPILOT_INVALID, 0, 0, dialect.MAV_STATE_ACTIVE)
             last_hb = now
         while (msg := gcs.recv_match(blocking=False)) is not None:
-            if msg.get_type() == "PARAFOIL_STATUS":
-                status = msg
-            elif msg.get_type() == "STATUSTEXT":
+            if books.take(msg):
+                continue
+            if msg.get_type() == "STATUSTEXT":
                 if msg.text.startswith("submode ") and state is not None:
                     modes.append((state.time_usec / 1e6, msg.text.split()[1]))
                 say(f"  fsw: {msg.text}")
@@ -196,8 +199,8 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
     end = time.monotonic() + 0.3
     while time.monotonic() < end:
         msg = gcs.recv_match(blocking=True, timeout=0.05)
-        if msg is not None and msg.get_type() == "PARAFOIL_STATUS":
-            status = msg
+        if msg is not None:
+            books.take(msg)
     sim_log = (work / "sim.log").read_text()
     touchdown = None
     for line in sim_log.splitlines():
@@ -209,6 +212,7 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
             shutil.copy(work / f"{name}.log", Path(args.keep_logs) / f"{name}.log")
     if sim.returncode != 0:
         raise LaunchError(f"the simulator failed (code {sim.returncode})")
+    status, integrity = books.status, books.integrity
     if status is None:
         raise LaunchError("no status telemetry from the flight software")
     summary = {
@@ -216,8 +220,13 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
         "mode": "realtime" if args.realtime else "lockstep",
         "landed": touchdown is not None,
         "touchdown": touchdown,
-        "frames": {"count": status.frame_count, "overruns": status.overruns, "p50_ms": round(status.frame_p50_ms, 4),
-                   "p99_ms": round(status.frame_p99_ms, 4), "max_ms": round(status.frame_max_ms, 4)},
+        "frames": {"count": status.frame_count, "overruns": status.overruns,
+                   "late_start": integrity.frames_late_start if integrity else None,
+                   "over_budget": integrity.frames_over_budget if integrity else None,
+                   "p50_ms": round(status.frame_p50_ms, 4), "p99_ms": round(status.frame_p99_ms, 4),
+                   "max_ms": round(status.frame_max_ms, 4)},
+        "tasks": {name: task_summary(t) for name, t in books.timing.items()},
+        "integrity": integrity_summary(integrity) if integrity else None,
         "wind_table": {"version": status.wind_table_version, "layers": status.wind_table_layers},
         "uploads_ms": {"landing_point": round(lp_result.round_trip_s * 1e3, 2),
                        "wind_table": round(wind_result.round_trip_s * 1e3, 2)},
@@ -248,6 +257,42 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
         print("parafoil-gcs launch: the flight ended without a touchdown", file=sys.stderr)
         return 1
     return 0
+
+
+@dataclass
+class FswBooks:
+    """The flight software's newest status, integrity counters and per-task timing books."""
+
+    status: object = None
+    integrity: object = None
+    timing: dict[str, object] = field(default_factory=dict)
+
+    def take(self, msg) -> bool:
+        """Keep ``msg`` if it is one of the books; True if it was."""
+        kind = msg.get_type()
+        if kind == "PARAFOIL_STATUS":
+            self.status = msg
+        elif kind == "PARAFOIL_INTEGRITY":
+            self.integrity = msg
+        elif kind == "PARAFOIL_TASK_TIMING":
+            self.timing[msg.name] = msg
+        else:
+            return False
+        return True
+
+
+def task_summary(msg) -> dict[str, object]:
+    """One PARAFOIL_TASK_TIMING as the summary's ``tasks`` entry."""
+    return {"runs": msg.runs, "p50_ms": round(msg.p50_ms, 4), "p99_ms": round(msg.p99_ms, 4),
+            "max_ms": round(msg.max_ms, 4), "budget_ms": round(msg.budget_ms, 3), "over_budget": msg.over_budget,
+            "slot_misses": msg.slot_misses, "faults": msg.faults, "divider": msg.divider, "beside": bool(msg.beside)}
+
+
+def integrity_summary(msg) -> dict[str, object]:
+    """PARAFOIL_INTEGRITY as the summary's ``integrity`` entry: refusals by reason and the rest."""
+    return {"refused": {reason: getattr(msg, f"refused_{reason}") for reason in REFUSAL_REASONS},
+            "bad_datagrams": msg.bad_datagrams, "duplicate_samples": msg.duplicate_samples,
+            "core_faults": msg.core_faults, "guidance_slot_misses": msg.guidance_slot_misses}
 
 
 def plot_flight(path: Path, scn, track, modes, touchdown) -> None:

@@ -14,6 +14,12 @@ import math
 from dataclasses import dataclass
 
 
+REFUSAL_REASONS = ("non_finite", "out_of_range", "bad_quaternion", "gps_jump", "time_order", "time_future",
+                   "radalt_inconsistent")
+"""Why the flight software refused a sensor sample at its link boundary (flightsw/nav/sample_check.py);
+each has a counter ``refused_<reason>`` in the dialect's PARAFOIL_INTEGRITY."""
+
+
 @dataclass(frozen=True, slots=True)
 class GpsSample:
     t_s: float

@@ -11,7 +11,7 @@ ALLOWED = {
     "simulator": {"links", "simulator"},
     "groundstation": {"links", "groundstation"},
 }
-CAMPAIGN_EXTRA = {"flightsw"}  # simulator/campaign* may fly the real GNC in-process
+CAMPAIGN_EXTRA = {"flightsw"}  # simulator/campaign/ may fly the real GNC in-process
 
 
 def imported_packages(path: Path) -> set[str]:
@@ -30,7 +30,8 @@ def violations() -> list[str]:
     for package, allowed in ALLOWED.items():
         for path in sorted((ROOT / package).rglob("*.py")):
             rel = path.relative_to(ROOT)
-            extra = CAMPAIGN_EXTRA if package == "simulator" and path.stem.startswith("campaign") else set()
+            in_campaign = package == "simulator" and rel.parts[1] == "campaign"
+            extra = CAMPAIGN_EXTRA if in_campaign else set()
             for imported in imported_packages(path) - allowed - extra:
                 bad.append(f"{rel} imports {imported}")
     return bad

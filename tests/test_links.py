@@ -86,3 +86,44 @@ def test_receiver_rerequests_out_of_sequence_and_times_out():
     rx.tick(3.6), rx.tick(4.2)
     failed = rx.tick(4.8)
     assert isinstance(failed[0], Failed) and failed[0].result == dialect.WIND_TABLE_ERROR_TIMEOUT
+
+
+def test_a_repeated_or_replayed_can_frame_never_moves_the_receiver_on():
+    rx = codec.LineCommandReceiver()
+    frames = [codec.encode(LineDeflection(0.1, 0.2), k, 100 + k) for k in range(8)]
+    assert rx.accept(frames[5]) is not None
+    assert rx.accept(frames[0]) is None  # an old frame replayed (counter jump): refused ...
+    assert rx.accept(frames[5]) is None  # ... the same frame again: refused ...
+    assert rx.accept(frames[6]) is not None  # ... and the next frame in sequence is still taken
+    assert (rx.valid, rx.stale) == (2, 2)
+
+
+def test_the_can_receiver_resynchronises_after_a_gap_on_two_frames_in_sequence():
+    rx = codec.LineCommandReceiver()
+    assert rx.accept(codec.encode(LineDeflection(0.1, 0.2), 0, 0)) is not None
+    assert rx.accept(codec.encode(LineDeflection(0.1, 0.2), 9, 9)) is None  # 8 frames lost
+    assert rx.accept(codec.encode(LineDeflection(0.1, 0.2), 10, 10)) is not None
+
+
+def test_a_repeated_command_with_a_new_counter_is_taken():
+    rx = codec.LineCommandReceiver()
+    assert rx.accept(codec.encode(LineDeflection(0.3, 0.3), 4, 7)) is not None
+    again = rx.accept(codec.encode(LineDeflection(0.3, 0.3), 5, 7))  # the lockstep answer to a re-sent sample
+    assert again is not None and again.frame_tag == 7
+
+
+def test_a_truncated_datagram_cannot_swallow_the_next_one():
+    from links.inprocess import InProcessLink
+    from links.mavlink.connection import dialect, parse_datagram
+
+    link = InProcessLink(2, 1)
+    link.mav.parafoil_radalt_send(1_000_000, 275.0, 1500.0, 1)
+    good = link._wire.queue.pop()
+    parser = dialect.MAVLink(None)
+    parser.robust_parsing = True
+    first = parse_datagram(parser, good[: len(good) // 2])
+    second = parse_datagram(parser, good)
+    assert [m.get_type() for m in first] == ["BAD_DATA"]
+    assert [m.get_type() for m in second] == ["PARAFOIL_RADALT"] and second[0].height_agl_m == 275.0
+    garbage_then_good = parse_datagram(parser, b"\x00\xff\x13" + good)
+    assert [m.get_type() for m in garbage_then_good][-1] == "PARAFOIL_RADALT"

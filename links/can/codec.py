@@ -2,7 +2,11 @@
 
 One frame per 25 Hz PGNC frame, flight software to the winches (links/can/parafoil.dbc).
 The sender puts the rolling counter and the CRC; the receiver drops frames with a bad CRC
-and frames whose counter repeats or jumps too far (stale), and counts each kind.
+and frames whose counter repeats or jumps too far (stale), and counts each kind. Only an
+accepted frame moves the receiver's counter on, so a repeated or replayed frame changes
+nothing; after a gap of lost frames, two frames in sequence resynchronise it (like the
+AUTOSAR E2E profile 2 state machine's SyncCounter). A sender that repeats a command (the
+lockstep answer to a re-sent sample) sends it with a new counter.
 """
 
 from __future__ import annotations
@@ -26,6 +30,12 @@ COUNTER_MODULO = 16
 MAX_DELTA_COUNTER = 3
 """Largest counter step still accepted (up to two lost frames in between)."""
 FRAME_TAG_MODULO = 65536
+
+
+def frame_tag(t_s: float, period_s: float) -> int:
+    """Lockstep tag of the frame whose sample time is ``t_s`` (s): the frame index ``t / period``.
+    The simulator waits for the command carrying its frame's tag (modulo FRAME_TAG_MODULO)."""
+    return int(round(t_s / period_s))
 
 
 @dataclass(frozen=True, slots=True)
@@ -74,6 +84,8 @@ class LineCommandReceiver:
         self.bad_crc = 0
         self.stale = 0
         self._last_counter: int | None = None
+        self._resync_counter: int | None = None
+        """Counter of the last frame refused for a jump: the next one in sequence after it resyncs."""
 
     def accept(self, msg: can.Message) -> LineCommandFrame | None:
         """The decoded command if ``msg`` is a valid, fresh LINE_COMMAND, else None."""
@@ -83,12 +95,15 @@ class LineCommandReceiver:
             self.bad_crc += 1
             return None
         frame = decode(msg.data)
-        last, self._last_counter = self._last_counter, frame.counter
+        last = self._last_counter
         if last is not None:
             delta = (frame.counter - last) % COUNTER_MODULO
             if delta == 0 or delta > MAX_DELTA_COUNTER:
-                # repeated or out of sequence; the next frame in sequence after it resynchronises
-                self.stale += 1
-                return None
+                resync = self._resync_counter
+                self._resync_counter = frame.counter if delta != 0 else resync
+                if delta == 0 or resync is None or (frame.counter - resync) % COUNTER_MODULO != 1:
+                    self.stale += 1  # repeated, replayed or out of sequence: nothing moves on
+                    return None
+        self._last_counter, self._resync_counter = frame.counter, None
         self.valid += 1
         return frame

@@ -91,6 +91,44 @@ def open_link(url: str, source_system: int, source_component: int) -> mavutil.ma
     return conn
 
 
+def parse_datagram(mav, data: bytes) -> list:
+    """The messages of one datagram, parsed on their own by the parser ``mav``.
+
+    pymavlink parses a UDP link as one byte stream, so the tail of a truncated datagram would
+    swallow the start of the next one. Here the parser starts empty for each datagram, and
+    whatever it leaves unparsed is dropped and reported as one BAD_DATA message: a bad
+    datagram cannot eat a good one. Signature checks apply as with ``recv_match``."""
+    _reset_parser(mav)
+    messages = []
+    chunk = data
+    while (msg := mav.parse_char(chunk)) is not None:
+        chunk = b""
+        messages.append(msg)
+    if mav.buf_len() > 0:
+        messages.append(dialect.MAVLink_bad_data(bytearray(mav.buf[mav.buf_index:]), "truncated datagram"))
+    _reset_parser(mav)
+    return messages
+
+
+def recv_datagram(conn: mavutil.mavfile) -> list | None:
+    """The messages of the next queued UDP datagram of ``conn`` (:func:`parse_datagram`), with the
+    link's bookkeeping (``post_message``); None when no datagram is queued."""
+    data = conn.recv()
+    if not data:
+        return None
+    messages = parse_datagram(conn.mav, data)
+    for msg in messages:
+        conn.post_message(msg)
+    return messages
+
+
+def _reset_parser(mav) -> None:
+    mav.buf = bytearray()
+    mav.buf_index = 0
+    mav.expected_length = dialect.HEADER_LEN_V1 + 2
+    mav.have_prefix_error = False
+
+
 def _probe_bind(parsed: UdpUrl) -> None:
     """Bind once without SO_REUSEADDR: pymavlink sets it, and on Linux two UDP sockets with
     it may share a port silently, so a second process would steal packets instead of failing."""

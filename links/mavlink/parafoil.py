@@ -6375,6 +6375,8 @@ MAVLINK_MSG_ID_WIND_TABLE_REQUEST = 52103
 MAVLINK_MSG_ID_WIND_TABLE_ITEM = 52104
 MAVLINK_MSG_ID_WIND_TABLE_ACK = 52105
 MAVLINK_MSG_ID_PARAFOIL_SIM_STATE = 52106
+MAVLINK_MSG_ID_PARAFOIL_TASK_TIMING = 52107
+MAVLINK_MSG_ID_PARAFOIL_INTEGRITY = 52108
 MAVLINK_MSG_ID_SYS_STATUS = 1
 MAVLINK_MSG_ID_SYSTEM_TIME = 2
 MAVLINK_MSG_ID_PING = 4
@@ -6904,6 +6906,112 @@ class MAVLink_parafoil_sim_state_message(MAVLink_message):
 # Define name on the class for backwards compatibility (it is now msgname).
 # Done with setattr to hide the class variable from mypy.
 setattr(MAVLink_parafoil_sim_state_message, "name", mavlink_msg_deprecated_name_property())
+
+
+class MAVLink_parafoil_task_timing_message(MAVLink_message):
+    """
+    Timing books of one task of the flight software's task table, at
+    about 1 Hz round robin and at the end of a flight.
+    """
+
+    id = MAVLINK_MSG_ID_PARAFOIL_TASK_TIMING
+    msgname = "PARAFOIL_TASK_TIMING"
+    fieldnames = ["time_usec", "task_index", "task_count", "name", "divider", "beside", "budget_ms", "runs", "p50_ms", "p99_ms", "max_ms", "over_budget", "slot_misses", "faults"]
+    ordered_fieldnames = ["time_usec", "budget_ms", "runs", "p50_ms", "p99_ms", "max_ms", "over_budget", "slot_misses", "faults", "divider", "task_index", "task_count", "name", "beside"]
+    fieldtypes = ["uint64_t", "uint8_t", "uint8_t", "char", "uint16_t", "uint8_t", "float", "uint32_t", "float", "float", "float", "uint32_t", "uint32_t", "uint32_t"]
+    fielddisplays_by_name: Dict[str, str] = {}
+    fieldenums_by_name: Dict[str, str] = {}
+    fieldunits_by_name: Dict[str, str] = {"time_usec": "us", "budget_ms": "ms", "p50_ms": "ms", "p99_ms": "ms", "max_ms": "ms"}
+    native_format = bytearray(b"<QfIfffIIIHBBcB")
+    orders = [0, 10, 11, 12, 9, 13, 1, 2, 3, 4, 5, 6, 7, 8]
+    lengths = [1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1]
+    array_lengths = [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 8, 0]
+    crc_extra = 156
+    unpacker = struct.Struct("<QfIfffIIIHBB8sB")
+    instance_field = None
+    instance_offset = -1
+
+    def __init__(self, time_usec: int, task_index: int, task_count: int, name: bytes, divider: int, beside: int, budget_ms: float, runs: int, p50_ms: float, p99_ms: float, max_ms: float, over_budget: int, slot_misses: int, faults: int):
+        MAVLink_message.__init__(self, MAVLink_parafoil_task_timing_message.id, MAVLink_parafoil_task_timing_message.msgname)
+        self._fieldnames = MAVLink_parafoil_task_timing_message.fieldnames
+        self._instance_field = MAVLink_parafoil_task_timing_message.instance_field
+        self._instance_offset = MAVLink_parafoil_task_timing_message.instance_offset
+        self.time_usec = time_usec
+        self.task_index = task_index
+        self.task_count = task_count
+        self._name_raw = name
+        self.name = name.split(b"\x00", 1)[0].decode("ascii", errors="replace")
+        self.divider = divider
+        self.beside = beside
+        self.budget_ms = budget_ms
+        self.runs = runs
+        self.p50_ms = p50_ms
+        self.p99_ms = p99_ms
+        self.max_ms = max_ms
+        self.over_budget = over_budget
+        self.slot_misses = slot_misses
+        self.faults = faults
+
+    def pack(self, mav: "MAVLink", force_mavlink1: bool = False) -> bytes:
+        return self._pack(mav, self.crc_extra, self.unpacker.pack(self.time_usec, self.budget_ms, self.runs, self.p50_ms, self.p99_ms, self.max_ms, self.over_budget, self.slot_misses, self.faults, self.divider, self.task_index, self.task_count, self._name_raw, self.beside), force_mavlink1=force_mavlink1)
+
+
+# Define name on the class for backwards compatibility (it is now msgname).
+# Done with setattr to hide the class variable from mypy.
+setattr(MAVLink_parafoil_task_timing_message, "name", mavlink_msg_deprecated_name_property())
+
+
+class MAVLink_parafoil_integrity_message(MAVLink_message):
+    """
+    Flight-software integrity counters at 1 Hz: sensor samples refused
+    at the link boundary by reason, bad datagrams, core faults, frame
+    overruns by cause.
+    """
+
+    id = MAVLINK_MSG_ID_PARAFOIL_INTEGRITY
+    msgname = "PARAFOIL_INTEGRITY"
+    fieldnames = ["time_usec", "refused_non_finite", "refused_out_of_range", "refused_bad_quaternion", "refused_gps_jump", "refused_time_order", "refused_time_future", "refused_radalt_inconsistent", "bad_datagrams", "duplicate_samples", "core_faults", "frames_late_start", "frames_over_budget", "guidance_slot_misses"]
+    ordered_fieldnames = ["time_usec", "refused_non_finite", "refused_out_of_range", "refused_bad_quaternion", "refused_gps_jump", "refused_time_order", "refused_time_future", "refused_radalt_inconsistent", "bad_datagrams", "duplicate_samples", "core_faults", "frames_late_start", "frames_over_budget", "guidance_slot_misses"]
+    fieldtypes = ["uint64_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t"]
+    fielddisplays_by_name: Dict[str, str] = {}
+    fieldenums_by_name: Dict[str, str] = {}
+    fieldunits_by_name: Dict[str, str] = {"time_usec": "us"}
+    native_format = bytearray(b"<QIIIIIIIIIIIII")
+    orders = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13]
+    lengths = [1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1]
+    array_lengths = [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
+    crc_extra = 131
+    unpacker = struct.Struct("<QIIIIIIIIIIIII")
+    instance_field = None
+    instance_offset = -1
+
+    def __init__(self, time_usec: int, refused_non_finite: int, refused_out_of_range: int, refused_bad_quaternion: int, refused_gps_jump: int, refused_time_order: int, refused_time_future: int, refused_radalt_inconsistent: int, bad_datagrams: int, duplicate_samples: int, core_faults: int, frames_late_start: int, frames_over_budget: int, guidance_slot_misses: int):
+        MAVLink_message.__init__(self, MAVLink_parafoil_integrity_message.id, MAVLink_parafoil_integrity_message.msgname)
+        self._fieldnames = MAVLink_parafoil_integrity_message.fieldnames
+        self._instance_field = MAVLink_parafoil_integrity_message.instance_field
+        self._instance_offset = MAVLink_parafoil_integrity_message.instance_offset
+        self.time_usec = time_usec
+        self.refused_non_finite = refused_non_finite
+        self.refused_out_of_range = refused_out_of_range
+        self.refused_bad_quaternion = refused_bad_quaternion
+        self.refused_gps_jump = refused_gps_jump
+        self.refused_time_order = refused_time_order
+        self.refused_time_future = refused_time_future
+        self.refused_radalt_inconsistent = refused_radalt_inconsistent
+        self.bad_datagrams = bad_datagrams
+        self.duplicate_samples = duplicate_samples
+        self.core_faults = core_faults
+        self.frames_late_start = frames_late_start
+        self.frames_over_budget = frames_over_budget
+        self.guidance_slot_misses = guidance_slot_misses
+
+    def pack(self, mav: "MAVLink", force_mavlink1: bool = False) -> bytes:
+        return self._pack(mav, self.crc_extra, self.unpacker.pack(self.time_usec, self.refused_non_finite, self.refused_out_of_range, self.refused_bad_quaternion, self.refused_gps_jump, self.refused_time_order, self.refused_time_future, self.refused_radalt_inconsistent, self.bad_datagrams, self.duplicate_samples, self.core_faults, self.frames_late_start, self.frames_over_budget, self.guidance_slot_misses), force_mavlink1=force_mavlink1)
+
+
+# Define name on the class for backwards compatibility (it is now msgname).
+# Done with setattr to hide the class variable from mypy.
+setattr(MAVLink_parafoil_integrity_message, "name", mavlink_msg_deprecated_name_property())
 
 
 class MAVLink_sys_status_message(MAVLink_message):
@@ -16986,6 +17094,8 @@ mavlink_map: Dict[int, Type[MAVLink_message]] = {
     MAVLINK_MSG_ID_WIND_TABLE_ITEM: MAVLink_wind_table_item_message,
     MAVLINK_MSG_ID_WIND_TABLE_ACK: MAVLink_wind_table_ack_message,
     MAVLINK_MSG_ID_PARAFOIL_SIM_STATE: MAVLink_parafoil_sim_state_message,
+    MAVLINK_MSG_ID_PARAFOIL_TASK_TIMING: MAVLink_parafoil_task_timing_message,
+    MAVLINK_MSG_ID_PARAFOIL_INTEGRITY: MAVLink_parafoil_integrity_message,
     MAVLINK_MSG_ID_SYS_STATUS: MAVLink_sys_status_message,
     MAVLINK_MSG_ID_SYSTEM_TIME: MAVLink_system_time_message,
     MAVLINK_MSG_ID_PING: MAVLink_ping_message,
@@ -17599,7 +17709,7 @@ class MAVLink(object):
 
         time_usec                 : Sample time of the last frame (simulation or monotonic time). [us] (type:uint64_t)
         frame_count               : Frames run since start. (type:uint32_t)
-        overruns                  : Frames that exceeded the frame budget. (type:uint32_t)
+        overruns                  : Frames that ran over the frame budget or missed their deadline (late_start + over_budget of PARAFOIL_INTEGRITY). (type:uint32_t)
         frame_p50_ms              : Median frame execution time. [ms] (type:float)
         frame_p99_ms              : 99th percentile frame execution time. [ms] (type:float)
         frame_max_ms              : Longest frame execution time. [ms] (type:float)
@@ -17624,7 +17734,7 @@ class MAVLink(object):
 
         time_usec                 : Sample time of the last frame (simulation or monotonic time). [us] (type:uint64_t)
         frame_count               : Frames run since start. (type:uint32_t)
-        overruns                  : Frames that exceeded the frame budget. (type:uint32_t)
+        overruns                  : Frames that ran over the frame budget or missed their deadline (late_start + over_budget of PARAFOIL_INTEGRITY). (type:uint32_t)
         frame_p50_ms              : Median frame execution time. [ms] (type:float)
         frame_p99_ms              : 99th percentile frame execution time. [ms] (type:float)
         frame_max_ms              : Longest frame execution time. [ms] (type:float)
@@ -17823,6 +17933,100 @@ class MAVLink(object):
 
         """
         self.send(self.parafoil_sim_state_encode(time_usec, north_m, east_m, altitude_m, vn_mps, ve_mps, vd_mps, yaw_deg, line_left, line_right, can_valid, can_bad_crc, can_stale, flags), force_mavlink1=force_mavlink1)
+
+    def parafoil_task_timing_encode(self, time_usec: int, task_index: int, task_count: int, name: bytes, divider: int, beside: int, budget_ms: float, runs: int, p50_ms: float, p99_ms: float, max_ms: float, over_budget: int, slot_misses: int, faults: int) -> MAVLink_parafoil_task_timing_message:
+        """
+        Timing books of one task of the flight software's task table, at about
+        1 Hz round robin and at the end of a flight.
+
+        time_usec                 : Sample time of the last frame. [us] (type:uint64_t)
+        task_index                : Position of the task in the task table, from 0. (type:uint8_t)
+        task_count                : Tasks in the task table. (type:uint8_t)
+        name                      : Task name (pnav, pmng, pgui, pcon). (type:char)
+        divider                   : Runs (or, beside the frame, starts) every this many frames. (type:uint16_t)
+        beside                    : 1 for a task in its own rate group, beside the frame. (type:uint8_t)
+        budget_ms                 : Execution-time budget of one run. [ms] (type:float)
+        runs                      : Runs booked. (type:uint32_t)
+        p50_ms                    : Median execution time. [ms] (type:float)
+        p99_ms                    : 99th percentile execution time. [ms] (type:float)
+        max_ms                    : Longest execution time. [ms] (type:float)
+        over_budget               : Runs longer than the budget. (type:uint32_t)
+        slot_misses               : Beside task: results not ready at their slot (the output in force was kept). (type:uint32_t)
+        faults                    : Runs that raised or returned a non-finite output (caught; the core was reset). (type:uint32_t)
+
+        """
+        return MAVLink_parafoil_task_timing_message(time_usec, task_index, task_count, name, divider, beside, budget_ms, runs, p50_ms, p99_ms, max_ms, over_budget, slot_misses, faults)
+
+    def parafoil_task_timing_send(self, time_usec: int, task_index: int, task_count: int, name: bytes, divider: int, beside: int, budget_ms: float, runs: int, p50_ms: float, p99_ms: float, max_ms: float, over_budget: int, slot_misses: int, faults: int, force_mavlink1: bool = False) -> None:
+        """
+        Timing books of one task of the flight software's task table, at about
+        1 Hz round robin and at the end of a flight.
+
+        time_usec                 : Sample time of the last frame. [us] (type:uint64_t)
+        task_index                : Position of the task in the task table, from 0. (type:uint8_t)
+        task_count                : Tasks in the task table. (type:uint8_t)
+        name                      : Task name (pnav, pmng, pgui, pcon). (type:char)
+        divider                   : Runs (or, beside the frame, starts) every this many frames. (type:uint16_t)
+        beside                    : 1 for a task in its own rate group, beside the frame. (type:uint8_t)
+        budget_ms                 : Execution-time budget of one run. [ms] (type:float)
+        runs                      : Runs booked. (type:uint32_t)
+        p50_ms                    : Median execution time. [ms] (type:float)
+        p99_ms                    : 99th percentile execution time. [ms] (type:float)
+        max_ms                    : Longest execution time. [ms] (type:float)
+        over_budget               : Runs longer than the budget. (type:uint32_t)
+        slot_misses               : Beside task: results not ready at their slot (the output in force was kept). (type:uint32_t)
+        faults                    : Runs that raised or returned a non-finite output (caught; the core was reset). (type:uint32_t)
+
+        """
+        self.send(self.parafoil_task_timing_encode(time_usec, task_index, task_count, name, divider, beside, budget_ms, runs, p50_ms, p99_ms, max_ms, over_budget, slot_misses, faults), force_mavlink1=force_mavlink1)
+
+    def parafoil_integrity_encode(self, time_usec: int, refused_non_finite: int, refused_out_of_range: int, refused_bad_quaternion: int, refused_gps_jump: int, refused_time_order: int, refused_time_future: int, refused_radalt_inconsistent: int, bad_datagrams: int, duplicate_samples: int, core_faults: int, frames_late_start: int, frames_over_budget: int, guidance_slot_misses: int) -> MAVLink_parafoil_integrity_message:
+        """
+        Flight-software integrity counters at 1 Hz: sensor samples refused at
+        the link boundary by reason, bad datagrams, core faults, frame
+        overruns by cause.
+
+        time_usec                 : Sample time of the last frame. [us] (type:uint64_t)
+        refused_non_finite        : Sensor samples refused for a NaN or infinite field. (type:uint32_t)
+        refused_out_of_range        : Sensor samples refused for a field outside its physical range. (type:uint32_t)
+        refused_bad_quaternion        : Attitude samples refused for a quaternion that is not unit. (type:uint32_t)
+        refused_gps_jump          : GPS fixes refused as inconsistent with the last fix and the time since. (type:uint32_t)
+        refused_time_order        : Samples refused for a time before the last one of their sensor. (type:uint32_t)
+        refused_time_future        : Samples refused for a time ahead of the frame. (type:uint32_t)
+        refused_radalt_inconsistent        : Radar heights refused as inconsistent with the GPS height. (type:uint32_t)
+        bad_datagrams             : Sensor-link datagrams with unparseable bytes (truncated, bad CRC, garbage). (type:uint32_t)
+        duplicate_samples         : Sensor batches the simulator re-sent (lockstep), answered again. (type:uint32_t)
+        core_faults               : Core faults caught at the frame, all tasks (per task in PARAFOIL_TASK_TIMING). (type:uint32_t)
+        frames_late_start         : Frames that missed their deadline within budget: they started late (the host). (type:uint32_t)
+        frames_over_budget        : Frames whose execution exceeded the frame budget (the flight software). (type:uint32_t)
+        guidance_slot_misses        : Guidance cycles not ready at their slot. (type:uint32_t)
+
+        """
+        return MAVLink_parafoil_integrity_message(time_usec, refused_non_finite, refused_out_of_range, refused_bad_quaternion, refused_gps_jump, refused_time_order, refused_time_future, refused_radalt_inconsistent, bad_datagrams, duplicate_samples, core_faults, frames_late_start, frames_over_budget, guidance_slot_misses)
+
+    def parafoil_integrity_send(self, time_usec: int, refused_non_finite: int, refused_out_of_range: int, refused_bad_quaternion: int, refused_gps_jump: int, refused_time_order: int, refused_time_future: int, refused_radalt_inconsistent: int, bad_datagrams: int, duplicate_samples: int, core_faults: int, frames_late_start: int, frames_over_budget: int, guidance_slot_misses: int, force_mavlink1: bool = False) -> None:
+        """
+        Flight-software integrity counters at 1 Hz: sensor samples refused at
+        the link boundary by reason, bad datagrams, core faults, frame
+        overruns by cause.
+
+        time_usec                 : Sample time of the last frame. [us] (type:uint64_t)
+        refused_non_finite        : Sensor samples refused for a NaN or infinite field. (type:uint32_t)
+        refused_out_of_range        : Sensor samples refused for a field outside its physical range. (type:uint32_t)
+        refused_bad_quaternion        : Attitude samples refused for a quaternion that is not unit. (type:uint32_t)
+        refused_gps_jump          : GPS fixes refused as inconsistent with the last fix and the time since. (type:uint32_t)
+        refused_time_order        : Samples refused for a time before the last one of their sensor. (type:uint32_t)
+        refused_time_future        : Samples refused for a time ahead of the frame. (type:uint32_t)
+        refused_radalt_inconsistent        : Radar heights refused as inconsistent with the GPS height. (type:uint32_t)
+        bad_datagrams             : Sensor-link datagrams with unparseable bytes (truncated, bad CRC, garbage). (type:uint32_t)
+        duplicate_samples         : Sensor batches the simulator re-sent (lockstep), answered again. (type:uint32_t)
+        core_faults               : Core faults caught at the frame, all tasks (per task in PARAFOIL_TASK_TIMING). (type:uint32_t)
+        frames_late_start         : Frames that missed their deadline within budget: they started late (the host). (type:uint32_t)
+        frames_over_budget        : Frames whose execution exceeded the frame budget (the flight software). (type:uint32_t)
+        guidance_slot_misses        : Guidance cycles not ready at their slot. (type:uint32_t)
+
+        """
+        self.send(self.parafoil_integrity_encode(time_usec, refused_non_finite, refused_out_of_range, refused_bad_quaternion, refused_gps_jump, refused_time_order, refused_time_future, refused_radalt_inconsistent, bad_datagrams, duplicate_samples, core_faults, frames_late_start, frames_over_budget, guidance_slot_misses), force_mavlink1=force_mavlink1)
 
     def sys_status_encode(self, onboard_control_sensors_present: int, onboard_control_sensors_enabled: int, onboard_control_sensors_health: int, load: int, voltage_battery: int, current_battery: int, battery_remaining: int, drop_rate_comm: int, errors_comm: int, errors_count1: int, errors_count2: int, errors_count3: int, errors_count4: int, onboard_control_sensors_present_extended: int = 0, onboard_control_sensors_enabled_extended: int = 0, onboard_control_sensors_health_extended: int = 0) -> MAVLink_sys_status_message:
         """

@@ -43,7 +43,7 @@
       <description>Flight-software status at 1-5 Hz: submode, frame timing against budget, wind table, guidance output.</description>
       <field type="uint64_t" name="time_usec" units="us">Sample time of the last frame (simulation or monotonic time).</field>
       <field type="uint32_t" name="frame_count">Frames run since start.</field>
-      <field type="uint32_t" name="overruns">Frames that exceeded the frame budget.</field>
+      <field type="uint32_t" name="overruns">Frames that ran over the frame budget or missed their deadline (late_start + over_budget of PARAFOIL_INTEGRITY).</field>
       <field type="float" name="frame_p50_ms" units="ms">Median frame execution time.</field>
       <field type="float" name="frame_p99_ms" units="ms">99th percentile frame execution time.</field>
       <field type="float" name="frame_max_ms" units="ms">Longest frame execution time.</field>
@@ -113,6 +113,40 @@
       <field type="uint32_t" name="can_bad_crc">Frames dropped for a bad end-to-end CRC.</field>
       <field type="uint32_t" name="can_stale">Frames dropped for a repeated or stale rolling counter.</field>
       <field type="uint16_t" name="flags" enum="PARAFOIL_SIM_FLAGS" display="bitmask">State flags.</field>
+    </message>
+    <message id="52107" name="PARAFOIL_TASK_TIMING">
+      <description>Timing books of one task of the flight software's task table, at about 1 Hz round robin and at the end of a flight.</description>
+      <field type="uint64_t" name="time_usec" units="us">Sample time of the last frame.</field>
+      <field type="uint8_t" name="task_index">Position of the task in the task table, from 0.</field>
+      <field type="uint8_t" name="task_count">Tasks in the task table.</field>
+      <field type="char[8]" name="name">Task name (pnav, pmng, pgui, pcon).</field>
+      <field type="uint16_t" name="divider">Runs (or, beside the frame, starts) every this many frames.</field>
+      <field type="uint8_t" name="beside">1 for a task in its own rate group, beside the frame.</field>
+      <field type="float" name="budget_ms" units="ms">Execution-time budget of one run.</field>
+      <field type="uint32_t" name="runs">Runs booked.</field>
+      <field type="float" name="p50_ms" units="ms">Median execution time.</field>
+      <field type="float" name="p99_ms" units="ms">99th percentile execution time.</field>
+      <field type="float" name="max_ms" units="ms">Longest execution time.</field>
+      <field type="uint32_t" name="over_budget">Runs longer than the budget.</field>
+      <field type="uint32_t" name="slot_misses">Beside task: results not ready at their slot (the output in force was kept).</field>
+      <field type="uint32_t" name="faults">Runs that raised or returned a non-finite output (caught; the core was reset).</field>
+    </message>
+    <message id="52108" name="PARAFOIL_INTEGRITY">
+      <description>Flight-software integrity counters at 1 Hz: sensor samples refused at the link boundary by reason, bad datagrams, core faults, frame overruns by cause.</description>
+      <field type="uint64_t" name="time_usec" units="us">Sample time of the last frame.</field>
+      <field type="uint32_t" name="refused_non_finite">Sensor samples refused for a NaN or infinite field.</field>
+      <field type="uint32_t" name="refused_out_of_range">Sensor samples refused for a field outside its physical range.</field>
+      <field type="uint32_t" name="refused_bad_quaternion">Attitude samples refused for a quaternion that is not unit.</field>
+      <field type="uint32_t" name="refused_gps_jump">GPS fixes refused as inconsistent with the last fix and the time since.</field>
+      <field type="uint32_t" name="refused_time_order">Samples refused for a time before the last one of their sensor.</field>
+      <field type="uint32_t" name="refused_time_future">Samples refused for a time ahead of the frame.</field>
+      <field type="uint32_t" name="refused_radalt_inconsistent">Radar heights refused as inconsistent with the GPS height.</field>
+      <field type="uint32_t" name="bad_datagrams">Sensor-link datagrams with unparseable bytes (truncated, bad CRC, garbage).</field>
+      <field type="uint32_t" name="duplicate_samples">Sensor batches the simulator re-sent (lockstep), answered again.</field>
+      <field type="uint32_t" name="core_faults">Core faults caught at the frame, all tasks (per task in PARAFOIL_TASK_TIMING).</field>
+      <field type="uint32_t" name="frames_late_start">Frames that missed their deadline within budget: they started late (the host).</field>
+      <field type="uint32_t" name="frames_over_budget">Frames whose execution exceeded the frame budget (the flight software).</field>
+      <field type="uint32_t" name="guidance_slot_misses">Guidance cycles not ready at their slot.</field>
     </message>
   </messages>
 </mavlink>

@@ -1,0 +1,150 @@
+"""One flight in-process, lockstep: the real flight-software cores against the simulated world.
+
+The flight software is :class:`flightsw.pgnc.Pgnc` with the onboard task table and executive
+(PGUI in its own rate group, run by :class:`flightsw.executive.InlineRunner`: in lockstep the
+same flight as the onboard worker thread, bit for bit) fed by the onboard sensor intake
+(:class:`flightsw.intake.SensorIntake`). The world is :class:`simulator.world.World`. Between
+them: the sensor samples as MAVLink datagrams (:class:`links.inprocess.InProcessLink`), the
+lines as LINE_COMMAND CAN frames through the E2E codec, and the uplinked landing point and
+wind table quantised as their MAVLink items are. No sockets, no subprocesses, no clock.
+
+``before_frame(k, flight)`` is called before frame ``k``'s samples are sent: tests use it
+to inject packets on the link or to break a core, as a hostile peer or a bug would.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+from flightsw.config import GncConfig
+from flightsw.executive import InlineRunner
+from flightsw.intake import SensorIntake
+from flightsw.modes.submode import Submode
+from flightsw.nav.sample_check import Verdict
+from flightsw.pgnc import FrameInputs, FrameOutputs, Pgnc
+from links.can import codec as can_codec
+from links.deflection import NEUTRAL
+from links.inprocess import InProcessLink
+from links.mavlink import codec
+from links.mavlink.connection import COMPID_SIMULATOR, SYSID_SIMULATOR
+from links.messages import REFUSAL_REASONS, LandingPoint
+from links.scenario import Scenario
+from links.wind_table import WindLayer, make_table
+from simulator.sensors.models import RADALT_MAX_RANGE_M
+from simulator.world import World
+
+MAX_FLIGHT_S = 3600.0
+"""An in-process flight that has not touched down after this much simulated time stops (s)."""
+
+
+def _f32(value: float) -> float:
+    return float(np.float32(value))
+
+
+def uplinked_landing_point(lp: LandingPoint) -> LandingPoint:
+    """The landing point as the vehicle holds it after a MISSION_ITEM_INT (degE7, float32)."""
+    return LandingPoint(round(lp.lat_deg * 1e7) * 1e-7, round(lp.lon_deg * 1e7) * 1e-7, _f32(lp.alt_m),
+                        _f32(lp.approach_heading_deg))
+
+
+def uplinked_layers(layers) -> tuple[WindLayer, ...]:
+    """Wind layers as the vehicle holds them after WIND_TABLE_ITEM (float32 fields)."""
+    return tuple(WindLayer(_f32(l.altitude_m), _f32(l.wind_north_mps), _f32(l.wind_east_mps)) for l in layers)
+
+
+@dataclass
+class FlightResult:
+    touchdown: dict[str, Any] | None
+    """As the simulator reports it (north_m, east_m, miss_m, heading_deg, ...); None if none."""
+    frames: int
+    submodes: list[tuple[float, str]] = field(default_factory=list)
+    """(simulated time s, submode name) at each change."""
+    books: dict[str, Any] = field(default_factory=dict)
+    """The executive's timing and fault books (``frames``, ``tasks``)."""
+    integrity: dict[str, Any] = field(default_factory=dict)
+    """Refusals by reason, bad datagrams, duplicate samples."""
+
+
+class InProcessFlight:
+    def __init__(self, scn: Scenario, seed: int | None = None, config: GncConfig | None = None,
+                 before_frame: Callable[[int, "InProcessFlight"], None] | None = None) -> None:
+        self.config = config if config is not None else GncConfig()
+        self.world = World(scn, seed)
+        self.pgnc = Pgnc(self.config, InlineRunner(), wait_for_guidance=True)
+        self.intake = SensorIntake(self.config)
+        self.link = InProcessLink(SYSID_SIMULATOR, COMPID_SIMULATOR)
+        self.can_rx = can_codec.LineCommandReceiver()
+        self.landing_point = uplinked_landing_point(scn.landing_point)
+        self.wind_table = make_table(scn.wind_table_version, uplinked_layers(scn.wind_table))
+        self.before_frame = before_frame
+        self.last_outputs: FrameOutputs | None = None
+        self._can_counter = 0
+        self._last_lines = NEUTRAL
+        self._last_frame_t_s: float | None = None
+        self._frames = 0
+
+    def send_samples(self, samples) -> None:
+        mav = self.link.mav
+        if samples.gps is not None:
+            codec.send_gps(mav, samples.gps)
+        codec.send_radalt(mav, samples.radalt, RADALT_MAX_RANGE_M)
+        codec.send_imu(mav, samples.imu, int(samples.imu.t_s * 1e3) & 0xFFFFFFFF)
+
+    def _fsw(self) -> list:
+        """The flight software's side: take the queued datagrams, run the frames they close;
+        returns the CAN frames it sent."""
+        sent = []
+        for msg in self.link.receive():
+            closed = self.intake.take(msg, self._last_frame_t_s, self.landing_point)
+            if closed is None:
+                continue
+            verdict, t_s = closed
+            if verdict is Verdict.ACCEPT:
+                latest = self.intake.latest
+                out, _ = self.pgnc.step(self._frames, FrameInputs(t_s, latest.gps, latest.imu, latest.radalt,
+                                                                  self.landing_point, self.wind_table))
+                self.last_outputs, self._last_frame_t_s, self._last_lines = out, t_s, out.control.lines
+                self._frames += 1
+            elif verdict is not Verdict.REPEAT:
+                continue
+            sent.append(can_codec.encode(self._last_lines, self._can_counter,
+                                         can_codec.frame_tag(t_s, self.world.dt_s)))
+            self._can_counter = (self._can_counter + 1) % can_codec.COUNTER_MODULO
+        return sent
+
+    def run(self) -> FlightResult:
+        world, submodes = self.world, []
+        submode = Submode.STANDBY
+        touchdown = None
+        while world.t_s < MAX_FLIGHT_S:
+            if self.before_frame is not None:
+                self.before_frame(world.k, self)
+            truth = world.truth()
+            samples = world.samples(truth)
+            command = None
+            for _attempt in range(2):  # a batch the flight software did not answer is re-sent once
+                self.send_samples(samples)
+                for frame in self._fsw():
+                    accepted = self.can_rx.accept(frame)
+                    if accepted is not None and accepted.frame_tag == world.k % can_codec.FRAME_TAG_MODULO:
+                        command = accepted.lines
+                if command is not None:
+                    break
+            if command is None:
+                raise RuntimeError(f"in-process flight: no line command for frame {world.k} (t={world.t_s:.2f} s)")
+            if self.last_outputs is not None and self.last_outputs.submode != submode:
+                submode = self.last_outputs.submode
+                submodes.append((round(world.t_s, 2), submode.name))
+            before_pos, before_t = truth.pos_ned_m.copy(), world.t_s
+            world.step(command)
+            if world.on_ground:
+                touchdown = world.touchdown(before_pos, before_t, world.truth())
+                break
+        refused = self.intake.check.refused
+        return FlightResult(touchdown, self._frames, submodes, self.pgnc.executive.report(),
+                            {"refused": {r: refused[r] for r in REFUSAL_REASONS},
+                             "bad_datagrams": self.intake.bad_datagrams,
+                             "duplicate_samples": self.intake.duplicate_samples})

@@ -1,0 +1,102 @@
+"""The simulated world of one flight, without I/O: vehicle dynamics, wind truth, sensors,
+winches, touchdown. The simulator process (simulator/app.py) wraps it with its links; an
+in-process flight (simulator/campaign/inprocess.py) wraps it with the flight-software cores.
+
+Time: frame ``k`` covers ``[k dt, (k + 1) dt)`` with ``dt = 1 / FRAME_HZ``; :meth:`World.samples`
+draws frame ``k``'s sensor samples once (a re-send repeats them), :meth:`World.step`
+integrates the frame with the winch command, :meth:`World.touchdown` interpolates the
+ground crossing. Every random draw comes from the scenario's seed (or the one given).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from links.atmosphere import density_kgpm3
+from links.deflection import NEUTRAL, LineDeflection, to_sym_asym
+from links.messages import GpsSample, ImuSample, RadaltSample
+from links.scenario import Scenario
+from simulator.actuators.winch import WinchPair
+from simulator.dynamics import make_model
+from simulator.dynamics.protocol import StartState
+from simulator.environment.wind import WindProfile, WindTruth
+from simulator.sensors.models import SensorSuite
+
+FRAME_HZ = 25.0
+GPS_DIVIDER = 5
+"""GPS fix every this many frames (5 Hz)."""
+
+
+@dataclass(frozen=True, slots=True)
+class Samples:
+    """One frame's sensor samples (GPS only on every ``GPS_DIVIDER``-th frame)."""
+
+    gps: GpsSample | None
+    radalt: RadaltSample
+    imu: ImuSample
+
+
+class World:
+    """One flight's physics. ``stamp_offset_s`` is added to sample times (the shared monotonic
+    clock in real time; 0 in lockstep)."""
+
+    def __init__(self, scn: Scenario, seed: int | None = None, stamp_offset_s: float = 0.0) -> None:
+        self.scn = scn
+        self.seed = scn.seed if seed is None else seed
+        self.dt_s = 1.0 / FRAME_HZ
+        self.stamp_offset_s = stamp_offset_s
+        sensor_seed, gust_seed = np.random.SeedSequence(self.seed).spawn(2)  # independent streams, one seed
+        self.model = make_model(scn.model, dof=scn.dof)
+        profile = WindProfile(np.array(scn.truth_altitude_m), np.array(scn.truth_north_mps),
+                              np.array(scn.truth_east_mps))
+        self.wind = WindTruth(profile, scn.turbulence, np.random.default_rng(gust_seed), shear=scn.shear)
+        self.sensors = SensorSuite(scn.landing_point, np.random.default_rng(sensor_seed))
+        self.winches = WinchPair()
+        self.t_s = 0.0
+        self.k = 0
+        start = StartState(scn.start_ned_m, math.radians(scn.start_heading_deg))
+        pos = np.array(scn.start_ned_m)
+        self.x = self.model.initial_state(start, self.wind.wind_ned_mps(0.0, pos), self._rho(pos))
+
+    def _rho(self, pos_ned_m) -> float:
+        return density_kgpm3(self.scn.landing_point.alt_m - float(pos_ned_m[2]))
+
+    def truth(self):
+        """The vehicle truth now (links to the model's VehicleTruth)."""
+        pos = self.x[0:3]
+        return self.model.truth(self.x, to_sym_asym(self.winches.position), self.wind.wind_ned_mps(self.t_s, pos),
+                                self._rho(pos))
+
+    def samples(self, truth) -> Samples:
+        """This frame's sensor samples (noise drawn once per frame)."""
+        t = self.t_s + self.stamp_offset_s
+        gps = self.sensors.gps(t, truth) if self.k % GPS_DIVIDER == 0 else None
+        return Samples(gps, self.sensors.radalt(t, truth), self.sensors.imu(t, truth))
+
+    def step(self, command: LineDeflection, neutral: bool = False) -> None:
+        """Integrate one frame with the winches driven to ``command`` (to neutral if ``neutral``)."""
+        lines = self.winches.step(NEUTRAL if neutral else command, self.dt_s)
+        pos = self.x[0:3]
+        self.x = self.model.step(self.x, self.dt_s, to_sym_asym(lines), self.wind.wind_ned_mps(self.t_s, pos),
+                                 self._rho(pos))
+        self.k += 1
+        self.t_s = self.k * self.dt_s
+
+    @property
+    def on_ground(self) -> bool:
+        return bool(self.x[2] >= 0.0)
+
+    def touchdown(self, before_pos, before_t: float, truth) -> dict:
+        """Interpolate the ground crossing between the last two frames (``truth`` after it)."""
+        h0, h1 = -float(before_pos[2]), -float(truth.pos_ned_m[2])
+        f = h0 / (h0 - h1) if h0 != h1 else 1.0
+        pos = before_pos + f * (truth.pos_ned_m - before_pos)
+        vn, ve, vd = (float(v) for v in truth.v_ned_mps)
+        return {"north_m": round(float(pos[0]), 3), "east_m": round(float(pos[1]), 3),
+                "miss_m": round(math.hypot(float(pos[0]), float(pos[1])), 3),
+                "heading_deg": round(math.degrees(float(truth.euler_rad[2])) % 360.0, 2),
+                "ground_speed_mps": round(math.hypot(vn, ve), 3), "sink_mps": round(vd, 3),
+                "t_s": round(before_t + f * self.dt_s, 3)}
