@@ -28,6 +28,16 @@ import numpy as np
 TWO_PI = 2.0 * np.pi
 #: round-off allowance on the existence tests of the words (normalised units)
 _EPS = 1e-9
+#: most refinement steps of one bracket of :func:`lengthened_paths`
+ROOT_ITERATIONS = 40
+#: a bracket of :func:`lengthened_paths` across which the length changes faster than this
+#: (m/m) is taken to hold a jump of L(d) and bisected: the families' own slopes stay below about
+#: 15 (a wider turn adds at most its turn angles, 4 pi, per metre of radius)
+JUMP_SLOPE = 1000.0
+#: a bracket narrower than this fraction of the wanted length whose both ends are still off by
+#: more than the tolerance holds a jump of L(d), not a root (a continuous L would need a slope
+#: above 200 there)
+JUMP_WIDTH = 1e-6
 
 #: The six Dubins words, in the literature's letters (math frame, "L" = theta increasing).
 _WORDS_MATH = ("LSL", "LSR", "RSL", "RSR", "RLR", "LRL")
@@ -479,29 +489,47 @@ def lengthened_paths(start_ne_m, start_heading_rad: float, end_ne_m, end_heading
         return
     a, b = grid[k], grid[k + 1]
     fa, fb = values[fam, k], values[fam, k + 1]
-    # Illinois iteration on every bracket of every family at once; a family's brackets stop
-    # together, when all of them have converged (or shrunk to nothing: a jump)
-    running = np.zeros(len(families), dtype=bool)
-    running[fam] = True
-    for _ in range(40):
-        idx = np.nonzero(running[fam])[0]
+    f_a = fa.copy()                  # L(a) - length (fa is Illinois' scaled copy of it)
+    width = np.abs(b - a)
+    bisect = _steep(f_a, fb, width)
+    running = np.ones(fam.size, dtype=bool)
+    # Illinois iteration on every bracket of every family at once, each bracket stopping on its
+    # own. L(d) jumps where the Dubins distance does, and Illinois only creeps towards a jump:
+    # a bracket across which L changes faster than JUMP_SLOPE, or whose last step neither
+    # halved the error nor the bracket, is bisected instead. That isolates a root from a jump
+    # beside it; a bracket that has shrunk below JUMP_WIDTH of the length with both ends still
+    # off by more than the tolerance holds a jump, not a root, and is dropped.
+    for _ in range(ROOT_ITERATIONS):
+        idx = np.nonzero(running)[0]
         if idx.size == 0:
             break
         ai, bi, fai, fbi = a[idx], b[idx], fa[idx], fb[idx]
         with np.errstate(divide="ignore", invalid="ignore"):
             c = bi - fbi * (bi - ai) / (fbi - fai)
-        c = np.where(np.isfinite(c), np.clip(c, np.minimum(ai, bi), np.maximum(ai, bi)), 0.5 * (ai + bi))
+        c = np.where(np.isfinite(c) & ~bisect[idx], np.clip(c, np.minimum(ai, bi), np.maximum(ai, bi)),
+                     0.5 * (ai + bi))
         fc = lengths(c, fam[idx]) - length_m
         opposite = np.sign(fc) != np.sign(fbi)
         a[idx] = np.where(opposite, bi, ai)
         fa[idx] = np.where(opposite, fbi, 0.5 * fai)
+        f_a[idx] = np.where(opposite, fbi, f_a[idx])
         b[idx], fb[idx] = c, fc
-        done = (np.abs(fb) <= 0.1 * tol) | (np.abs(b - a) < 1e-9 * length_m)
-        running &= np.bincount(fam, weights=~done, minlength=len(families)) > 0.0
+        w = np.abs(c - a[idx])
+        stalled = (np.abs(fc) > 0.5 * np.abs(fbi)) & (w > 0.5 * width[idx])
+        bisect[idx] = stalled | _steep(f_a[idx], fc, w)
+        width[idx] = w
+        jump = (w < JUMP_WIDTH * length_m) & (np.minimum(np.abs(f_a[idx]), np.abs(fc)) > tol)
+        running[idx] = ~((np.abs(fc) <= 0.1 * tol) | jump | (w < 1e-9 * length_m))
     for j in np.nonzero(np.abs(fb) <= tol)[0]:
         path = families[fam[j]].build(float(b[j]))
         if abs(path.length_m - length_m) <= tol:
             yield path
+
+
+def _steep(f_a: np.ndarray, f_b: np.ndarray, width: np.ndarray) -> np.ndarray:
+    """True for the brackets of :func:`lengthened_paths` across which ``L(d)`` changes faster
+    than :data:`JUMP_SLOPE` (values ``f_a``, ``f_b`` in m at the ends, ``width`` in m)."""
+    return np.abs(f_b - f_a) > JUMP_SLOPE * width
 
 
 @dataclass(frozen=True)
@@ -522,28 +550,28 @@ class _Family:
 class _FamilyLengths:
     """``L(d)`` of several families, vectorised over (d, family index) pairs (m).
 
-    Each family's legs are the affine data of :class:`_Family`; one-leg families repeat their
-    leg in the second slot and ignore it, so one :func:`shortest_length_m` call per slot serves
-    every family. Bit for bit the per-family formulas (``D(p0, h0, p1 - d u1, h1, R) + d`` and
-    so on): adding a zero offset, a unit or zero slope and a zero straight is exact."""
+    The legs of all families are stored flat (the affine data of :class:`_Family`), and one
+    :func:`shortest_length_m` call evaluates every leg the pairs need. Bit for bit the
+    per-family formulas (``D(p0, h0, p1 - d u1, h1, R) + d`` and so on): adding a zero offset,
+    a unit or zero slope and a zero straight is exact."""
 
     def __init__(self, families: Sequence[_Family], radius_m: float):
-        legs = [f.legs + f.legs[:1] if len(f.legs) == 1 else f.legs for f in families]
+        legs = [leg for f in families for leg in f.legs]
+        self.first = np.cumsum([0] + [len(f.legs) for f in families[:-1]])   # first leg of each family
         self.two = np.array([len(f.legs) == 2 for f in families])
         self.straight = np.array([f.straight for f in families])
         self.radius = float(radius_m)
-        # arrays (slot, family, ...) of the affine leg data
         self.s0, self.s1, self.hs, self.e0, self.e1, self.he, self.r1 = (
-            np.array([[np.asarray(leg[i], dtype=float) for leg in slot] for slot in zip(*legs)])
-            for i in range(7))
+            np.array([np.asarray(leg[i], dtype=float) for leg in legs]) for i in range(7))
 
     def __call__(self, d: np.ndarray, family: np.ndarray) -> np.ndarray:
         d = np.asarray(d, dtype=float)
-        total = []
-        for slot in range(2):
-            start = self.s0[slot, family] + d[:, None] * self.s1[slot, family]
-            end = self.e0[slot, family] + d[:, None] * self.e1[slot, family]
-            radius = self.radius + d * self.r1[slot, family]
-            total.append(shortest_length_m(start, self.hs[slot, family], end, self.he[slot, family], radius))
-        legs = np.where(self.two[family], total[0] + total[1], total[0])
-        return legs + self.straight[family] * d
+        second = np.nonzero(self.two[family])[0]          # pairs whose family has a second leg
+        leg = np.concatenate([self.first[family], self.first[family[second]] + 1])
+        dl = np.concatenate([d, d[second]])
+        start = self.s0[leg] + dl[:, None] * self.s1[leg]
+        end = self.e0[leg] + dl[:, None] * self.e1[leg]
+        lengths = shortest_length_m(start, self.hs[leg], end, self.he[leg], self.radius + dl * self.r1[leg])
+        total = lengths[:d.size].copy()
+        total[second] = total[second] + lengths[d.size:]
+        return total + self.straight[family] * d

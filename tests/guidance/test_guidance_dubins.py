@@ -84,3 +84,28 @@ def test_lengthened_path_has_the_requested_length_and_bounded_turn():
 def test_lengthened_path_below_the_shortest_length_is_none():
     assert lengthened_path((0, 0), 0.0, (1000, 0), 0.0, 100, 900.0) is None
     assert list(lengthened_paths((0, 0), 0.0, (1000, 0), 0.0, 100, 900.0)) == []
+
+
+def test_lengthened_paths_find_a_root_beside_a_jump():
+    # From a windy flight: on the final-approach family L(d) reaches the wanted length 7 cm
+    # before it jumps up by 880 m; the root is a valid path and must not be taken for the jump
+    p0, h0, radius, want = (-931.89869606, -163.24588886), 1.6024288978356425, 146.59737537878144, 1032.8451618749966
+    path = lengthened_path(p0, h0, (0.0, 0.0), 0.0, radius, want, rel_tol=1e-4)
+    assert path is not None and path.word == "RSL+S"
+    assert path.length_m == pytest.approx(want, rel=1e-4)
+    assert _pose_error(path, (0.0, 0.0), 0.0) < 1e-6
+
+
+def test_lengthened_paths_are_the_per_family_roots():
+    # every yielded path is a root of its own family, however the families were batched
+    rng = np.random.default_rng(5)
+    for _ in range(40):
+        p0, h0, h1 = rng.normal(0, 800, 2), rng.uniform(-4, 4), rng.uniform(-4, 4)
+        radius = rng.uniform(100, 200)
+        want = shortest_length_m(p0, h0, (0.0, 0.0), h1, radius) * rng.uniform(1.05, 3.0)
+        paths = list(lengthened_paths(p0, h0, (0.0, 0.0), h1, radius, want, rel_tol=1e-4))
+        assert paths
+        for path in paths:
+            assert abs(path.length_m - want) <= 1e-4 * want
+            assert _pose_error(path, (0.0, 0.0), h1) < 1e-6
+            assert all(s.length_m >= 0.0 for s in path.segments)
