@@ -415,14 +415,42 @@ def _plan_distance(ctx: _Context, t: np.ndarray, n: np.ndarray, e: np.ndarray, p
     return float(np.sqrt(np.mean((n - pn) ** 2 + (e - pe) ** 2)))
 
 
+def _sampled_class(ctx: _Context, t: np.ndarray, hdg: np.ndarray, path_time: float) -> int:
+    """Class index (0 optimal) of a path from its evaluation samples (``t`` s, ``hdg`` rad).
+
+    The same test as :func:`_finish`, with the heading rate taken over the evaluation steps:
+    the control-rate sequence interpolates these samples linearly, so its rates are averages
+    of these and never larger; the start and end headings and the time error are the same.
+    A path that passes here fails in :func:`_finish` only on a no-fly zone crossed between two
+    evaluation samples."""
+    h = _unwrap(hdg)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = np.abs(np.diff(h) / np.diff(t))
+    r = r[np.isfinite(r)]
+    max_rate = float(r.max()) / DEG if r.size else 0.0
+    err_i = (h[0] - ctx.psi_i + np.pi) % (2 * np.pi) - np.pi
+    err_f = (h[-1] - ctx.psi_f + np.pi) % (2 * np.pi) - np.pi
+    return int(classify(path_time - ctx.t_m, max_rate, err_i, err_f, False, ctx.t_m, ctx.params))
+
+
 def _fallback_plan(ctx: _Context, started: float, mode: str, previous: Plan | None = None) -> Plan | None:
     """The curvature-bounded fallback (beyond the thesis): the first optimal lengthened Dubins
     path clear of the no-fly zones; with a previous plan, the closest of the first
-    ``fallback_candidates`` such paths (continuity between re-plans)."""
+    ``fallback_candidates`` such paths (continuity between re-plans).
+
+    Candidates are judged on their evaluation samples (:func:`_sampled_class`, the distance to
+    the previous plan); only the one chosen is resampled to the control rate (:func:`_finish`)
+    and, should that show a zone hit after all, the next closest is taken."""
     p = ctx.params
     radius = ctx.v / (p.fallback_turn_rate_deg_s * DEG)
-    best: tuple[float, Plan] | None = None
-    seen = 0
+    with_previous = previous is not None and previous.t_s.size >= 2
+    candidates: list[tuple[float, float, np.ndarray, np.ndarray, np.ndarray, np.ndarray, object]] = []
+
+    def finish(path_time, t, n, e, hdg, path) -> Plan:
+        out = {"radius_m": radius, "word": path.word,
+               "segments": [[s.kind, s.length_m] for s in path.segments]}
+        return _finish(ctx, "dubins", t, n, e, hdg, path_time, out, 0.0, True, started, mode, {})
+
     for path in lengthened_paths(ctx.p0, ctx.psi_i, ctx.pf, ctx.psi_f, radius, ctx.v * ctx.t_m,
                                  rel_tol=p.fallback_length_tol):
         path_time = path.length_m / ctx.v
@@ -432,20 +460,21 @@ def _fallback_plan(ctx: _Context, started: float, mode: str, previous: Plan | No
             g = _ground(ctx, t, np.stack([n, e], -1))
             if inside_any_zone(g[:, 0], g[:, 1], ctx.zones).any():
                 continue
-        out = {"radius_m": radius, "word": path.word,
-               "segments": [[s.kind, s.length_m] for s in path.segments]}
-        plan = _finish(ctx, "dubins", t, n, e, hdg, path_time, out, 0.0, True, started, mode, {})
-        if plan.status != "optimal":
+        if _sampled_class(ctx, t, hdg, path_time) != 0:
             continue
-        if previous is None or previous.t_s.size < 2:
-            return plan
-        d = _plan_distance(ctx, t, n, e, previous)
-        if best is None or d < best[0]:
-            best = (d, plan)
-        seen += 1
-        if seen >= p.fallback_candidates:
+        if not with_previous:
+            plan = finish(path_time, t, n, e, hdg, path)
+            if plan.status == "optimal":
+                return plan
+            continue
+        candidates.append((_plan_distance(ctx, t, n, e, previous), path_time, t, n, e, hdg, path))
+        if len(candidates) >= p.fallback_candidates:
             break
-    return best[1] if best is not None else None
+    for _, *sampled in sorted(candidates, key=lambda c: c[0]):   # stable: the first of equals
+        plan = finish(*sampled)
+        if plan.status == "optimal":
+            return plan
+    return None
 
 
 def _backup_plan(ctx: _Context, started: float, mode: str, flags: dict) -> Plan:
