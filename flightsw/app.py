@@ -31,7 +31,7 @@ from links.can import codec as can_codec
 from links.can.bus import CanBusError, CanConfig, open_bus
 from links.deflection import LineDeflection
 from links.mavlink.connection import (COMPID_FSW, SYSID_VEHICLE, LinkError, SignedGroundLink, dialect,
-                                      open_link, read_key, recv_datagram)
+                                      one_datagram, open_link, read_key, recv_datagram)
 from links.mavlink.transfer import Complete, Failed, ListReceiver, Request
 from links.messages import REFUSAL_REASONS, LandingPoint
 from links.process import add_bus_and_recording_arguments, stop_on_signals
@@ -203,11 +203,12 @@ class FlightSoftware:
             self.text(f"submode {out.submode.name} at h={out.nav.height_agl_m:.0f} m")
             self.send_heartbeat(time.monotonic())
         self.last_outputs = out
-        if frame_index % TELEMETRY_DIVIDER == 0:
-            self.send_telemetry(out, t_s)
-            self.send_task_timing(t_s)
-        if frame_index % INTEGRITY_DIVIDER == 0:
-            self.send_integrity(t_s)
+        with one_datagram(self.ground):  # this frame's telemetry in one datagram per ground peer
+            if frame_index % TELEMETRY_DIVIDER == 0:
+                self.send_telemetry(out, t_s)
+                self.send_task_timing(t_s)
+            if frame_index % INTEGRITY_DIVIDER == 0:
+                self.send_integrity(t_s)
         if self.rec is not None and frame_index % RERUN_DIVIDER == 0:
             self.log_rerun(out, t_s)
         self.last_frame_t_s = t_s

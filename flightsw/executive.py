@@ -27,6 +27,7 @@ Two clocks drive frames:
 
 from __future__ import annotations
 
+import math
 import queue
 import threading
 import time
@@ -35,10 +36,15 @@ from typing import Any, Callable, Protocol
 
 import numpy as np
 
-HISTOGRAM_BIN_MS = 0.005
-"""Width of the timing histogram bins (ms): percentiles are exact to this."""
-HISTOGRAM_TOP_MS = 200.0
+HISTOGRAM_FLOOR_MS = 0.001
+"""Times below this fall in the first bin of the timing histograms (ms)."""
+HISTOGRAM_TOP_MS = 1000.0
 """Times above this fall in the last bin (the maximum is kept exactly)."""
+HISTOGRAM_RATIO = 1.01
+"""Ratio of consecutive bin edges: log-spaced bins, percentiles exact to 1 % (about 1400 bins,
+so a percentile costs microseconds, cheap enough for every telemetry frame)."""
+_LOG_RATIO = math.log(HISTOGRAM_RATIO)
+_BINS = int(math.ceil(math.log(HISTOGRAM_TOP_MS / HISTOGRAM_FLOOR_MS) / _LOG_RATIO)) + 1
 
 
 class CoreFault(RuntimeError):
@@ -93,11 +99,12 @@ class TimingBook:
         self.over_budget = 0
         self.max_ms = 0.0
         self.total_ms = 0.0
-        self._histogram = np.zeros(int(HISTOGRAM_TOP_MS / HISTOGRAM_BIN_MS) + 1, dtype=np.int64)
+        self._histogram = np.zeros(_BINS, dtype=np.int64)
 
     def add(self, elapsed_ms: float) -> bool:
         """Book one run; True if it was over budget."""
-        self._histogram[min(int(elapsed_ms / HISTOGRAM_BIN_MS), self._histogram.size - 1)] += 1
+        k = int(math.log(max(elapsed_ms, HISTOGRAM_FLOOR_MS) / HISTOGRAM_FLOOR_MS) / _LOG_RATIO) + 1
+        self._histogram[min(k, _BINS - 1)] += 1
         self.count += 1
         self.total_ms += elapsed_ms
         self.max_ms = max(self.max_ms, elapsed_ms)
@@ -109,9 +116,9 @@ class TimingBook:
         """Percentile ``q`` in [0, 1] from the histogram (upper bin edge, capped at the maximum)."""
         if self.count == 0:
             return 0.0
-        cumulative = np.cumsum(self._histogram)
-        upper = (np.searchsorted(cumulative, q * self.count) + 1) * HISTOGRAM_BIN_MS
-        return min(float(upper), self.max_ms)
+        k = int(np.searchsorted(np.cumsum(self._histogram), q * self.count))
+        upper = HISTOGRAM_FLOOR_MS * HISTOGRAM_RATIO ** k
+        return min(upper, self.max_ms)
 
 
 @dataclass

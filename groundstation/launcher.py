@@ -163,6 +163,7 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
 
     books = FswBooks()
     state = None
+    flying_since = None  # wall time of the simulator's first state: its start-up is over
     track: list[tuple[float, float, float, float]] = []
     modes: list[tuple[float, str]] = []
     last_progress = 0.0
@@ -182,6 +183,7 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
         while (msg := truth.recv_match(blocking=False)) is not None:
             if msg.get_type() == "PARAFOIL_SIM_STATE":
                 state = msg
+                flying_since = flying_since or time.monotonic()
                 track.append((msg.time_usec / 1e6, msg.north_m, msg.east_m, msg.altitude_m))
         if now - last_progress > PROGRESS_PERIOD_S and state is not None:
             last_progress = now
@@ -195,6 +197,7 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
             raise LaunchError(f"no touchdown within {args.timeout:.0f} s of wall time")
         time.sleep(0.01)
     wall_s = time.monotonic() - started
+    flight_wall_s = time.monotonic() - (flying_since or started)
     # drain what the processes sent last
     end = time.monotonic() + 0.3
     while time.monotonic() < end:
@@ -232,12 +235,15 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
                        "wind_table": round(wind_result.round_trip_s * 1e3, 2)},
         "ground_refused": {"unsigned": status.gnd_unsigned_refused, "bad_signature": status.gnd_badsig_refused},
         "wall_time_s": round(wall_s, 2),
+        "flight_wall_s": round(flight_wall_s, 2),
         "sim_time_s": round(state.time_usec / 1e6, 2) if state else None,
         "can": {"valid": state.can_valid, "bad_crc": state.can_bad_crc, "stale": state.can_stale} if state else None,
         "recording_id": recording_id,
     }
     if summary["sim_time_s"]:
-        summary["sim_s_per_wall_s"] = round(summary["sim_time_s"] / wall_s, 2)
+        # the lockstep rate of the flight itself, from the simulator's first state to touchdown
+        # (wall_time_s also holds the simulator's start-up: imports, the 6DOF kernel's cache)
+        summary["sim_s_per_wall_s"] = round(summary["sim_time_s"] / flight_wall_s, 2)
     if args.rrd:
         write_blueprint_part(recording_id, str(work / "blueprint.rrd"))
         parts = [str(work / p) for p in ("fsw.rrd", "sim.rrd", "blueprint.rrd") if (work / p).exists()]

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
+import math
 
 LINE_MIN = 0.0
 LINE_MAX = 1.0
@@ -50,10 +50,10 @@ def to_lines(command: SymAsym) -> LineDeflection:
     priority and the symmetric part is reduced: steering authority is what lands the
     vehicle. NaN is refused: a mixer must never forward a NaN to a winch.
     """
-    if not (np.isfinite(command.delta_s) and np.isfinite(command.delta_a)):
+    if not (math.isfinite(command.delta_s) and math.isfinite(command.delta_a)):
         raise ValueError(f"non-finite deflection command {command!r}")
-    delta_a = float(np.clip(command.delta_a, -LINE_MAX, LINE_MAX))
-    delta_s = float(np.clip(command.delta_s, LINE_MIN, LINE_MAX - abs(delta_a)))
+    delta_a = _clip(float(command.delta_a), -LINE_MAX, LINE_MAX)
+    delta_s = _clip(float(command.delta_s), LINE_MIN, LINE_MAX - abs(delta_a))
     return LineDeflection(left=delta_s + max(-delta_a, 0.0), right=delta_s + max(delta_a, 0.0))
 
 
@@ -61,9 +61,14 @@ def saturate(lines: LineDeflection) -> LineDeflection:
     """Clip each line to [0, 1]; NaN becomes neutral (0) so a winch never receives it."""
 
     def clip(x: float) -> float:
-        return float(np.clip(x, LINE_MIN, LINE_MAX)) if np.isfinite(x) else LINE_MIN
+        return _clip(float(x), LINE_MIN, LINE_MAX) if math.isfinite(x) else LINE_MIN
 
     return LineDeflection(left=clip(lines.left), right=clip(lines.right))
+
+
+def _clip(x: float, lo: float, hi: float) -> float:
+    """``x`` limited to [lo, hi] (scalars; numpy's clip costs microseconds per call)."""
+    return lo if x < lo else hi if x > hi else x
 
 
 NEUTRAL = LineDeflection(left=0.0, right=0.0)

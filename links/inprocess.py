@@ -33,6 +33,10 @@ class InProcessLink:
         self._rx = dialect.MAVLink(None)
         self._rx.robust_parsing = True
 
+    def write(self, datagram: bytes) -> None:
+        """Send raw bytes as one datagram (what ``one_datagram`` and hostile peers do)."""
+        self._wire.write(datagram)
+
     def receive(self) -> list:
         """Every message sent since the last call, parsed datagram by datagram."""
         queue, self._wire.queue = self._wire.queue, []

@@ -27,14 +27,12 @@ import time
 from links.can import codec as can_codec
 from links.can.bus import CanBusError, CanConfig, open_bus
 from links.deflection import NEUTRAL
-from links.mavlink import codec
 from links.mavlink.connection import COMPID_SIMULATOR, SYSID_SIMULATOR, LinkError, dialect, open_link
 from links.process import add_bus_and_recording_arguments, stop_on_signals
 from links.recording import TIMELINE, open_recording
 from links import scenario as scenario_mod
-from simulator.sensors.models import RADALT_MAX_RANGE_M
 from simulator.vehicles.loader import VehicleFileError
-from simulator.world import Samples, World
+from simulator.world import Samples, World, send_samples
 
 COMMAND_TIMEOUT_S = 0.5
 """No valid line command for this long (simulated time): winches to neutral."""
@@ -75,11 +73,7 @@ class Simulator:
     # ------------------------------------------------------------------ I/O
 
     def send_samples(self, samples: Samples) -> None:
-        mav = self.sensors.mav
-        if samples.gps is not None:
-            codec.send_gps(mav, samples.gps)
-        codec.send_radalt(mav, samples.radalt, RADALT_MAX_RANGE_M)
-        codec.send_imu(mav, samples.imu, int(samples.imu.t_s * 1e3) & 0xFFFFFFFF)
+        send_samples(self.sensors, samples)
 
     def drain_can(self, timeout_s: float, want_tag: int | None) -> bool:
         """Read the CAN frames that arrive within ``timeout_s``; each valid one becomes the command.

@@ -17,13 +17,15 @@ import numpy as np
 
 from links.atmosphere import density_kgpm3
 from links.deflection import NEUTRAL, LineDeflection, to_sym_asym
+from links.mavlink import codec
+from links.mavlink.connection import one_datagram
 from links.messages import GpsSample, ImuSample, RadaltSample
 from links.scenario import Scenario
 from simulator.actuators.winch import WinchPair
 from simulator.dynamics import make_model
 from simulator.dynamics.protocol import StartState
 from simulator.environment.wind import WindProfile, WindTruth
-from simulator.sensors.models import SensorSuite
+from simulator.sensors.models import RADALT_MAX_RANGE_M, SensorSuite
 
 FRAME_HZ = 25.0
 GPS_DIVIDER = 5
@@ -37,6 +39,16 @@ class Samples:
     gps: GpsSample | None
     radalt: RadaltSample
     imu: ImuSample
+
+
+def send_samples(link, samples: Samples) -> None:
+    """A frame's samples on the sensor link, in one datagram: HIL_GPS (when due),
+    PARAFOIL_RADALT, ATTITUDE_QUATERNION, then HIL_SENSOR, which closes the batch."""
+    with one_datagram(link):
+        if samples.gps is not None:
+            codec.send_gps(link.mav, samples.gps)
+        codec.send_radalt(link.mav, samples.radalt, RADALT_MAX_RANGE_M)
+        codec.send_imu(link.mav, samples.imu, int(samples.imu.t_s * 1e3) & 0xFFFFFFFF)
 
 
 class World:

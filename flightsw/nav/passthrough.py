@@ -58,16 +58,24 @@ class PassThroughNav:
         self.config = config
         self._wind: tuple[float, float] | None = None
         self._t_s: float | None = None
+        self._fix: tuple[GpsSample, LandingPoint, tuple[float, float, float]] | None = None
+        """The last fix converted to NED (a fix comes at 5 Hz, frames at 25 Hz)."""
+
+    def _fix_ned_m(self, gps: GpsSample, lp: LandingPoint) -> tuple[float, float, float]:
+        if self._fix is None or self._fix[0] is not gps or self._fix[1] is not lp:
+            self._fix = (gps, lp, geodetic_to_ned(gps.lat_deg, gps.lon_deg, gps.alt_m, lp.lat_deg, lp.lon_deg,
+                                                  lp.alt_m))
+        return self._fix[2]
 
     def reset(self) -> None:
         """Forget the wind estimate (after a fault): it restarts from the uplinked table."""
-        self._wind, self._t_s = None, None
+        self._wind, self._t_s, self._fix = None, None, None
 
     def update(self, inp: NavInput) -> NavState:
         if inp.gps is None or inp.gps.fix_type < 3 or inp.imu is None or inp.landing_point is None:
             return INVALID
         lp = inp.landing_point
-        n, e, d = geodetic_to_ned(inp.gps.lat_deg, inp.gps.lon_deg, inp.gps.alt_m, lp.lat_deg, lp.lon_deg, lp.alt_m)
+        n, e, d = self._fix_ned_m(inp.gps, lp)
         age_s = max(0.0, inp.t_s - inp.gps.t_s)
         vn, ve, vd = inp.gps.v_ned_mps
         pos = (n + vn * age_s, e + ve * age_s, d + vd * age_s)

@@ -9,6 +9,7 @@ leaves the host on these machines.
 
 from __future__ import annotations
 
+import socket
 from dataclasses import dataclass
 from urllib.parse import urlparse
 
@@ -43,7 +44,11 @@ def hub_channel(port: int) -> str:
 def open_bus(config: CanConfig) -> can.BusABC:
     """Open the bus; CanBusError with a clear message if the hub or device is not there."""
     try:
-        return can.Bus(interface=config.interface, channel=config.channel, receive_own_messages=False)
+        bus = can.Bus(interface=config.interface, channel=config.channel, receive_own_messages=False)
+        if config.interface == "remote":
+            # one small websocket frame per line command: Nagle would hold each back for an ACK
+            bus.socket.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        return bus
     except (OSError, can.CanError, Exception) as exc:  # python-can-remote raises plain errors too
         raise CanBusError(f"cannot open CAN bus {config.interface}:{config.channel}: {exc or type(exc).__name__}"
                           " (is the CAN hub running? parafoil-gcs launch starts one)") from None

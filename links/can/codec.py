@@ -55,7 +55,7 @@ def encode(lines: LineDeflection, counter: int, frame_tag: int) -> can.Message:
         "LEFT_LINE": round(min(max(lines.left, 0.0), 1.0), 4),
         "RIGHT_LINE": round(min(max(lines.right, 0.0), 1.0), 4),
         "FRAME_TAG": frame_tag % FRAME_TAG_MODULO,
-    }))
+    }, strict=False))  # every field is already within its DBC range (clamped or taken modulo above)
     data[0] = compute_profile2_crc(bytes(data), DATA_ID_LIST[counter % COUNTER_MODULO])
     return can.Message(arbitration_id=LINE_COMMAND.frame_id, data=bytes(data), is_extended_id=False)
 

@@ -17,6 +17,7 @@ import os
 import secrets
 import socket
 import sys
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -120,6 +121,32 @@ def recv_datagram(conn: mavutil.mavfile) -> list | None:
     for msg in messages:
         conn.post_message(msg)
     return messages
+
+
+class _Collect:
+    """Stands in for a link's file while :func:`one_datagram` gathers the packets."""
+
+    def __init__(self) -> None:
+        self.parts: list[bytes] = []
+
+    def write(self, buf) -> None:
+        self.parts.append(bytes(buf))
+
+
+@contextmanager
+def one_datagram(link):
+    """Send every message sent inside the block in one UDP datagram (MAVLink packets back to
+    back, as MAVLink over UDP allows): one frame's samples wake the receiver once, not once
+    per message. ``link`` is a pymavlink connection or an in-process link (``.mav``, ``.write``)."""
+    mav = link.mav
+    saved, collect = mav.file, _Collect()
+    mav.file = collect
+    try:
+        yield
+    finally:
+        mav.file = saved
+        if collect.parts:
+            link.write(b"".join(collect.parts))
 
 
 def _reset_parser(mav) -> None:

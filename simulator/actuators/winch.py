@@ -46,7 +46,7 @@ class WinchPair:
         fraction = 1.0 if tau == 0.0 else -math.expm1(-dt_s / tau)
 
         def move(current: float, goal: float) -> float:
-            return current + float(np.clip((goal - current) * fraction, -max_move, max_move))
+            return current + min(max((goal - current) * fraction, -max_move), max_move)
 
         self.position = LineDeflection(move(self.position.left, target.left), move(self.position.right, target.right))
         return self.position

@@ -28,13 +28,11 @@ from flightsw.pgnc import FrameInputs, FrameOutputs, Pgnc
 from links.can import codec as can_codec
 from links.deflection import NEUTRAL
 from links.inprocess import InProcessLink
-from links.mavlink import codec
 from links.mavlink.connection import COMPID_SIMULATOR, SYSID_SIMULATOR
 from links.messages import REFUSAL_REASONS, LandingPoint
 from links.scenario import Scenario
 from links.wind_table import WindLayer, make_table
-from simulator.sensors.models import RADALT_MAX_RANGE_M
-from simulator.world import World
+from simulator.world import World, send_samples
 
 MAX_FLIGHT_S = 3600.0
 """An in-process flight that has not touched down after this much simulated time stops (s)."""
@@ -86,13 +84,6 @@ class InProcessFlight:
         self._last_frame_t_s: float | None = None
         self._frames = 0
 
-    def send_samples(self, samples) -> None:
-        mav = self.link.mav
-        if samples.gps is not None:
-            codec.send_gps(mav, samples.gps)
-        codec.send_radalt(mav, samples.radalt, RADALT_MAX_RANGE_M)
-        codec.send_imu(mav, samples.imu, int(samples.imu.t_s * 1e3) & 0xFFFFFFFF)
-
     def _fsw(self) -> list:
         """The flight software's side: take the queued datagrams, run the frames they close;
         returns the CAN frames it sent."""
@@ -126,7 +117,7 @@ class InProcessFlight:
             samples = world.samples(truth)
             command = None
             for _attempt in range(2):  # a batch the flight software did not answer is re-sent once
-                self.send_samples(samples)
+                send_samples(self.link, samples)
                 for frame in self._fsw():
                     accepted = self.can_rx.accept(frame)
                     if accepted is not None and accepted.frame_tag == world.k % can_codec.FRAME_TAG_MODULO:

@@ -232,6 +232,30 @@ def _integrate(x0, dt_s, substeps, ds, da, wind, rho, k, m0, m1):
     return x
 
 
+@njit
+def _truth_kernel(x, ds, da, wind, rho, k, m0, m1, out):
+    """What sensors see of state ``x``: ``out[0:3]`` the ground velocity (NED), ``out[3:6]`` the
+    specific force at the centre of mass (body), ``out[6]`` the airspeed (one compiled call per frame)."""
+    minv = np.linalg.inv(m0 + rho * m1)
+    dx = np.empty(x.shape[0])
+    _rhs(x, ds, da, wind, rho, k, minv, dx)
+    phi, theta, psi = x[3], x[4], x[5]
+    u, v, w = x[6], x[7], x[8]
+    p, q, r = x[9], x[10], x[11]
+    sf, cf = math.sin(phi), math.cos(phi)
+    st, ct = math.sin(theta), math.cos(theta)
+    sp, cp = math.sin(psi), math.cos(psi)
+    out[0], out[1], out[2] = dx[0], dx[1], dx[2]
+    out[3] = dx[6] + q * w - r * v + GRAVITY_MPS2 * st
+    out[4] = dx[7] + r * u - p * w - GRAVITY_MPS2 * ct * sf
+    out[5] = dx[8] + p * v - q * u - GRAVITY_MPS2 * ct * cf
+    # air velocity in body axes: v_body - R_bn wind (eq. 4 rows)
+    ua = u - (ct * cp * wind[0] + ct * sp * wind[1] - st * wind[2])
+    va = v - ((sf * st * cp - cf * sp) * wind[0] + (sf * st * sp + cf * cp) * wind[1] + sf * ct * wind[2])
+    wa = w - ((cf * st * cp + sf * sp) * wind[0] + (cf * st * sp - sf * cp) * wind[1] + cf * ct * wind[2])
+    out[6] = math.sqrt(ua * ua + va * va + wa * wa)
+
+
 def euler_to_rbn(phi: float, theta: float, psi: float) -> np.ndarray:
     """``R_bn`` (NED -> BF) of eq. (4) for Euler 3-2-1 angles (rad)."""
     sf, cf = math.sin(phi), math.cos(phi)
@@ -357,21 +381,14 @@ class SixDofModel:
 
     def truth(self, x: np.ndarray, command: SymAsym, wind_ned_mps: np.ndarray, rho_kgpm3: float) -> VehicleTruth:
         x = np.asarray(x, dtype=float)
-        wind = np.asarray(wind_ned_mps, dtype=float)
-        dx = self.derivative(x, command, wind, rho_kgpm3)
-        phi, theta, psi = x[IDX_EULER]
-        u, v, w = x[IDX_VEL]
-        p, q, r = x[IDX_RATES]
-        accel_body = dx[IDX_VEL] + np.array([q * w - r * v, r * u - p * w, p * v - q * u])
-        gravity_body = GRAVITY_MPS2 * np.array([-math.sin(theta), math.cos(theta) * math.sin(phi),
-                                                math.cos(theta) * math.cos(phi)])
-        r_bn = euler_to_rbn(phi, theta, psi)
-        v_air_body = x[IDX_VEL] - r_bn @ wind
+        out = np.empty(7)
+        _truth_kernel(x, float(command.delta_s), float(command.delta_a), np.asarray(wind_ned_mps, dtype=float),
+                      float(rho_kgpm3), self._k, self._m0, self._m1, out)
         return VehicleTruth(
             pos_ned_m=x[IDX_POS].copy(),
-            v_ned_mps=dx[IDX_POS].copy(),
+            v_ned_mps=out[0:3].copy(),
             euler_rad=x[IDX_EULER].copy(),
             omega_body_rad_s=x[IDX_RATES].copy(),
-            specific_force_body_mps2=accel_body - gravity_body,
-            airspeed_mps=float(np.linalg.norm(v_air_body)),
+            specific_force_body_mps2=out[3:6].copy(),
+            airspeed_mps=float(out[6]),
         )
