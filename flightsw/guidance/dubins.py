@@ -49,6 +49,23 @@ def _mod2pi(a: np.ndarray) -> np.ndarray:
     return np.mod(a, TWO_PI)
 
 
+#: array size from which :func:`_mod2pi_near` is faster than ``np.mod`` (fewer calls, more of them)
+_NEAR_MOD_MIN_SIZE = 800
+
+
+def _mod2pi_near(a: np.ndarray) -> np.ndarray:
+    """``np.mod(a, 2 pi)`` bit for bit for ``a`` in ``[-4 pi, 4 pi)``, about three times faster.
+
+    ``np.mod`` is ``fmod`` (exact) plus ``2 pi`` where that is negative; within this range
+    ``fmod`` is one exact subtraction or addition of ``2 pi`` (Sterbenz), so the same steps
+    with comparisons give the same bits (``+ 0.0`` turns ``-0.0`` into ``+0.0`` as ``np.mod``
+    does). The word formulas' angle arguments lie in this range by construction (sums of
+    angles in [0, 2 pi) and of arctangents in [-pi, pi])."""
+    r = np.where(a >= TWO_PI, a - TWO_PI, a)
+    r = np.where(r <= -TWO_PI, r + TWO_PI, r)
+    return np.where(r < 0.0, r + TWO_PI, r) + 0.0
+
+
 @dataclass(frozen=True)
 class Segment:
     """One piece of a curvature-bounded path: kind ``"R"``, ``"L"`` or ``"S"``; ``length_m`` >= 0."""
@@ -301,40 +318,42 @@ def _shortest_normalised(alpha: np.ndarray, beta: np.ndarray, d: np.ndarray) -> 
     sa, sb, ca, cb = np.sin(alpha), np.sin(beta), np.cos(alpha), np.cos(beta)
     c_ab = np.cos(alpha - beta)
     dd = d * d
+    # every angle argument below lies in [-4 pi, 4 pi); the comparisons pay off on long arrays
+    _m = _mod2pi_near if d.size > _NEAR_MOD_MIN_SIZE else _mod2pi
     with np.errstate(invalid="ignore"):
         # LSL
         p_sq = 2.0 + dd - 2.0 * c_ab + 2.0 * d * (sa - sb)
         tmp1 = np.arctan2(cb - ca, d + sa - sb)
-        best = np.where(p_sq >= -_EPS, _mod2pi(tmp1 - alpha) + np.sqrt(np.maximum(p_sq, 0.0))
-                        + _mod2pi(beta - tmp1), np.nan)
+        best = np.where(p_sq >= -_EPS, _m(tmp1 - alpha) + np.sqrt(np.maximum(p_sq, 0.0))
+                        + _m(beta - tmp1), np.nan)
         # LSR
         p_sq = -2.0 + dd + 2.0 * c_ab + 2.0 * d * (sa + sb)
         p = np.sqrt(np.maximum(p_sq, 0.0))
         tmp0 = np.arctan2(-ca - cb, d + sa + sb) - np.arctan2(-2.0, p)
-        best = np.fmin(best, np.where(p_sq >= -_EPS, _mod2pi(tmp0 - alpha) + p + _mod2pi(tmp0 - beta), np.nan))
+        best = np.fmin(best, np.where(p_sq >= -_EPS, _m(tmp0 - alpha) + p + _m(tmp0 - beta), np.nan))
         # RSL
         p_sq = -2.0 + dd + 2.0 * c_ab - 2.0 * d * (sa + sb)
         p = np.sqrt(np.maximum(p_sq, 0.0))
         tmp0 = np.arctan2(ca + cb, d - sa - sb) - np.arctan2(2.0, p)
-        best = np.fmin(best, np.where(p_sq >= -_EPS, _mod2pi(alpha - tmp0) + p + _mod2pi(beta - tmp0), np.nan))
+        best = np.fmin(best, np.where(p_sq >= -_EPS, _m(alpha - tmp0) + p + _m(beta - tmp0), np.nan))
         # RSR
         p_sq = 2.0 + dd - 2.0 * c_ab + 2.0 * d * (sb - sa)
         tmp1 = np.arctan2(ca - cb, d - sa + sb)
-        best = np.fmin(best, np.where(p_sq >= -_EPS, _mod2pi(alpha - tmp1) + np.sqrt(np.maximum(p_sq, 0.0))
-                                      + _mod2pi(tmp1 - beta), np.nan))
+        best = np.fmin(best, np.where(p_sq >= -_EPS, _m(alpha - tmp1) + np.sqrt(np.maximum(p_sq, 0.0))
+                                      + _m(tmp1 - beta), np.nan))
         # RLR
         tmp0 = (6.0 - dd + 2.0 * c_ab + 2.0 * d * (sa - sb)) / 8.0
         phi = np.arctan2(ca - cb, d - sa + sb)
-        p = _mod2pi(TWO_PI - np.arccos(np.clip(tmp0, -1.0, 1.0)))
-        t = _mod2pi(alpha - phi + _mod2pi(p / 2.0))
-        best = np.fmin(best, np.where(np.abs(tmp0) <= 1.0 + _EPS, t + p + _mod2pi(alpha - beta - t + _mod2pi(p)),
+        p = _m(TWO_PI - np.arccos(np.clip(tmp0, -1.0, 1.0)))
+        t = _m(alpha - phi + p / 2.0)       # p in [0, 2 pi): p / 2 needs no wrap
+        best = np.fmin(best, np.where(np.abs(tmp0) <= 1.0 + _EPS, t + p + _m(alpha - beta - t + p),
                                       np.nan))
         # LRL
         tmp0 = (6.0 - dd + 2.0 * c_ab + 2.0 * d * (sb - sa)) / 8.0
         phi = np.arctan2(ca - cb, d + sa - sb)
-        p = _mod2pi(TWO_PI - np.arccos(np.clip(tmp0, -1.0, 1.0)))
-        t = _mod2pi(-alpha - phi + p / 2.0)
-        best = np.fmin(best, np.where(np.abs(tmp0) <= 1.0 + _EPS, t + p + _mod2pi(beta - alpha - t + _mod2pi(p)),
+        p = _m(TWO_PI - np.arccos(np.clip(tmp0, -1.0, 1.0)))
+        t = _m(-alpha - phi + p / 2.0)
+        best = np.fmin(best, np.where(np.abs(tmp0) <= 1.0 + _EPS, t + p + _m(beta - alpha - t + p),
                                       np.nan))
     return best
 
