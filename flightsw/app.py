@@ -199,7 +199,9 @@ class FlightSoftware:
         if out.faulted:
             self.report_faults()
         if out.submode != self.submode:
-            self.submode = out.submode
+            previous, self.submode = self.submode, out.submode
+            self.ground.mav.parafoil_submode_change_send(int(t_s * 1e6), int(out.submode), int(previous),
+                                                         out.nav.height_agl_m)
             self.text(f"submode {out.submode.name} at h={out.nav.height_agl_m:.0f} m")
             self.send_heartbeat(time.monotonic())
         self.last_outputs = out

@@ -19,6 +19,7 @@ import tempfile
 import time
 import uuid
 from dataclasses import dataclass, field
+from typing import Any
 from pathlib import Path
 
 from links.can.bus import hub_channel
@@ -130,8 +131,7 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
                                + ["--recording-id", recording_id])
     clock = ["--realtime"] if args.realtime else []
 
-    hub = procs.start("hub", [py, "-m", "can_remote", "--interface=virtual", "--channel=parafoil",
-                              "-H", "127.0.0.1", "-p", str(hub_port)], work)
+    hub = procs.start("hub", [py, "-m", "links.can.hub", "--port", str(hub_port)], work)
     wait_for_tcp(hub_port, HUB_START_TIMEOUT_S, hub, "the CAN hub")
     truth = open_link(f"udpin:127.0.0.1:{truth_port}", SYSID_GCS, COMPID_GCS_LAUNCHER)
     fsw = procs.start("fsw", [py, "-m", "flightsw.app", "--sensors", f"udpin:127.0.0.1:{sensor_port}",
@@ -161,11 +161,7 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
     say(f"flying scenario {scn.name} ({'real time' if args.realtime else 'lockstep'}); ports: sensors {sensor_port}, "
         f"ground {ground_port} (attach with udpout:127.0.0.1:{ground_port}), CAN hub {hub_port}")
 
-    books = FswBooks()
-    state = None
-    flying_since = None  # wall time of the simulator's first state: its start-up is over
-    track: list[tuple[float, float, float, float]] = []
-    modes: list[tuple[float, str]] = []
+    tm = Telemetry(say)
     last_progress = 0.0
     last_hb = 0.0
     while True:
@@ -173,18 +169,8 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
         if now - last_hb > 1.0:
             gcs.mav.heartbeat_send(dialect.MAV_TYPE_GCS, dialect.MAV_AUTOPILOT_INVALID, 0, 0, dialect.MAV_STATE_ACTIVE)
             last_hb = now
-        while (msg := gcs.recv_match(blocking=False)) is not None:
-            if books.take(msg):
-                continue
-            if msg.get_type() == "STATUSTEXT":
-                if msg.text.startswith("submode ") and state is not None:
-                    modes.append((state.time_usec / 1e6, msg.text.split()[1]))
-                say(f"  fsw: {msg.text}")
-        while (msg := truth.recv_match(blocking=False)) is not None:
-            if msg.get_type() == "PARAFOIL_SIM_STATE":
-                state = msg
-                flying_since = flying_since or time.monotonic()
-                track.append((msg.time_usec / 1e6, msg.north_m, msg.east_m, msg.altitude_m))
+        tm.drain(gcs, truth)
+        state = tm.state
         if now - last_progress > PROGRESS_PERIOD_S and state is not None:
             last_progress = now
             say(f"  t {state.time_usec / 1e6:6.1f} s  alt {state.altitude_m:7.1f} m  "
@@ -197,18 +183,12 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
             raise LaunchError(f"no touchdown within {args.timeout:.0f} s of wall time")
         time.sleep(0.01)
     wall_s = time.monotonic() - started
-    flight_wall_s = time.monotonic() - (flying_since or started)
-    # drain what the processes sent last
-    end = time.monotonic() + 0.3
+    flight_wall_s = time.monotonic() - (tm.flying_since or started)
+    end = time.monotonic() + 0.3  # what the processes sent last
     while time.monotonic() < end:
-        msg = gcs.recv_match(blocking=True, timeout=0.05)
-        if msg is not None:
-            books.take(msg)
-    sim_log = (work / "sim.log").read_text()
-    touchdown = None
-    for line in sim_log.splitlines():
-        if line.startswith("[sim] touchdown "):
-            touchdown = json.loads(line[len("[sim] touchdown "):])
+        time.sleep(0.05)
+        tm.drain(gcs, truth)
+    books, state, touchdown, track, modes = tm.books, tm.state, tm.touchdown, tm.track, tm.modes
     procs.stop_all()
     if args.keep_logs:
         for name in procs.procs:
@@ -285,6 +265,48 @@ class FswBooks:
         else:
             return False
         return True
+
+
+SUBMODE_NAMES = {value: entry.name.removeprefix("PARAFOIL_SUBMODE_")
+                 for value, entry in dialect.enums["PARAFOIL_SUBMODE"].items() if entry.name != "PARAFOIL_SUBMODE_ENUM_END"}
+
+
+def touchdown_summary(msg) -> dict[str, float]:
+    """PARAFOIL_TOUCHDOWN as the summary's ``touchdown`` entry (the simulator's rounding)."""
+    return {"north_m": round(msg.north_m, 3), "east_m": round(msg.east_m, 3), "miss_m": round(msg.miss_m, 3),
+            "heading_deg": round(msg.heading_deg, 2), "ground_speed_mps": round(msg.ground_speed_mps, 3),
+            "sink_mps": round(msg.sink_mps, 3), "t_s": round(msg.t_s, 3)}
+
+
+@dataclass
+class Telemetry:
+    """What the launcher keeps of a flight: the fsw's books and submode changes (ground link),
+    the simulator's states, track and touchdown (truth link)."""
+
+    say: Any
+    books: FswBooks = field(default_factory=FswBooks)
+    state: Any = None
+    touchdown: dict[str, float] | None = None
+    flying_since: float | None = None
+    """Wall time of the simulator's first state: its start-up is over."""
+    track: list[tuple[float, float, float, float]] = field(default_factory=list)
+    modes: list[tuple[float, str]] = field(default_factory=list)
+
+    def drain(self, gcs, truth) -> None:
+        while (msg := gcs.recv_match(blocking=False)) is not None:
+            if self.books.take(msg):
+                continue
+            if msg.get_type() == "PARAFOIL_SUBMODE_CHANGE":
+                self.modes.append((msg.time_usec / 1e6, SUBMODE_NAMES.get(msg.submode, str(msg.submode))))
+            elif msg.get_type() == "STATUSTEXT":
+                self.say(f"  fsw: {msg.text}")
+        while (msg := truth.recv_match(blocking=False)) is not None:
+            if msg.get_type() == "PARAFOIL_TOUCHDOWN":
+                self.touchdown = touchdown_summary(msg)
+            elif msg.get_type() == "PARAFOIL_SIM_STATE":
+                self.state = msg
+                self.flying_since = self.flying_since or time.monotonic()
+                self.track.append((msg.time_usec / 1e6, msg.north_m, msg.east_m, msg.altitude_m))
 
 
 def task_summary(msg) -> dict[str, object]:

@@ -3,7 +3,8 @@
 It applies only what arrives on CAN (LINE_COMMAND frames that pass the E2E checks). Links:
 - ``--sensors udpout:127.0.0.1:PORT`` to the flight software (HIL_GPS at 5 Hz,
   PARAFOIL_RADALT, ATTITUDE_QUATERNION and HIL_SENSOR every 25 Hz frame);
-- ``--truth udpout:127.0.0.1:PORT`` (optional) PARAFOIL_SIM_STATE for the ground station;
+- ``--truth udpout:127.0.0.1:PORT`` (optional) PARAFOIL_SIM_STATE for the ground station,
+  and PARAFOIL_TOUCHDOWN when the vehicle lands;
 - CAN in on ``--can-interface``/``--can-channel``.
 
 Lockstep (default): after sending frame k's samples the simulator waits for the command
@@ -173,6 +174,10 @@ class Simulator:
                 world.t_s = td["t_s"]
                 for _ in range(TOUCHDOWN_REPEATS):
                     self.send_truth(after, self.flags() | dialect.PARAFOIL_SIM_FLAG_TOUCHDOWN)
+                    if self.truth_link is not None:
+                        self.truth_link.mav.parafoil_touchdown_send(
+                            td["t_s"], td["north_m"], td["east_m"], td["miss_m"], td["heading_deg"],
+                            td["ground_speed_mps"], td["sink_mps"])
                 self.say("touchdown " + json.dumps(td))
                 return td
         return None

@@ -1,8 +1,8 @@
 """Open the CAN bus from python-can configuration (interface + channel).
 
 Default: the python-can-remote hub on loopback, started as
-``python -m can_remote --interface=virtual --channel=parafoil -H 127.0.0.1 -p PORT`` and
-joined with ``interface="remote"``, ``channel="ws://127.0.0.1:PORT/"``. ``socketcan`` on
+``python -m links.can.hub --port PORT`` (python-can-remote's server on a virtual channel,
+127.0.0.1 only) and joined with ``interface="remote"``, ``channel="ws://127.0.0.1:PORT/"``. ``socketcan`` on
 ``vcan0`` or a real adapter is a configuration change only. udp_multicast is refused: it
 leaves the host on these machines.
 """

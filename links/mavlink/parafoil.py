@@ -6377,6 +6377,8 @@ MAVLINK_MSG_ID_WIND_TABLE_ACK = 52105
 MAVLINK_MSG_ID_PARAFOIL_SIM_STATE = 52106
 MAVLINK_MSG_ID_PARAFOIL_TASK_TIMING = 52107
 MAVLINK_MSG_ID_PARAFOIL_INTEGRITY = 52108
+MAVLINK_MSG_ID_PARAFOIL_TOUCHDOWN = 52109
+MAVLINK_MSG_ID_PARAFOIL_SUBMODE_CHANGE = 52110
 MAVLINK_MSG_ID_SYS_STATUS = 1
 MAVLINK_MSG_ID_SYSTEM_TIME = 2
 MAVLINK_MSG_ID_PING = 4
@@ -7012,6 +7014,94 @@ class MAVLink_parafoil_integrity_message(MAVLink_message):
 # Define name on the class for backwards compatibility (it is now msgname).
 # Done with setattr to hide the class variable from mypy.
 setattr(MAVLink_parafoil_integrity_message, "name", mavlink_msg_deprecated_name_property())
+
+
+class MAVLink_parafoil_touchdown_message(MAVLink_message):
+    """
+    Simulator to ground: the ground crossing, interpolated between the
+    last two frames (sent a few times on the truth link when the
+    vehicle lands).
+    """
+
+    id = MAVLINK_MSG_ID_PARAFOIL_TOUCHDOWN
+    msgname = "PARAFOIL_TOUCHDOWN"
+    fieldnames = ["t_s", "north_m", "east_m", "miss_m", "heading_deg", "ground_speed_mps", "sink_mps"]
+    ordered_fieldnames = ["t_s", "north_m", "east_m", "miss_m", "heading_deg", "ground_speed_mps", "sink_mps"]
+    fieldtypes = ["double", "double", "double", "double", "double", "double", "double"]
+    fielddisplays_by_name: Dict[str, str] = {}
+    fieldenums_by_name: Dict[str, str] = {}
+    fieldunits_by_name: Dict[str, str] = {"t_s": "s", "north_m": "m", "east_m": "m", "miss_m": "m", "heading_deg": "deg", "ground_speed_mps": "m/s", "sink_mps": "m/s"}
+    native_format = bytearray(b"<ddddddd")
+    orders = [0, 1, 2, 3, 4, 5, 6]
+    lengths = [1, 1, 1, 1, 1, 1, 1]
+    array_lengths = [0, 0, 0, 0, 0, 0, 0]
+    crc_extra = 195
+    unpacker = struct.Struct("<ddddddd")
+    instance_field = None
+    instance_offset = -1
+
+    def __init__(self, t_s: float, north_m: float, east_m: float, miss_m: float, heading_deg: float, ground_speed_mps: float, sink_mps: float):
+        MAVLink_message.__init__(self, MAVLink_parafoil_touchdown_message.id, MAVLink_parafoil_touchdown_message.msgname)
+        self._fieldnames = MAVLink_parafoil_touchdown_message.fieldnames
+        self._instance_field = MAVLink_parafoil_touchdown_message.instance_field
+        self._instance_offset = MAVLink_parafoil_touchdown_message.instance_offset
+        self.t_s = t_s
+        self.north_m = north_m
+        self.east_m = east_m
+        self.miss_m = miss_m
+        self.heading_deg = heading_deg
+        self.ground_speed_mps = ground_speed_mps
+        self.sink_mps = sink_mps
+
+    def pack(self, mav: "MAVLink", force_mavlink1: bool = False) -> bytes:
+        return self._pack(mav, self.crc_extra, self.unpacker.pack(self.t_s, self.north_m, self.east_m, self.miss_m, self.heading_deg, self.ground_speed_mps, self.sink_mps), force_mavlink1=force_mavlink1)
+
+
+# Define name on the class for backwards compatibility (it is now msgname).
+# Done with setattr to hide the class variable from mypy.
+setattr(MAVLink_parafoil_touchdown_message, "name", mavlink_msg_deprecated_name_property())
+
+
+class MAVLink_parafoil_submode_change_message(MAVLink_message):
+    """
+    Flight software to ground: the submode changed (sent once per
+    change, beside a STATUSTEXT for people).
+    """
+
+    id = MAVLINK_MSG_ID_PARAFOIL_SUBMODE_CHANGE
+    msgname = "PARAFOIL_SUBMODE_CHANGE"
+    fieldnames = ["time_usec", "submode", "previous", "height_agl_m"]
+    ordered_fieldnames = ["time_usec", "height_agl_m", "submode", "previous"]
+    fieldtypes = ["uint64_t", "uint8_t", "uint8_t", "float"]
+    fielddisplays_by_name: Dict[str, str] = {}
+    fieldenums_by_name: Dict[str, str] = {"submode": "PARAFOIL_SUBMODE", "previous": "PARAFOIL_SUBMODE"}
+    fieldunits_by_name: Dict[str, str] = {"time_usec": "us", "height_agl_m": "m"}
+    native_format = bytearray(b"<QfBB")
+    orders = [0, 2, 3, 1]
+    lengths = [1, 1, 1, 1]
+    array_lengths = [0, 0, 0, 0]
+    crc_extra = 30
+    unpacker = struct.Struct("<QfBB")
+    instance_field = None
+    instance_offset = -1
+
+    def __init__(self, time_usec: int, submode: int, previous: int, height_agl_m: float):
+        MAVLink_message.__init__(self, MAVLink_parafoil_submode_change_message.id, MAVLink_parafoil_submode_change_message.msgname)
+        self._fieldnames = MAVLink_parafoil_submode_change_message.fieldnames
+        self._instance_field = MAVLink_parafoil_submode_change_message.instance_field
+        self._instance_offset = MAVLink_parafoil_submode_change_message.instance_offset
+        self.time_usec = time_usec
+        self.submode = submode
+        self.previous = previous
+        self.height_agl_m = height_agl_m
+
+    def pack(self, mav: "MAVLink", force_mavlink1: bool = False) -> bytes:
+        return self._pack(mav, self.crc_extra, self.unpacker.pack(self.time_usec, self.height_agl_m, self.submode, self.previous), force_mavlink1=force_mavlink1)
+
+
+# Define name on the class for backwards compatibility (it is now msgname).
+# Done with setattr to hide the class variable from mypy.
+setattr(MAVLink_parafoil_submode_change_message, "name", mavlink_msg_deprecated_name_property())
 
 
 class MAVLink_sys_status_message(MAVLink_message):
@@ -17096,6 +17186,8 @@ mavlink_map: Dict[int, Type[MAVLink_message]] = {
     MAVLINK_MSG_ID_PARAFOIL_SIM_STATE: MAVLink_parafoil_sim_state_message,
     MAVLINK_MSG_ID_PARAFOIL_TASK_TIMING: MAVLink_parafoil_task_timing_message,
     MAVLINK_MSG_ID_PARAFOIL_INTEGRITY: MAVLink_parafoil_integrity_message,
+    MAVLINK_MSG_ID_PARAFOIL_TOUCHDOWN: MAVLink_parafoil_touchdown_message,
+    MAVLINK_MSG_ID_PARAFOIL_SUBMODE_CHANGE: MAVLink_parafoil_submode_change_message,
     MAVLINK_MSG_ID_SYS_STATUS: MAVLink_sys_status_message,
     MAVLINK_MSG_ID_SYSTEM_TIME: MAVLink_system_time_message,
     MAVLINK_MSG_ID_PING: MAVLink_ping_message,
@@ -18027,6 +18119,66 @@ class MAVLink(object):
 
         """
         self.send(self.parafoil_integrity_encode(time_usec, refused_non_finite, refused_out_of_range, refused_bad_quaternion, refused_gps_jump, refused_time_order, refused_time_future, refused_radalt_inconsistent, bad_datagrams, duplicate_samples, core_faults, frames_late_start, frames_over_budget, guidance_slot_misses), force_mavlink1=force_mavlink1)
+
+    def parafoil_touchdown_encode(self, t_s: float, north_m: float, east_m: float, miss_m: float, heading_deg: float, ground_speed_mps: float, sink_mps: float) -> MAVLink_parafoil_touchdown_message:
+        """
+        Simulator to ground: the ground crossing, interpolated between the
+        last two frames (sent a few times on the truth link when the
+        vehicle lands).
+
+        t_s                       : Simulation time of the touchdown. [s] (type:double)
+        north_m                   : Touchdown position north of the landing point. [m] (type:double)
+        east_m                    : Touchdown position east of the landing point. [m] (type:double)
+        miss_m                    : Horizontal distance from the landing point. [m] (type:double)
+        heading_deg               : Yaw at touchdown, [0, 360). [deg] (type:double)
+        ground_speed_mps          : Horizontal ground speed at touchdown. [m/s] (type:double)
+        sink_mps                  : Vertical speed at touchdown, positive down. [m/s] (type:double)
+
+        """
+        return MAVLink_parafoil_touchdown_message(t_s, north_m, east_m, miss_m, heading_deg, ground_speed_mps, sink_mps)
+
+    def parafoil_touchdown_send(self, t_s: float, north_m: float, east_m: float, miss_m: float, heading_deg: float, ground_speed_mps: float, sink_mps: float, force_mavlink1: bool = False) -> None:
+        """
+        Simulator to ground: the ground crossing, interpolated between the
+        last two frames (sent a few times on the truth link when the
+        vehicle lands).
+
+        t_s                       : Simulation time of the touchdown. [s] (type:double)
+        north_m                   : Touchdown position north of the landing point. [m] (type:double)
+        east_m                    : Touchdown position east of the landing point. [m] (type:double)
+        miss_m                    : Horizontal distance from the landing point. [m] (type:double)
+        heading_deg               : Yaw at touchdown, [0, 360). [deg] (type:double)
+        ground_speed_mps          : Horizontal ground speed at touchdown. [m/s] (type:double)
+        sink_mps                  : Vertical speed at touchdown, positive down. [m/s] (type:double)
+
+        """
+        self.send(self.parafoil_touchdown_encode(t_s, north_m, east_m, miss_m, heading_deg, ground_speed_mps, sink_mps), force_mavlink1=force_mavlink1)
+
+    def parafoil_submode_change_encode(self, time_usec: int, submode: int, previous: int, height_agl_m: float) -> MAVLink_parafoil_submode_change_message:
+        """
+        Flight software to ground: the submode changed (sent once per change,
+        beside a STATUSTEXT for people).
+
+        time_usec                 : Sample time of the frame that changed it. [us] (type:uint64_t)
+        submode                   : New submode. (type:uint8_t, values:PARAFOIL_SUBMODE)
+        previous                  : Submode before. (type:uint8_t, values:PARAFOIL_SUBMODE)
+        height_agl_m              : Navigation height above the landing point's ground at the change. [m] (type:float)
+
+        """
+        return MAVLink_parafoil_submode_change_message(time_usec, submode, previous, height_agl_m)
+
+    def parafoil_submode_change_send(self, time_usec: int, submode: int, previous: int, height_agl_m: float, force_mavlink1: bool = False) -> None:
+        """
+        Flight software to ground: the submode changed (sent once per change,
+        beside a STATUSTEXT for people).
+
+        time_usec                 : Sample time of the frame that changed it. [us] (type:uint64_t)
+        submode                   : New submode. (type:uint8_t, values:PARAFOIL_SUBMODE)
+        previous                  : Submode before. (type:uint8_t, values:PARAFOIL_SUBMODE)
+        height_agl_m              : Navigation height above the landing point's ground at the change. [m] (type:float)
+
+        """
+        self.send(self.parafoil_submode_change_encode(time_usec, submode, previous, height_agl_m), force_mavlink1=force_mavlink1)
 
     def sys_status_encode(self, onboard_control_sensors_present: int, onboard_control_sensors_enabled: int, onboard_control_sensors_health: int, load: int, voltage_battery: int, current_battery: int, battery_remaining: int, drop_rate_comm: int, errors_comm: int, errors_count1: int, errors_count2: int, errors_count3: int, errors_count4: int, onboard_control_sensors_present_extended: int = 0, onboard_control_sensors_enabled_extended: int = 0, onboard_control_sensors_health_extended: int = 0) -> MAVLink_sys_status_message:
         """

@@ -148,5 +148,22 @@
       <field type="uint32_t" name="frames_over_budget">Frames whose execution exceeded the frame budget (the flight software).</field>
       <field type="uint32_t" name="guidance_slot_misses">Guidance cycles not ready at their slot.</field>
     </message>
+    <message id="52109" name="PARAFOIL_TOUCHDOWN">
+      <description>Simulator to ground: the ground crossing, interpolated between the last two frames (sent a few times on the truth link when the vehicle lands).</description>
+      <field type="double" name="t_s" units="s">Simulation time of the touchdown.</field>
+      <field type="double" name="north_m" units="m">Touchdown position north of the landing point.</field>
+      <field type="double" name="east_m" units="m">Touchdown position east of the landing point.</field>
+      <field type="double" name="miss_m" units="m">Horizontal distance from the landing point.</field>
+      <field type="double" name="heading_deg" units="deg">Yaw at touchdown, [0, 360).</field>
+      <field type="double" name="ground_speed_mps" units="m/s">Horizontal ground speed at touchdown.</field>
+      <field type="double" name="sink_mps" units="m/s">Vertical speed at touchdown, positive down.</field>
+    </message>
+    <message id="52110" name="PARAFOIL_SUBMODE_CHANGE">
+      <description>Flight software to ground: the submode changed (sent once per change, beside a STATUSTEXT for people).</description>
+      <field type="uint64_t" name="time_usec" units="us">Sample time of the frame that changed it.</field>
+      <field type="uint8_t" name="submode" enum="PARAFOIL_SUBMODE">New submode.</field>
+      <field type="uint8_t" name="previous" enum="PARAFOIL_SUBMODE">Submode before.</field>
+      <field type="float" name="height_agl_m" units="m">Navigation height above the landing point's ground at the change.</field>
+    </message>
   </messages>
 </mavlink>

@@ -44,8 +44,7 @@ def gcs(*args: str) -> list[str]:
 
 def start_hub(cwd: Path) -> tuple[subprocess.Popen, int]:
     port = free_port(socket.SOCK_STREAM)
-    proc = start([sys.executable, "-m", "can_remote", "--interface=virtual", "--channel=parafoil", "-H", "127.0.0.1",
-                  "-p", str(port)], cwd, "hub.log")
+    proc = start([sys.executable, "-m", "links.can.hub", "--port", str(port)], cwd, "hub.log")
     try:
         wait_for_tcp(port, 15.0, proc, "the CAN hub")
     except Exception:
@@ -66,6 +65,6 @@ def project_processes() -> list[int]:
             environ = (entry / "environ").read_bytes().split(b"\0")
         except OSError:
             continue
-        if marker in environ and any(k in cmd for k in ("-m can_remote", "-m flightsw.app", "-m simulator.app")):
+        if marker in environ and any(k in cmd for k in ("-m links.can.hub", "-m flightsw.app", "-m simulator.app")):
             pids.append(int(entry.name))
     return pids

@@ -59,6 +59,20 @@ def test_recording_holds_truth_and_fsw_on_sim_time(flight):
     assert [b.application_id for b in reader.blueprints()] == ["parafoil_stack"]  # the default blueprint
 
 
+def test_the_in_process_flight_is_the_launched_flight(flight):
+    """The campaign's in-process link carries what the wire carries: same samples (MAVLink
+    bytes), same lines (CAN codec), same executive; so the same touchdown, bit for bit."""
+    from links.scenario import load
+    from simulator.campaign.inprocess import InProcessFlight
+
+    tmp, result = flight
+    assert result.returncode == 0, result.stderr
+    launched = json.loads((tmp / "summary.json").read_text())
+    in_process = InProcessFlight(load("default")).run()
+    assert in_process.touchdown == launched["touchdown"]
+    assert in_process.frames == launched["frames"]["count"]
+
+
 def test_a_turbulent_flight_replays_bit_for_bit_from_its_seed(tmp_path):
     touchdowns = []
     for run_index, seed in enumerate((11, 11, 12)):
