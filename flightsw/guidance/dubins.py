@@ -31,13 +31,15 @@ _EPS = 1e-9
 #: most refinement steps of one bracket of :func:`lengthened_paths`
 ROOT_ITERATIONS = 40
 #: a bracket of :func:`lengthened_paths` across which the length changes faster than this
-#: (m/m) is taken to hold a jump of L(d) and bisected: the families' own slopes stay below about
+#: (m/m) is taken to hold a jump of L(d) and cut into SECTIONS + 1 parts: the families' own slopes stay below about
 #: 15 (a wider turn adds at most its turn angles, 4 pi, per metre of radius)
 JUMP_SLOPE = 1000.0
 #: a bracket narrower than this fraction of the wanted length whose both ends are still off by
 #: more than the tolerance holds a jump of L(d), not a root (a continuous L would need a slope
 #: above 200 there)
 JUMP_WIDTH = 1e-6
+#: inner points of one step on a steep bracket (each step narrows it SECTIONS + 1 times)
+SECTIONS = 15
 
 #: The six Dubins words, in the literature's letters (math frame, "L" = theta increasing).
 _WORDS_MATH = ("LSL", "LSR", "RSL", "RSR", "RLR", "LRL")
@@ -114,25 +116,25 @@ class SegmentPath:
         Returns ``(north_m, east_m, heading_rad)`` arrays; the heading is continuous
         (not wrapped), so its differences are turn angles.
         """
-        s = np.clip(np.atleast_1d(np.asarray(s_m, dtype=float)), 0.0, self.length_m)
-        north = np.empty_like(s)
-        east = np.empty_like(s)
-        heading = np.empty_like(s)
-        poses = self._segment_starts()
-        bounds = np.cumsum([0.0] + [seg.length_m for seg in self.segments])
-        # index of the segment that holds each s (the last segment holds s == length)
-        idx = np.clip(np.searchsorted(bounds, s, side="right") - 1, 0, max(len(self.segments) - 1, 0))
+        s = np.minimum(np.maximum(np.atleast_1d(np.asarray(s_m, dtype=float)), 0.0), self.length_m)  # np.clip, cheaper
         if not self.segments:
-            north[:] = self.start_ne_m[0]
-            east[:] = self.start_ne_m[1]
-            heading[:] = self.start_heading_rad
-            return north, east, heading
-        for k, seg in enumerate(self.segments):
-            m = idx == k
-            if not np.any(m):
-                continue
-            n0, e0, h0 = poses[k]
-            north[m], east[m], heading[m] = _advance(n0, e0, h0, seg.kind, s[m] - bounds[k], self.radius_m)
+            return (np.full_like(s, self.start_ne_m[0]), np.full_like(s, self.start_ne_m[1]),
+                    np.full_like(s, self.start_heading_rad))
+        poses = np.array(self._segment_starts()[:-1])
+        bounds = np.cumsum([0.0] + [seg.length_m for seg in self.segments])
+        sign = np.array([1.0 if seg.kind == "R" else -1.0 if seg.kind == "L" else 0.0 for seg in self.segments])
+        # index of the segment that holds each s (the last segment holds s == length)
+        idx = np.minimum(np.maximum(np.searchsorted(bounds, s, side="right") - 1, 0), len(self.segments) - 1)
+        n0, e0, h0, sg = poses[idx, 0], poses[idx, 1], poses[idx, 2], sign[idx]
+        ds = s - bounds[idx]
+        # _advance on every sample at once: arcs where sign != 0, straights elsewhere
+        r = self.radius_m
+        h = h0 + sg * ds / r
+        sin0, cos0 = np.sin(h0), np.cos(h0)
+        arc = sg != 0.0
+        north = np.where(arc, n0 + sg * r * (np.sin(h) - sin0), n0 + ds * cos0)
+        east = np.where(arc, e0 - sg * r * (np.cos(h) - cos0), e0 + ds * sin0)
+        heading = np.where(arc, h, h0 + 0.0 * ds)
         return north, east, heading
 
     def sample_uniform(self, step_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -506,43 +508,80 @@ def lengthened_paths(start_ne_m, start_heading_rad: float, end_ne_m, end_heading
                         | (values[:, :-1] >= 0.0) & (values[:, 1:] < 0.0))
     if fam.size == 0:
         return
-    a, b = grid[k], grid[k + 1]
-    fa, fb = values[fam, k], values[fam, k + 1]
-    f_a = fa.copy()                  # L(a) - length (fa is Illinois' scaled copy of it)
-    width = np.abs(b - a)
-    bisect = _steep(f_a, fb, width)
-    running = np.ones(fam.size, dtype=bool)
-    # Illinois iteration on every bracket of every family at once, each bracket stopping on its
-    # own. L(d) jumps where the Dubins distance does, and Illinois only creeps towards a jump:
-    # a bracket across which L changes faster than JUMP_SLOPE, or whose last step neither
-    # halved the error nor the bracket, is bisected instead. That isolates a root from a jump
-    # beside it; a bracket that has shrunk below JUMP_WIDTH of the length with both ends still
-    # off by more than the tolerance holds a jump, not a root, and is dropped.
-    for _ in range(ROOT_ITERATIONS):
-        idx = np.nonzero(running)[0]
-        if idx.size == 0:
-            break
-        ai, bi, fai, fbi = a[idx], b[idx], fa[idx], fb[idx]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            c = bi - fbi * (bi - ai) / (fbi - fai)
-        c = np.where(np.isfinite(c) & ~bisect[idx], np.clip(c, np.minimum(ai, bi), np.maximum(ai, bi)),
-                     0.5 * (ai + bi))
-        fc = lengths(c, fam[idx]) - length_m
-        opposite = np.sign(fc) != np.sign(fbi)
-        a[idx] = np.where(opposite, bi, ai)
-        fa[idx] = np.where(opposite, fbi, 0.5 * fai)
-        f_a[idx] = np.where(opposite, fbi, f_a[idx])
-        b[idx], fb[idx] = c, fc
-        w = np.abs(c - a[idx])
-        stalled = (np.abs(fc) > 0.5 * np.abs(fbi)) & (w > 0.5 * width[idx])
-        bisect[idx] = stalled | _steep(f_a[idx], fc, w)
-        width[idx] = w
-        jump = (w < JUMP_WIDTH * length_m) & (np.minimum(np.abs(f_a[idx]), np.abs(fc)) > tol)
-        running[idx] = ~((np.abs(fc) <= 0.1 * tol) | jump | (w < 1e-9 * length_m))
+    b, fb = _refine(lengths, fam, grid[k], grid[k + 1], values[fam, k], values[fam, k + 1], length_m, tol)
     for j in np.nonzero(np.abs(fb) <= tol)[0]:
         path = families[fam[j]].build(float(b[j]))
         if abs(path.length_m - length_m) <= tol:
             yield path
+
+
+def _refine(lengths, fam: np.ndarray, a: np.ndarray, b: np.ndarray, fa: np.ndarray, fb: np.ndarray,
+            length_m: float, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """Refine the brackets ``[a, b]`` (m of ``d``, ``fa``/``fb`` = L - length at the ends, of
+    opposite signs) of the families ``fam`` to roots of ``L(d) = length_m``; ``lengths(d, fam)``
+    evaluates L. Returns the refined ends ``b`` and their errors ``fb`` (m); a bracket whose
+    ``|fb|`` exceeds ``tol`` at the end holds no root.
+
+    Every bracket of every family is refined at once (one ``lengths`` call per step), each
+    stopping on its own once its error is below a tenth of ``tol``. A bracket takes Illinois
+    (regula falsi) steps while they converge. L(d) jumps where the Dubins distance does, and
+    Illinois only creeps towards a jump: a bracket whose last step neither halved the error nor
+    the bracket, or across which L changes faster than JUMP_SLOPE, is cut into SECTIONS + 1
+    parts instead and the first part with a sign change is kept. That isolates a root from a
+    jump beside it in a few steps; a steep bracket narrower than JUMP_WIDTH of the length with
+    both ends still off by more than the tolerance holds a jump, not a root."""
+    a, b, fa, fb = a.copy(), b.copy(), fa.copy(), fb.copy()
+    f_a = fa.copy()                  # L(a) - length (fa is Illinois' scaled copy of it)
+    width = np.abs(b - a)
+    steep = _steep(f_a, fb, width)
+    stalled = np.zeros(fam.size, dtype=bool)
+    running = np.ones(fam.size, dtype=bool)
+    frac = np.arange(1, SECTIONS + 1) / (SECTIONS + 1.0)
+    for _ in range(ROOT_ITERATIONS):
+        smooth = np.nonzero(running & ~steep & ~stalled)[0]
+        cut = np.nonzero(running & (steep | stalled))[0]
+        if smooth.size == 0 and cut.size == 0:
+            break
+        ai, bi, fai, fbi = a[smooth], b[smooth], fa[smooth], fb[smooth]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            c = bi - fbi * (bi - ai) / (fbi - fai)
+        c = np.where(np.isfinite(c), np.clip(c, np.minimum(ai, bi), np.maximum(ai, bi)), 0.5 * (ai + bi))
+        lo, hi = np.minimum(a[cut], b[cut]), np.maximum(a[cut], b[cut])
+        inner = lo[:, None] + (hi - lo)[:, None] * frac[None, :]
+        f_all = lengths(np.concatenate([c, inner.ravel()]),
+                        np.concatenate([fam[smooth], np.repeat(fam[cut], SECTIONS)])) - length_m
+        # smooth brackets: Illinois update
+        fc = f_all[:smooth.size]
+        opposite = np.sign(fc) != np.sign(fbi)
+        a[smooth] = np.where(opposite, bi, ai)
+        fa[smooth] = np.where(opposite, fbi, 0.5 * fai)
+        f_a[smooth] = np.where(opposite, fbi, f_a[smooth])
+        b[smooth], fb[smooth] = c, fc
+        w = np.abs(c - a[smooth])
+        stalled[smooth] = (np.abs(fc) > 0.5 * np.abs(fbi)) & (w > 0.5 * width[smooth])
+        width[smooth] = w
+        # steep or stalled brackets: keep the first part with a sign change, its better end as b
+        if cut.size:
+            f_lo = np.where(a[cut] <= b[cut], f_a[cut], fb[cut])
+            f_hi = np.where(a[cut] <= b[cut], fb[cut], f_a[cut])
+            xs = np.concatenate([lo[:, None], inner, hi[:, None]], axis=1)
+            fx = np.concatenate([f_lo[:, None], f_all[smooth.size:].reshape(cut.size, SECTIONS), f_hi[:, None]],
+                                axis=1)
+            change = ((fx[:, :-1] <= 0.0) & (fx[:, 1:] > 0.0)) | ((fx[:, :-1] >= 0.0) & (fx[:, 1:] < 0.0))
+            k = np.argmax(change, axis=1)
+            rows = np.arange(cut.size)
+            x0, x1, f0, f1 = xs[rows, k], xs[rows, k + 1], fx[rows, k], fx[rows, k + 1]
+            swap = np.abs(f0) < np.abs(f1)
+            a[cut], b[cut] = np.where(swap, x1, x0), np.where(swap, x0, x1)
+            f_a[cut], fb[cut] = np.where(swap, f1, f0), np.where(swap, f0, f1)
+            fa[cut] = f_a[cut]
+            width[cut] = np.abs(x1 - x0)
+            stalled[cut] = False
+        done = np.concatenate([smooth, cut])
+        steep[done] = _steep(f_a[done], fb[done], width[done])
+        jump = steep[done] & (width[done] < JUMP_WIDTH * length_m) & (np.minimum(np.abs(f_a[done]), np.abs(fb[done])) > tol)
+        running[done] = ~((np.abs(fb[done]) <= 0.1 * tol) | jump | (width[done] < 1e-9 * length_m))
+    return b, fb
 
 
 def _steep(f_a: np.ndarray, f_b: np.ndarray, width: np.ndarray) -> np.ndarray:
