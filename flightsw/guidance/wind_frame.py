@@ -29,21 +29,23 @@ def _cumulative_integral(table: WindTable, heights_m: np.ndarray) -> np.ndarray:
     h = np.asarray(heights_m, dtype=float)
     alt = table.altitude_m
     top = float(max(np.max(h, initial=0.0), alt[-1], 0.0))
-    knots = np.unique(np.concatenate([[0.0, top], alt[(alt > 0.0) & (alt < top)]]))
+    if top == 0.0:
+        return np.zeros(h.shape + (2,))
+    # breakpoints 0, the table's altitudes inside (0, top), top: already sorted and distinct
+    knots = np.concatenate([[0.0], alt[(alt > 0.0) & (alt < top)], [top]])
     wn = np.interp(knots, alt, table.north_mps)
     we = np.interp(knots, alt, table.east_mps)
-    cum_n = np.concatenate([[0.0], np.cumsum(0.5 * (wn[1:] + wn[:-1]) * np.diff(knots))])
-    cum_e = np.concatenate([[0.0], np.cumsum(0.5 * (we[1:] + we[:-1]) * np.diff(knots))])
+    dk = np.diff(knots)
+    cum_n = np.concatenate([[0.0], np.cumsum(0.5 * (wn[1:] + wn[:-1]) * dk)])
+    cum_e = np.concatenate([[0.0], np.cumsum(0.5 * (we[1:] + we[:-1]) * dk)])
     # inside a knot interval the wind is linear, so the integral is quadratic: integrate exactly
-    if len(knots) == 1:
-        return np.zeros(h.shape + (2,))
-    hc = np.clip(h, 0.0, top)
-    k = np.clip(np.searchsorted(knots, hc, side="right") - 1, 0, len(knots) - 2)
+    hc = np.minimum(np.maximum(h, 0.0), top)
+    k = np.minimum(np.searchsorted(knots, hc, side="right") - 1, len(knots) - 2)
     dh = hc - knots[k]
-    w_at = np.stack([np.interp(hc, alt, table.north_mps), np.interp(hc, alt, table.east_mps)], -1)
-    w_k = np.stack([wn[k], we[k]], -1)
-    base = np.stack([cum_n[k], cum_e[k]], -1)
-    return base + 0.5 * (w_k + w_at) * dh[..., None]
+    out = np.empty(h.shape + (2,))
+    out[..., 0] = cum_n[k] + 0.5 * (wn[k] + np.interp(hc, alt, table.north_mps)) * dh
+    out[..., 1] = cum_e[k] + 0.5 * (we[k] + np.interp(hc, alt, table.east_mps)) * dh
+    return out
 
 
 def drift_ne_m(table: WindTable, altitude_m: float, sink_rate_mps: float) -> np.ndarray:
