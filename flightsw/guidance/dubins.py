@@ -155,17 +155,17 @@ class SegmentPath:
         return [w if s.kind == "R" else -w if s.kind == "L" else 0.0 for s in self.segments]
 
 
-def _advance(n0, e0, h0, kind: str, s, radius: float):
-    """Pose after arc length ``s`` (scalar or array) on a segment of the given kind."""
-    s = np.asarray(s, dtype=float)
+def _advance(n0: float, e0: float, h0: float, kind: str, s: float, radius: float) -> tuple[float, float, float]:
+    """Pose (north_m, east_m, heading_rad) after arc length ``s`` (m) on a segment of the given
+    kind from the pose ``(n0, e0, h0)``; scalars (``math``: the same values as the vectorised
+    formulas of :meth:`SegmentPath.sample`, without numpy's per-call cost)."""
     if kind == "S":
-        return n0 + s * np.cos(h0), e0 + s * np.sin(h0), h0 + 0.0 * s
+        return n0 + s * math.cos(h0), e0 + s * math.sin(h0), h0 + 0.0 * s
     sign = 1.0 if kind == "R" else -1.0
-    dh = sign * s / radius
-    h = h0 + dh
+    h = h0 + sign * s / radius
     # centre of the turn circle is at heading h0 + sign*pi/2
-    return (n0 + sign * radius * (np.sin(h) - np.sin(h0)),
-            e0 - sign * radius * (np.cos(h) - np.cos(h0)),
+    return (n0 + sign * radius * (math.sin(h) - math.sin(h0)),
+            e0 - sign * radius * (math.cos(h) - math.cos(h0)),
             h)
 
 

@@ -415,21 +415,19 @@ def _plan_distance(ctx: _Context, t: np.ndarray, n: np.ndarray, e: np.ndarray, p
     return float(np.sqrt(np.mean((n - pn) ** 2 + (e - pe) ** 2)))
 
 
-def _sampled_class(ctx: _Context, t: np.ndarray, hdg: np.ndarray, path_time: float) -> int:
-    """Class index (0 optimal) of a path from its evaluation samples (``t`` s, ``hdg`` rad).
+def _path_class(ctx: _Context, path, hdg: np.ndarray, path_time: float) -> int:
+    """Class index (0 optimal) of a lengthened Dubins path (``path``, a
+    :class:`~flightsw.guidance.dubins.SegmentPath`) sampled with headings ``hdg`` (rad).
 
-    The same test as :func:`_finish`, with the heading rate taken over the evaluation steps:
-    the control-rate sequence interpolates these samples linearly, so its rates are averages
-    of these and never larger; the start and end headings and the time error are the same.
-    A path that passes here fails in :func:`_finish` only on a no-fly zone crossed between two
-    evaluation samples."""
-    h = _unwrap(hdg)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        r = np.abs(np.diff(h) / np.diff(t))
-    r = r[np.isfinite(r)]
-    max_rate = float(r.max()) / DEG if r.size else 0.0
-    err_i = (h[0] - ctx.psi_i + np.pi) % (2 * np.pi) - np.pi
-    err_f = (h[-1] - ctx.psi_f + np.pi) % (2 * np.pi) - np.pi
+    The test of :func:`_finish` without resampling: the heading rate of arcs and straights is
+    ``V / R`` or 0 (the control-rate sequence interpolates the samples, so its rates are that
+    or averages of it), the start and end headings are the samples', the time error the
+    path's. A path that passes here fails in :func:`_finish` only on a no-fly zone crossed
+    between two evaluation samples."""
+    turning = any(s.kind != "S" and s.length_m > 0.0 for s in path.segments)
+    max_rate = ctx.v / path.radius_m / DEG if turning else 0.0
+    err_i = (float(hdg[0]) - ctx.psi_i + np.pi) % (2 * np.pi) - np.pi
+    err_f = (float(hdg[-1]) - ctx.psi_f + np.pi) % (2 * np.pi) - np.pi
     return int(classify(path_time - ctx.t_m, max_rate, err_i, err_f, False, ctx.t_m, ctx.params))
 
 
@@ -438,7 +436,7 @@ def _fallback_plan(ctx: _Context, started: float, mode: str, previous: Plan | No
     path clear of the no-fly zones; with a previous plan, the closest of the first
     ``fallback_candidates`` such paths (continuity between re-plans).
 
-    Candidates are judged on their evaluation samples (:func:`_sampled_class`, the distance to
+    Candidates are judged on their evaluation samples (:func:`_path_class`, the distance to
     the previous plan); only the one chosen is resampled to the control rate (:func:`_finish`)
     and, should that show a zone hit after all, the next closest is taken."""
     p = ctx.params
@@ -460,7 +458,7 @@ def _fallback_plan(ctx: _Context, started: float, mode: str, previous: Plan | No
             g = _ground(ctx, t, np.stack([n, e], -1))
             if inside_any_zone(g[:, 0], g[:, 1], ctx.zones).any():
                 continue
-        if _sampled_class(ctx, t, hdg, path_time) != 0:
+        if _path_class(ctx, path, hdg, path_time) != 0:
             continue
         if not with_previous:
             plan = finish(path_time, t, n, e, hdg, path)
