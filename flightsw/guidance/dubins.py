@@ -437,10 +437,12 @@ def lengthened_paths(start_ne_m, start_heading_rad: float, end_ne_m, end_heading
        start (both sides, same heading) and behind the target (heading reversed), for the rare
        geometries where the first families' ``L(d)`` jumps over the wanted length.
 
-    For each family the length ``L(d)`` is scanned on ``scan_points`` values of ``d`` (vectorised),
-    every bracket of ``L(d) = length_m`` is refined (vectorised Illinois iteration), and a
-    candidate is kept only if its length error is below ``rel_tol * length_m`` (the Dubins
-    distance has jumps; a bracket that straddles a jump is rejected, not returned).
+    For each family the length ``L(d)`` is scanned on ``scan_points`` values of ``d``, every
+    bracket of ``L(d) = length_m`` is refined (:func:`_refine`: Illinois steps, brackets across
+    a jump cut into parts), and a candidate is kept only if its length error is below
+    ``rel_tol * length_m`` (the Dubins distance has jumps; a bracket that straddles a jump is
+    rejected, not returned). All families are scanned and refined together, one vectorised
+    length evaluation per step for all of them (:class:`_FamilyLengths`).
 
     A generator: yields every valid path, family by family, smallest ``d`` first, so a caller can
     skip candidates (for instance those crossing a no-fly zone). Yields nothing when
