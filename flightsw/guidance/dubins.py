@@ -414,7 +414,7 @@ def lengthened_path(start_ne_m, start_heading_rad: float, end_ne_m, end_heading_
 
 def lengthened_paths(start_ne_m, start_heading_rad: float, end_ne_m, end_heading_rad: float,
                      radius_m: float, length_m: float, rel_tol: float = 1e-6,
-                     scan_points: int = 129):
+                     scan_points: int = 129, batch: bool = False):
     """A curvature-bounded path of (nearly) exactly ``length_m`` from the start to the end pose.
 
     This is the planner beyond the thesis that is used when the direct method's trajectory
@@ -441,8 +441,10 @@ def lengthened_paths(start_ne_m, start_heading_rad: float, end_ne_m, end_heading
     bracket of ``L(d) = length_m`` is refined (:func:`_refine`: Illinois steps, brackets across
     a jump cut into parts), and a candidate is kept only if its length error is below
     ``rel_tol * length_m`` (the Dubins distance has jumps; a bracket that straddles a jump is
-    rejected, not returned). All families are scanned and refined together, one vectorised
-    length evaluation per step for all of them (:class:`_FamilyLengths`).
+    rejected, not returned). With ``batch`` all families are scanned and refined together, one
+    vectorised length evaluation per step for all of them (:class:`_FamilyLengths`): the
+    cheapest way to get many paths; without it family after family, the cheapest way to get
+    the first few. The paths and their order are the same either way.
 
     A generator: yields every valid path, family by family, smallest ``d`` first, so a caller can
     skip candidates (for instance those crossing a no-fly zone). Yields nothing when
@@ -504,17 +506,21 @@ def lengthened_paths(start_ne_m, start_heading_rad: float, end_ne_m, end_heading
     lengths = _FamilyLengths(families, radius_m)
     # scan denser near zero, where the Dubins distance varies fastest
     grid = d_max * np.linspace(0.0, 1.0, scan_points) ** 2
-    fam_all = np.repeat(np.arange(len(families)), grid.size)
-    values = (lengths(np.tile(grid, len(families)), fam_all) - length_m).reshape(len(families), grid.size)
-    fam, k = np.nonzero((values[:, :-1] <= 0.0) & (values[:, 1:] > 0.0)
-                        | (values[:, :-1] >= 0.0) & (values[:, 1:] < 0.0))
-    if fam.size == 0:
-        return
-    b, fb = _refine(lengths, fam, grid[k], grid[k + 1], values[fam, k], values[fam, k + 1], length_m, tol)
-    for j in np.nonzero(np.abs(fb) <= tol)[0]:
-        path = families[fam[j]].build(float(b[j]))
-        if abs(path.length_m - length_m) <= tol:
-            yield path
+    # every bracket is refined on its own, so the grouping changes the cost, not the paths
+    groups = [np.arange(len(families))] if batch else [np.array([i]) for i in range(len(families))]
+    for group in groups:
+        fam_all = np.repeat(group, grid.size)
+        values = (lengths(np.tile(grid, group.size), fam_all) - length_m).reshape(group.size, grid.size)
+        row, k = np.nonzero((values[:, :-1] <= 0.0) & (values[:, 1:] > 0.0)
+                            | (values[:, :-1] >= 0.0) & (values[:, 1:] < 0.0))
+        if row.size == 0:
+            continue
+        fam = group[row]
+        b, fb = _refine(lengths, fam, grid[k], grid[k + 1], values[row, k], values[row, k + 1], length_m, tol)
+        for j in np.nonzero(np.abs(fb) <= tol)[0]:
+            path = families[fam[j]].build(float(b[j]))
+            if abs(path.length_m - length_m) <= tol:
+                yield path
 
 
 def _refine(lengths, fam: np.ndarray, a: np.ndarray, b: np.ndarray, fa: np.ndarray, fb: np.ndarray,

@@ -449,8 +449,9 @@ def _fallback_plan(ctx: _Context, started: float, mode: str, previous: Plan | No
                "segments": [[s.kind, s.length_m] for s in path.segments]}
         return _finish(ctx, "dubins", t, n, e, hdg, path_time, out, 0.0, True, started, mode, {})
 
+    # with a previous plan several paths are compared: all families at once (same paths)
     for path in lengthened_paths(ctx.p0, ctx.psi_i, ctx.pf, ctx.psi_f, radius, ctx.v * ctx.t_m,
-                                 rel_tol=p.fallback_length_tol):
+                                 rel_tol=p.fallback_length_tol, batch=with_previous):
         path_time = path.length_m / ctx.v
         t = _eval_times(path_time, p)
         n, e, hdg = path.sample(ctx.v * t)
