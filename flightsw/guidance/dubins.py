@@ -489,36 +489,37 @@ def lengthened_paths(start_ne_m, start_heading_rad: float, end_ne_m, end_heading
         return _Family(((p0, zero, h0, origin, direction, heading, 0.0),
                         (origin, direction, heading, p1, zero, h1, 0.0)), 0.0, build)
 
+    def bulge(sign) -> _Family:
+        mn, me, mh = (float(x[0]) for x in base.sample(0.5 * base.length_m))
+        return via(np.array([mn, me]), sign * np.array([-np.sin(mh), np.cos(mh)]), mh)
+
     side0 = np.array([-np.sin(h0), np.cos(h0)])
-    mn, me, mh = (float(x[0]) for x in base.sample(0.5 * base.length_m))
-    mid = np.array([mn, me])
-    normal = np.array([-np.sin(mh), np.cos(mh)])
-    # in order (the yield order): the later ones only matter in rare geometries
+    # in order (the yield order), built when needed: the later ones only matter in rare geometries
     families = (
-        _Family(((p0, zero, h0, p1, -u1, h1, 0.0),), 1.0, build_final),      # final-approach extension
-        _Family(((p0, u0, h0, p1, zero, h1, 0.0),), 1.0, build_initial),     # initial extension
-        via(p1, 1.0 * side, h1), via(p1, -1.0 * side, h1),                  # offset extension, both sides
-        _Family(((p0, zero, h0, p1, zero, h1, 1.0),), 0.0, build_radius),    # wider turns
-        via(mid, 1.0 * normal, mh), via(mid, -1.0 * normal, mh),            # bulge the shortest path
-        via(p0, u0, h0 + np.pi),                                            # fly ahead, turn back
-        via(p0, side0, h0), via(p0, -side0, h0),
-        via(p1, -u1, h1 + np.pi))                                           # overfly the target, come back
-    lengths = _FamilyLengths(families, radius_m)
+        lambda: _Family(((p0, zero, h0, p1, -u1, h1, 0.0),), 1.0, build_final),     # final-approach extension
+        lambda: _Family(((p0, u0, h0, p1, zero, h1, 0.0),), 1.0, build_initial),    # initial extension
+        lambda: via(p1, 1.0 * side, h1), lambda: via(p1, -1.0 * side, h1),         # offset extension, both sides
+        lambda: _Family(((p0, zero, h0, p1, zero, h1, 1.0),), 0.0, build_radius),   # wider turns
+        lambda: bulge(1.0), lambda: bulge(-1.0),                                   # bulge the shortest path
+        lambda: via(p0, u0, h0 + np.pi),                                           # fly ahead, turn back
+        lambda: via(p0, side0, h0), lambda: via(p0, -side0, h0),
+        lambda: via(p1, -u1, h1 + np.pi))                                          # overfly the target, come back
     # scan denser near zero, where the Dubins distance varies fastest
     grid = d_max * np.linspace(0.0, 1.0, scan_points) ** 2
     # every bracket is refined on its own, so the grouping changes the cost, not the paths
-    groups = [np.arange(len(families))] if batch else [np.array([i]) for i in range(len(families))]
+    groups = [families] if batch else [(f,) for f in families]
     for group in groups:
-        fam_all = np.repeat(group, grid.size)
-        values = (lengths(np.tile(grid, group.size), fam_all) - length_m).reshape(group.size, grid.size)
-        row, k = np.nonzero((values[:, :-1] <= 0.0) & (values[:, 1:] > 0.0)
+        fams = [make() for make in group]
+        lengths = _FamilyLengths(fams, radius_m)
+        values = (lengths(np.tile(grid, len(fams)), np.repeat(np.arange(len(fams)), grid.size))
+                  - length_m).reshape(len(fams), grid.size)
+        fam, k = np.nonzero((values[:, :-1] <= 0.0) & (values[:, 1:] > 0.0)
                             | (values[:, :-1] >= 0.0) & (values[:, 1:] < 0.0))
-        if row.size == 0:
+        if fam.size == 0:
             continue
-        fam = group[row]
-        b, fb = _refine(lengths, fam, grid[k], grid[k + 1], values[row, k], values[row, k + 1], length_m, tol)
+        b, fb = _refine(lengths, fam, grid[k], grid[k + 1], values[fam, k], values[fam, k + 1], length_m, tol)
         for j in np.nonzero(np.abs(fb) <= tol)[0]:
-            path = families[fam[j]].build(float(b[j]))
+            path = fams[fam[j]].build(float(b[j]))
             if abs(path.length_m - length_m) <= tol:
                 yield path
 
