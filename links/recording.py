@@ -17,27 +17,61 @@ APPLICATION_ID = "parafoil_stack"
 TIMELINE = "sim_time"
 
 
-class RecordingError(RuntimeError):
-    pass
+class RecordingError(ValueError):
+    """The recording cannot be opened (a file that cannot be written, a viewer URL that is not
+    allowed); the message names the file or URL. A ValueError: it is bad input to a process."""
+
+
+def check_viewer_url(connect_url: str) -> None:
+    """RecordingError unless ``connect_url`` is a rerun gRPC URL on 127.0.0.1."""
+    try:
+        parsed = urlparse(connect_url)
+        host = parsed.hostname
+        parsed.port  # noqa: B018 - raises ValueError on a port that is not a number
+    except ValueError as exc:
+        raise RecordingError(f"rerun viewer URL {connect_url!r}: {exc}") from None
+    if not parsed.scheme.startswith("rerun"):
+        raise RecordingError(f"rerun viewer URL {connect_url!r}: expected rerun+http://127.0.0.1:PORT/proxy")
+    if host not in ("127.0.0.1", "localhost"):
+        raise RecordingError(f"rerun viewer URL {connect_url!r}: only 127.0.0.1 is allowed")
+
+
+def check_output_file(path: str | os.PathLike, what: str = "recording") -> None:
+    """RecordingError unless a file can be created at ``path`` (its folder exists, it is not a
+    folder itself). For the ground to refuse an output before a flight rather than after it."""
+    path = os.fspath(path)
+    folder = os.path.dirname(path) or "."
+    if os.path.isdir(path):
+        raise RecordingError(f"{what} {path}: is a folder, expected a file name")
+    if not os.path.isdir(folder):
+        raise RecordingError(f"{what} {path}: folder {folder} does not exist")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise RecordingError(f"{what} {path}: folder {folder} is not writable")
 
 
 def open_recording(role: str, recording_id: str, rrd_path: str | None, connect_url: str | None):
-    """A rerun RecordingStream for this process, or None when neither a file nor a viewer is asked."""
+    """A rerun RecordingStream for this process, or None when neither a file nor a viewer is asked.
+
+    RecordingError (naming the file or URL) if the file cannot be created or the URL is refused."""
     if not rrd_path and not connect_url:
         return None
+    if connect_url:
+        check_viewer_url(connect_url)
+    if rrd_path:
+        check_output_file(rrd_path)
     os.environ.setdefault("RERUN_ANALYTICS", "false")
     import rerun as rr
 
     rec = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id)
     sinks = []
     if connect_url:
-        host = urlparse(connect_url).hostname
-        if host not in ("127.0.0.1", "localhost"):
-            raise RecordingError(f"rerun viewer URL {connect_url!r}: only 127.0.0.1 is allowed")
         sinks.append(rr.GrpcSink(connect_url))
     if rrd_path:
         sinks.append(rr.FileSink(rrd_path))
-    rec.set_sinks(*sinks)
+    try:
+        rec.set_sinks(*sinks)
+    except (RuntimeError, OSError) as exc:  # rerun reports a file it cannot create as RuntimeError
+        raise RecordingError(f"recording {rrd_path or connect_url}: {exc}") from None
     rec.log(f"/{role}", rr.TextLog(f"{role} joined recording {recording_id}"), static=True)
     return rec
 

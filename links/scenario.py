@@ -30,18 +30,35 @@ XX
     altitude_m = [0.0, 2000.0]
     north_mps = [0.0, 0.0]
     east_mps = [0.0, 0.0]
+    [gnc]                           # optional: GNC parameters of the flight software
+    h_final_m = 350.0               # (flightsw/config.py GncConfig keys, numbers only)
+
+Physical ranges (the constants below, with units): the start is ``START_HEIGHT_MIN_M`` or more
+above the landing point and at most ``START_ALTITUDE_MAX_AMSL_M`` above mean sea level, at most
+``START_DISTANCE_MAX_M`` from it horizontally; the landing point lies between
+``LANDING_ALT_MIN_M`` and ``LANDING_ALT_MAX_M``; headings within +-``HEADING_MAX_DEG``; wind
+truth and table follow the uplink's rules (links/wind_table.py: at most 60 m/s, altitudes
+-500 to 20000 m); the seed is from 0 to ``SEED_MAX``, the table version from 1 to
+``links.wind_table.VERSION_MAX``.
+
+The ``[gnc]`` table is kept as plain numbers: links cannot know the flight software's keys, so
+the flight software validates it (``parafoil-gcs launch`` writes it to a file with
+:func:`gnc_toml` and passes ``--gnc FILE``; a refused key stops the flight software at start
+and the launcher reports its message). Here only the form is checked: names of letters,
+digits and underscores, finite numbers.
 """
 
 from __future__ import annotations
 
 import math
+import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from links.messages import LandingPoint
-from links.wind_table import WindLayer, WindTableError, validate_layers
+from links.wind_table import WindLayer, WindTableError, check_version, validate_layers
 
 SCENARIO_DIR = Path(__file__).resolve().parents[1] / "groundstation" / "scenarios"
 
@@ -55,6 +72,29 @@ _SCHEMA: dict[str, dict[str, type | tuple[type, ...]]] = {
 _TOP = {"name": str, "seed": int, "description": str, "realtime_duration_s": float}
 _OPTIONAL = {"description", "realtime_duration_s"}
 _OPTIONAL_IN = {"wind_truth": {"turbulence", "shear"}, "vehicle": {"dof"}}
+_OPTIONAL_TABLES = {"gnc"}
+_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+"""A vehicle model or a gnc key: letters, digits, underscores (no path, no quoting needed)."""
+START_HEIGHT_MIN_M = 10.0
+"""Lowest start above the landing point (m): below it there is no flight to guide."""
+START_ALTITUDE_MAX_AMSL_M = 11000.0
+"""Highest start above mean sea level (m): the top of the ISA troposphere, the range of the
+atmosphere both processes fly (links/atmosphere.py; its temperature turns negative at 44.3 km)."""
+START_DISTANCE_MAX_M = 100000.0
+"""Farthest horizontal start from the landing point (m); a glide from the start ceiling at
+the Space-Rider-class glide ratio (3.75) covers about 41 km in still air."""
+HEADING_MAX_DEG = 360.0
+"""Headings (start heading, ground wind direction) lie within +- this (deg)."""
+LANDING_ALT_MIN_M = -500.0
+"""Lowest landing point above mean sea level (m; the Dead Sea shore is at -430 m)."""
+LANDING_ALT_MAX_M = 9000.0
+"""Highest landing point above mean sea level (m; Everest is 8849 m)."""
+REALTIME_DURATION_MAX_S = 86400.0
+"""Longest real-time flight a scenario may ask for (s): one day."""
+SEED_MAX = 2**63 - 1
+"""Largest seed (TOML integers are 64-bit signed; numpy seeds must not be negative)."""
+GNC_INT_MAX = 2**63 - 1
+"""Largest magnitude of an integer in [gnc] (a TOML integer)."""
 VEHICLE_DOF = (3, 4, 6)
 """Model fidelities the simulator flies (thesis sections 3.5.1-3.5.3)."""
 TURBULENCE_LEVELS = ("none", "light", "moderate", "severe")
@@ -88,6 +128,29 @@ class Scenario:
     description: str = ""
     realtime_duration_s: float | None = None
     """In real time, stop the flight after this much flight (s); None flies to touchdown."""
+    gnc: tuple[tuple[str, int | float], ...] = ()
+    """The ``[gnc]`` table as (key, number) pairs in file order, not validated against the
+    flight software's keys (see the module doc); ``dict(scn.gnc)`` for a mapping."""
+
+
+def check_seed(seed: int, where: str = "seed") -> int:
+    """``seed`` if it is an integer from 0 to SEED_MAX, else ScenarioError naming ``where``."""
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= SEED_MAX:
+        raise ScenarioError(f"{where} {seed!r}: must be an integer from 0 to {SEED_MAX}")
+    return seed
+
+
+def _in_range(path: Path, key: str, value: float, low: float, high: float, unit: str, why: str = "") -> None:
+    if not low <= value <= high:
+        raise ScenarioError(f"{path}: {key} = {value!r} {unit} is outside [{low:g}, {high:g}] {unit}{why}")
+
+
+def gnc_toml(scn: "Scenario") -> str:
+    """The scenario's ``[gnc]`` table as the text of a ``parafoil-fsw --gnc`` file (keys at the
+    top level). Valid TOML by construction: the names are plain, the values finite numbers."""
+    lines = ["# a scenario's [gnc] table, written by parafoil-gcs launch"]
+    lines += [f"{key} = {value!r}" for key, value in scn.gnc]
+    return "\n".join(lines) + "\n"
 
 
 def resolve(name_or_path: str) -> Path:
@@ -138,15 +201,25 @@ def _check_keys(path: Path, where: str, table: dict, schema: dict, optional: set
 def load(name_or_path: str) -> Scenario:
     path = resolve(name_or_path)
     try:
-        data = tomllib.loads(path.read_text())
+        raw = path.read_bytes()
+    except IsADirectoryError:
+        raise ScenarioError(f"{path}: is a directory, expected a scenario TOML file") from None
     except OSError as exc:
         raise ScenarioError(f"{path}: {exc.strerror}") from None
-    except tomllib.TOMLDecodeError as exc:
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[:exc.start].count(b"\n") + 1
+        raise ScenarioError(f"{path}:{line}: not UTF-8 text (byte 0x{raw[exc.start]:02x}), "
+                            "expected a scenario TOML file") from None
+    try:
+        data = tomllib.loads(text)
+    except ValueError as exc:  # TOMLDecodeError, or an integer too long to convert
         raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
     top = {k: v for k, v in data.items() if not isinstance(v, dict)}
     tables = {k: v for k, v in data.items() if isinstance(v, dict)}
     _check_keys(path, "the top level", top, _TOP, _OPTIONAL)
-    _check_keys(path, "the file", tables, _SCHEMA)
+    _check_keys(path, "the file", tables, {**_SCHEMA, **{t: dict for t in _OPTIONAL_TABLES}}, _OPTIONAL_TABLES)
     values: dict[str, dict[str, Any]] = {}
     for section, schema in _SCHEMA.items():
         _check_keys(path, f"[{section}]", tables[section], schema, _OPTIONAL_IN.get(section, set()))
@@ -154,6 +227,9 @@ def load(name_or_path: str) -> Scenario:
                            if k in tables[section]}
     truth, table = values["wind_truth"], values["wind_table"]
     dof = values["vehicle"].get("dof", 6)
+    if not _NAME.match(values["vehicle"]["model"]):
+        raise ScenarioError(f"{path}: vehicle.model {values['vehicle']['model']!r} is not a vehicle name "
+                            "(letters, digits and underscores: a file stem of simulator/vehicles/)")
     if dof not in VEHICLE_DOF:
         raise ScenarioError(f"{path}: vehicle.dof {dof} is not one of {', '.join(map(str, VEHICLE_DOF))}")
     turbulence = truth.get("turbulence", "none")
@@ -170,23 +246,56 @@ def load(name_or_path: str) -> Scenario:
             validate_layers(lay)
         except WindTableError as exc:
             raise ScenarioError(f"{path}: [{section}] {exc}") from None
-    if table["version"] <= 0:
-        raise ScenarioError(f"{path}: wind_table.version must be positive")
+    try:
+        check_version(table["version"], "wind_table.version")
+    except WindTableError as exc:
+        raise ScenarioError(f"{path}: {exc}") from None
     start, lp = values["start"], values["landing_point"]
-    if start["altitude_m"] <= 0:
-        raise ScenarioError(f"{path}: start.altitude_m must be above the landing point")
+    _in_range(path, "landing_point.alt_m", lp["alt_m"], LANDING_ALT_MIN_M, LANDING_ALT_MAX_M, "m",
+              " above mean sea level")
+    for key, value in (("start.heading_deg", start["heading_deg"]),
+                       ("landing_point.ground_wind_from_deg", lp["ground_wind_from_deg"])):
+        _in_range(path, key, value, -HEADING_MAX_DEG, HEADING_MAX_DEG, "deg")
+    ceiling_m = START_ALTITUDE_MAX_AMSL_M - lp["alt_m"]
+    _in_range(path, "start.altitude_m", start["altitude_m"], START_HEIGHT_MIN_M, ceiling_m, "m",
+              f" above the landing point (at most {START_ALTITUDE_MAX_AMSL_M:g} m above mean sea level, "
+              "the top of the atmosphere model)")
+    for key in ("north_m", "east_m"):
+        _in_range(path, f"start.{key}", start[key], -START_DISTANCE_MAX_M, START_DISTANCE_MAX_M, "m")
+    distance_m = math.hypot(start["north_m"], start["east_m"])
+    if distance_m > START_DISTANCE_MAX_M:
+        raise ScenarioError(f"{path}: [start] is {distance_m:.0f} m from the landing point, farther than "
+                            f"{START_DISTANCE_MAX_M:g} m")
     try:
         landing_point = LandingPoint(lp["lat_deg"], lp["lon_deg"], lp["alt_m"], lp["ground_wind_from_deg"] % 360.0)
     except ValueError as exc:
         raise ScenarioError(f"{path}: [landing_point] {exc}") from None
+    seed = check_seed(_number(path, "seed", top["seed"], int), f"{path}: seed")
     duration = top.get("realtime_duration_s")
+    if duration is not None:
+        duration = _number(path, "realtime_duration_s", duration, float)
+        if not 0.0 < duration <= REALTIME_DURATION_MAX_S:
+            raise ScenarioError(f"{path}: realtime_duration_s = {duration!r} s is outside (0, {REALTIME_DURATION_MAX_S:g}] s")
+    gnc = tuple((key, _gnc_value(path, key, value)) for key, value in tables.get("gnc", {}).items())
     return Scenario(
-        path=path, name=_number(path, "name", top["name"], str), seed=_number(path, "seed", top["seed"], int),
+        path=path, name=_number(path, "name", top["name"], str), seed=seed,
         model=values["vehicle"]["model"], dof=dof, start_ned_m=(start["north_m"], start["east_m"], -start["altitude_m"]),
         start_heading_deg=start["heading_deg"], landing_point=landing_point,
         truth_altitude_m=truth["altitude_m"], truth_north_mps=truth["north_mps"], truth_east_mps=truth["east_mps"],
         wind_table_version=table["version"], wind_table=layers,
         turbulence=turbulence, shear=truth.get("shear", True),
         description=_number(path, "description", top.get("description", ""), str),
-        realtime_duration_s=None if duration is None else _number(path, "realtime_duration_s", duration, float),
+        realtime_duration_s=duration, gnc=gnc,
     )
+
+
+def _gnc_value(path: Path, key: str, value: Any) -> int | float:
+    if not _NAME.match(key):
+        raise ScenarioError(f"{path}: gnc key {key!r} is not a parameter name (letters, digits and underscores)")
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ScenarioError(f"{path}: gnc.{key} must be a number, got {value!r}")
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ScenarioError(f"{path}: gnc.{key} must be a finite number, got {value!r}")
+    if isinstance(value, int) and abs(value) > GNC_INT_MAX:
+        raise ScenarioError(f"{path}: gnc.{key} must be a 64-bit integer, got one of {value.bit_length()} bits")
+    return value

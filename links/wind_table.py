@@ -24,6 +24,10 @@ MAX_WIND_SPEED_MPS = 60.0
 """Horizontal speeds above this are refused as implausible (no parafoil flies in them)."""
 MIN_ALTITUDE_M = -500.0
 MAX_ALTITUDE_M = 20000.0
+VERSION_MAX = 2**32 - 1
+"""Largest table version: WIND_TABLE_COUNT carries it as a uint32."""
+MAX_CSV_BYTES = 1 << 20
+"""A wind-table CSV larger than this (bytes) is refused unread: MAX_LAYERS lines fit in a few kB."""
 
 
 class WindTableError(ValueError):
@@ -93,10 +97,16 @@ def validate_layers(layers: list[WindLayer] | tuple[WindLayer, ...]) -> None:
         previous = layer.altitude_m
 
 
+def check_version(version: int, what: str = "wind table version") -> int:
+    """``version`` if it is an integer from 1 to VERSION_MAX, else WindTableError naming it."""
+    if isinstance(version, bool) or not isinstance(version, int) or not 1 <= version <= VERSION_MAX:
+        raise WindTableError(f"{what} {version!r}: must be an integer from 1 to {VERSION_MAX}")
+    return version
+
+
 def make_table(version: int, layers: list[WindLayer] | tuple[WindLayer, ...]) -> WindTable:
     """A validated table (WindTableError otherwise)."""
-    if version <= 0:
-        raise WindTableError(f"wind table version must be positive, got {version}")
+    check_version(version)
     validate_layers(layers)
     return WindTable(version=version, layers=tuple(layers))
 
@@ -105,10 +115,26 @@ def parse_csv(path: Path | str) -> list[WindLayer]:
     """Read and validate a wind-table CSV; WindTableError names ``file:line`` of the problem."""
     path = Path(path)
     try:
-        text = path.read_text()
+        with open(path, "rb") as fh:
+            raw = fh.read(MAX_CSV_BYTES + 1)
+    except IsADirectoryError:
+        raise WindTableError(f"{path}: is a directory, expected a CSV file") from None
     except OSError as exc:
         raise WindTableError(f"{path}: {exc.strerror}") from None
-    rows = list(csv.reader(text.splitlines()))
+    if len(raw) > MAX_CSV_BYTES:
+        raise WindTableError(f"{path}: larger than {MAX_CSV_BYTES} bytes; a table has at most {MAX_LAYERS} layers")
+    try:
+        text = raw.decode("utf-8-sig")  # a spreadsheet's byte-order mark is not part of the header
+    except UnicodeDecodeError as exc:
+        line = raw[:exc.start].count(b"\n") + 1
+        raise WindTableError(f"{path}:{line}: not UTF-8 text (byte 0x{raw[exc.start]:02x}), expected a CSV file") from None
+    if "\0" in text:
+        line = text[:text.index("\0")].count("\n") + 1
+        raise WindTableError(f"{path}:{line}: NUL byte, expected a CSV text file")
+    try:
+        rows = list(csv.reader(text.splitlines()))
+    except csv.Error as exc:
+        raise WindTableError(f"{path}: not a CSV file: {exc}") from None
     if not rows:
         raise WindTableError(f"{path}: empty file, expected the header {','.join(CSV_HEADER)}")
     header = tuple(cell.strip() for cell in rows[0])
