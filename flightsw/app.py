@@ -7,6 +7,11 @@ Links (all loopback):
   signed wind-table and landing-point uploads in, with ``--key``);
 - CAN out: LINE_COMMAND frames on ``--can-interface``/``--can-channel``.
 
+GNC parameters: the defaults of :class:`flightsw.config.GncConfig`, or ``--gnc FILE`` (a TOML
+file of GncConfig keys; ``parafoil-gcs launch`` writes a scenario's ``[gnc]`` table to one).
+A refused file stops the process before it opens any link: one line naming the file and the
+key on stderr, exit code 2.
+
 Clocks: ``--lockstep`` (default) runs one frame per sensor sample, at the sample's time, and
 answers it with one CAN frame tagged with the sample's frame number; ``--realtime`` runs
 frames on monotonic deadlines and uses the newest samples.
@@ -21,7 +26,7 @@ import select
 import sys
 import time
 
-from flightsw.config import GncConfig
+from flightsw.config import ConfigError, GncConfig
 from flightsw.executive import RealTimeClock, ThreadRunner
 from flightsw.modes.submode import Submode
 from flightsw.intake import SensorIntake
@@ -35,7 +40,7 @@ from links.mavlink.connection import (COMPID_FSW, SYSID_VEHICLE, LinkError, Sign
 from links.mavlink.transfer import Complete, Failed, ListReceiver, Request
 from links.messages import REFUSAL_REASONS, LandingPoint
 from links.process import add_bus_and_recording_arguments, stop_on_signals
-from links.recording import TIMELINE, open_recording
+from links.recording import TIMELINE, RecordingError, open_recording
 from links.wind_table import MAX_LAYERS, NO_TABLE, WindLayer, WindTableError, make_table
 
 TELEMETRY_DIVIDER = 5
@@ -58,7 +63,7 @@ worker thread before it gets it (Python's default, 5 ms, would be an eighth of t
 class FlightSoftware:
     def __init__(self, args: argparse.Namespace) -> None:
         self.args = args
-        self.config = GncConfig()
+        self.config = GncConfig.from_toml(args.gnc) if args.gnc else GncConfig()
         self.period_s = self.config.frame_period_s
         sys.setswitchinterval(GIL_SWITCH_INTERVAL_S)
         self.pgnc = Pgnc(self.config, ThreadRunner("pgui"), wait_for_guidance=not args.realtime)
@@ -87,6 +92,8 @@ class FlightSoftware:
         self.rec = open_recording("fsw", args.recording_id, args.rrd, args.rerun_connect)
         self.text(f"parafoil-fsw up ({'real time' if args.realtime else 'lockstep'}), "
                   f"{'signed' if self.signing else 'UNSIGNED'} ground link")
+        if args.gnc:
+            print(f"[fsw] GNC configuration from {args.gnc}", flush=True)
 
     # ------------------------------------------------------------------ ground link
 
@@ -385,6 +392,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--sensors", default="udpin:127.0.0.1:14600", help="sensor link URL (default %(default)s)")
     p.add_argument("--ground", default="udpin:127.0.0.1:14550", help="ground link URL (default %(default)s)")
     p.add_argument("--key", help="signing key file (parafoil-gcs keygen); without it the ground link is unsigned")
+    p.add_argument("--gnc", metavar="FILE", help="TOML file of GNC parameters (flightsw/config.py GncConfig keys; "
+                   "unknown keys are errors); default: the built-in values")
     mode = p.add_mutually_exclusive_group()
     mode.add_argument("--lockstep", action="store_true", default=True, help="one frame per simulator sample (default)")
     mode.add_argument("--realtime", action="store_true", help="frames on the monotonic clock at 25 Hz")
@@ -396,7 +405,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         fsw = FlightSoftware(args)
-    except (LinkError, CanBusError, OSError) as exc:
+    except (ConfigError, LinkError, CanBusError, RecordingError, OSError) as exc:
         print(f"parafoil-fsw: {exc}", file=sys.stderr)
         return 2
 

@@ -1,15 +1,28 @@
 """GNC configuration: every rate, budget and threshold of the flight software, with units.
 
 One validated, frozen record. ``from_mapping`` (used for the ``[gnc]`` table of a scenario
-or a TOML file) rejects unknown keys and wrong types with the key named, so a typo never
-silently falls back to a default. Thesis values are cited by section.
+and, through ``from_toml``, for ``parafoil-fsw --gnc FILE``) rejects unknown keys and wrong
+types with the key named, so a typo never silently falls back to a default. Thesis values are
+cited by section.
+
+A ``--gnc`` file holds the keys of the record at its top level (what a scenario's ``[gnc]``
+table holds; ``parafoil-gcs launch`` writes that table to such a file for the flight
+software)::
+
+    h_final_m = 350.0
+    opt_sol_cycles = 12
+
+The vehicle knowledge below (airspeed, sink, turn rate at full deflection, turn-sink factor)
+is checked against the trim of the vehicle it is meant for by tests/test_gnc_config.py.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+import tomllib
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Mapping
 
 
@@ -36,14 +49,19 @@ class GncConfig:
     neutral lines, until the chain runs clean again."""
 
     # --- vehicle knowledge used by guidance and control ---
-    # defaults: the Space-Rider-class canopy at delta_s = 0 (simulator/vehicles/space_rider_class.toml
-    # trims to V 16.97 m/s, sink 4.37 m/s, 6.8 deg/s at full asymmetric deflection)
+    # defaults: the Space-Rider-class canopy at delta_s = 0, sea level, still air
+    # (simulator/vehicles/space_rider_class.toml trims to V 16.97 m/s along the path, 16.40 m/s
+    # horizontal, sink 4.37 m/s, 6.81 deg/s and 4.78 m/s sink at full asymmetric deflection;
+    # tests/test_gnc_config.py holds these defaults to that trim)
     airspeed_mps: float = 16.4
     """Planning horizontal airspeed (m/s)."""
     sink_mps: float = 4.37
     """Planning vertical airspeed, positive down (m/s)."""
-    sink_per_hdr_m: float = 3.5
-    """Extra sink per heading rate in a turn (m/s per rad/s), K_psidot of thesis eq. 50."""
+    sink_per_hdr_m: float = 3.37
+    """Extra sink per heading rate in a turn (m/s per rad/s), K_psidot of thesis eq. 50: (sink in
+    the full turn - sink in the glide) / heading rate of the full turn, the vehicle file's
+    ``[reduced] k_psidot`` (3.37 m). The extra sink grows about as the square of the rate, so
+    this secant of the full turn overestimates it in gentle turns (1.63 m at half the rate)."""
     hdr_per_delta_a_deg_s: float = 6.8
     """Steady heading rate at full asymmetric deflection (deg/s): the inverse control gain."""
 
@@ -152,6 +170,31 @@ class GncConfig:
         return self.airspeed_mps / math.radians(self.hdr_plan_deg_s)
 
     @classmethod
+    def from_toml(cls, path: str | Path) -> "GncConfig":
+        """The record from a ``--gnc`` TOML file (keys at the top level, see the module doc);
+        ConfigError naming the file (and the key) if it cannot be read or is refused."""
+        path = Path(path)
+        try:
+            raw = path.read_bytes()
+        except IsADirectoryError:
+            raise ConfigError(f"{path}: is a directory, expected a TOML file") from None
+        except OSError as exc:
+            raise ConfigError(f"{path}: {exc.strerror}") from None
+        try:
+            text = raw.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            line = raw[:exc.start].count(b"\n") + 1
+            raise ConfigError(f"{path}:{line}: not UTF-8 text (byte 0x{raw[exc.start]:02x}), expected a TOML file") from None
+        try:
+            values = tomllib.loads(text)
+        except ValueError as exc:  # TOMLDecodeError, or an integer too long to convert
+            raise ConfigError(f"{path}: not valid TOML: {exc}") from None
+        tables = sorted(k for k, v in values.items() if isinstance(v, dict))
+        if tables:
+            raise ConfigError(f"{path}: table(s) {', '.join(tables)}: the gnc keys go at the top level of the file")
+        return cls.from_mapping(values, where=f"{path}: gnc")
+
+    @classmethod
     def from_mapping(cls, values: Mapping[str, Any], where: str = "gnc") -> "GncConfig":
         known = {f.name: f for f in dataclasses.fields(cls)}
         unknown = sorted(set(values) - set(known))
@@ -162,7 +205,13 @@ class GncConfig:
             default = getattr(cls(), key)
             if isinstance(default, int) and not isinstance(default, bool) and not isinstance(value, int):
                 raise ConfigError(f"{where}.{key}: expected an integer, got {value!r}")
-            kwargs[key] = float(value) if isinstance(default, float) and isinstance(value, int) else value
+            if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
+                try:
+                    value = float(value)
+                except OverflowError:
+                    raise ConfigError(f"{where}.{key}: expected a finite number, got an integer of "
+                                      f"{value.bit_length()} bits") from None
+            kwargs[key] = value
         try:
             return cls(**kwargs)
         except ConfigError as exc:

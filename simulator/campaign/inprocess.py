@@ -10,6 +10,10 @@ wind table quantised as their MAVLink items are. No sockets, no subprocesses, no
 
 ``before_frame(k, flight)`` is called before frame ``k``'s samples are sent: tests use it
 to inject packets on the link or to break a core, as a hostile peer or a bug would.
+
+Without ``config`` the flight flies the scenario's ``[gnc]`` table (the defaults for the keys it
+does not give), as ``parafoil-gcs launch`` has the onboard process do; a refused table raises
+:class:`flightsw.config.ConfigError` naming the scenario file and the key.
 """
 
 from __future__ import annotations
@@ -69,7 +73,7 @@ class FlightResult:
 class InProcessFlight:
     def __init__(self, scn: Scenario, seed: int | None = None, config: GncConfig | None = None,
                  before_frame: Callable[[int, "InProcessFlight"], None] | None = None) -> None:
-        self.config = config if config is not None else GncConfig()
+        self.config = config if config is not None else GncConfig.from_mapping(dict(scn.gnc), where=f"{scn.path}: gnc")
         self.world = World(scn, seed)
         self.pgnc = Pgnc(self.config, InlineRunner(), wait_for_guidance=True)
         self.intake = SensorIntake(self.config)
