@@ -22,9 +22,26 @@ from links.mavlink.connection import (COMPID_GCS_MONITOR, COMPID_GCS_UPLOADER, C
 from links import scenario as scenario_mod
 from links.mavlink.transfer import MissionKind, UploadError, WindTableKind, upload
 from links.messages import LandingPoint
-from links.wind_table import WindTableError, parse_csv
+from links.wind_table import VERSION_MAX, WindTableError, check_version, parse_csv
 
 STATUS_WAIT_S = 5.0
+"""How long a command waits for the vehicle's status before it says none came (s)."""
+
+
+def _version_arg(text: str) -> int:
+    """argparse type of ``--version``: an integer from 1 to VERSION_MAX (a uint32 on the link)."""
+    try:
+        return check_version(int(text))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: must be an integer from 1 to {VERSION_MAX}") from None
+
+
+def _seed_arg(text: str) -> int:
+    """argparse type of ``--seed``: an integer from 0 to SEED_MAX (the simulator's rule, checked here)."""
+    try:
+        return scenario_mod.check_seed(int(text))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: must be an integer from 0 to {scenario_mod.SEED_MAX}") from None
 
 
 def _ground_link(target: str, key_path: str | None, component: int):
@@ -76,6 +93,10 @@ def cmd_upload_wind(args: argparse.Namespace) -> int:
                       file=sys.stderr)
                 return 1
             version = status.wind_table_version + 1
+            if version > VERSION_MAX:
+                print(f"parafoil-gcs upload-wind: the vehicle's active table is v{status.wind_table_version}, "
+                      f"the last version there is ({VERSION_MAX}); no newer table can be uploaded", file=sys.stderr)
+                return 1
         result = _upload(conn, WindTableKind(), version, layers)
     except UploadError as exc:
         print(f"parafoil-gcs upload-wind: {exc}", file=sys.stderr)
@@ -118,10 +139,15 @@ def cmd_monitor(args: argparse.Namespace) -> int:
     except LinkError as exc:
         print(f"parafoil-gcs monitor: {exc}", file=sys.stderr)
         return 2
-    end = time.monotonic() + args.duration if args.duration else float("inf")
-    last_hb, pos, seen = 0.0, None, False
+    started = time.monotonic()
+    end = started + args.duration if args.duration else float("inf")
+    last_hb, pos, seen, heard, told = 0.0, None, False, False, False
     try:
         while time.monotonic() < end:
+            if not heard and not told and time.monotonic() - started > STATUS_WAIT_S:
+                told = True  # without --duration the monitor goes on waiting; say why it is quiet
+                print(f"parafoil-gcs monitor: no vehicle heard at {args.target} yet (is the flight software "
+                      "running, and is this its ground port?); still listening", file=sys.stderr, flush=True)
             if time.monotonic() - last_hb > 1.0:
                 conn.mav.heartbeat_send(dialect.MAV_TYPE_GCS, dialect.MAV_AUTOPILOT_INVALID, 0, 0,
                                         dialect.MAV_STATE_ACTIVE)
@@ -129,6 +155,7 @@ def cmd_monitor(args: argparse.Namespace) -> int:
             msg = conn.recv_match(blocking=True, timeout=0.2)
             if msg is None:
                 continue
+            heard = True
             kind = msg.get_type()
             if kind == "GLOBAL_POSITION_INT":
                 pos = msg
@@ -146,16 +173,33 @@ def cmd_monitor(args: argparse.Namespace) -> int:
         pass
     finally:
         conn.close()
-        print()
-    return 0 if seen else 1
+        if seen:
+            print()
+    if not seen:
+        what = "no status (PARAFOIL_STATUS) from a vehicle" if heard else "no vehicle"
+        print(f"parafoil-gcs monitor: {what} at {args.target} in {time.monotonic() - started:.1f} s "
+              "(is the flight software running, and is this its ground port?)", file=sys.stderr)
+        return 1
+    return 0
 
 
 def cmd_keygen(args: argparse.Namespace) -> int:
     path = Path(args.file)
+    if path.is_dir():
+        print(f"parafoil-gcs keygen: {path} is a folder; give the key file's name", file=sys.stderr)
+        return 2
     if path.exists() and not args.force:
         print(f"parafoil-gcs keygen: {path} exists (use --force to replace it)", file=sys.stderr)
         return 2
-    write_key(path, generate_key())
+    folder = path.parent
+    if not folder.is_dir():
+        print(f"parafoil-gcs keygen: {path}: folder {folder} does not exist (create it first)", file=sys.stderr)
+        return 2
+    try:
+        write_key(path, generate_key())
+    except OSError as exc:
+        print(f"parafoil-gcs keygen: {path}: {exc.strerror}", file=sys.stderr)
+        return 2
     print(f"wrote a 32-byte MAVLink 2 signing key to {path} (mode 600)")
     return 0
 
@@ -178,7 +222,7 @@ def build_parser() -> argparse.ArgumentParser:
     lp.add_argument("--summary", help="write the flight summary JSON to this file")
     lp.add_argument("--plot", help="draw the ground track and altitude to this PNG")
     lp.add_argument("--key", help="signing key file (default: a fresh key for this flight)")
-    lp.add_argument("--seed", type=int, help="override the scenario's seed")
+    lp.add_argument("--seed", type=_seed_arg, help=f"override the scenario's seed (0 to {scenario_mod.SEED_MAX})")
     lp.add_argument("--ground-port", type=int, help="UDP port of the flight software's ground link on 127.0.0.1, "
                     "for upload-wind, monitor or MAVProxy (default: a free port, printed at start)")
     lp.add_argument("--sensor-port", type=int, help="UDP port of the flight software's sensor link on 127.0.0.1 "
@@ -186,14 +230,16 @@ def build_parser() -> argparse.ArgumentParser:
     lp.add_argument("--hub-port", type=int, help="TCP port of the CAN hub on 127.0.0.1 (default: a free port)")
     lp.add_argument("--timeout", type=float, default=900.0, help="give up after this many wall seconds (default %(default)s)")
     lp.add_argument("--quiet", action="store_true", help="no progress lines")
-    lp.add_argument("--keep-logs", metavar="DIR", help="copy the processes' logs into this folder at the end")
+    lp.add_argument("--keep-logs", metavar="DIR", help="copy the processes' logs into this folder at the end, "
+                    "whatever happens (created if missing)")
     lp.set_defaults(func=cmd_launch)
 
     up = sub.add_parser("upload-wind", help="upload a wind-table CSV to the flight software (signed)")
     up.add_argument("file", help="CSV with header altitude_m,wind_north_mps,wind_east_mps")
     up.add_argument("--target", required=True, help="the flight software's ground link, e.g. udpout:127.0.0.1:14550")
     up.add_argument("--key", help="signing key file (without it the upload is unsigned and a signed vehicle refuses it)")
-    up.add_argument("--version", type=int, help="table version (default: the active version + 1)")
+    up.add_argument("--version", type=_version_arg,
+                    help=f"table version, 1 to {VERSION_MAX} (default: the active version + 1)")
     up.set_defaults(func=cmd_upload_wind)
 
     ul = sub.add_parser("upload-landing", help="upload the landing point and approach heading (signed)")

@@ -2,6 +2,13 @@
 processes on loopback, upload the scenario's landing point and wind table (signed), follow
 telemetry to touchdown, print and write the summary, and stop every process it started,
 whatever happens.
+
+Bad input is refused before anything starts (exit code 2): the scenario, the seed, the key
+file, the rerun viewer URL, and every output (``--summary``, ``--plot``, ``--rrd`` need an
+existing folder; ``--keep-logs DIR`` is created). The scenario's ``[gnc]`` table goes to the
+flight software as a ``--gnc`` file in the work folder; only the flight software knows its
+keys, so a refused table stops it at start and the launcher reports its message, naming the
+scenario file and the key (exit code 2). The logs are kept (``--keep-logs``) whatever happens.
 """
 
 from __future__ import annotations
@@ -27,7 +34,7 @@ from links.mavlink.connection import (COMPID_FSW, COMPID_GCS_LAUNCHER, SYSID_GCS
                                       generate_key, open_link, read_key, write_key)
 from links.mavlink.transfer import MissionKind, UploadError, WindTableKind, upload
 from links.messages import REFUSAL_REASONS
-from links.recording import write_blueprint_part
+from links.recording import RecordingError, check_output_file, check_viewer_url, write_blueprint_part
 from links import scenario as scenario_mod
 
 HUB_START_TIMEOUT_S = 15.0
@@ -38,6 +45,10 @@ STOP_GRACE_S = 5.0
 
 class LaunchError(RuntimeError):
     pass
+
+
+class LaunchInputError(LaunchError):
+    """Bad input found once processes run (the flight software refused the scenario's [gnc])."""
 
 
 def free_port(kind: int = socket.SOCK_DGRAM) -> int:
@@ -92,10 +103,45 @@ def _tail(path: Path, lines: int = 8) -> str:
         return ""
 
 
+def check_inputs(args: argparse.Namespace) -> None:
+    """Refuse bad input before anything starts (ScenarioError, RecordingError, LinkError, naming
+    the option and the value); creates the ``--keep-logs`` folder."""
+    if args.seed is not None:
+        scenario_mod.check_seed(args.seed, "--seed")
+    if args.key:
+        read_key(Path(args.key))
+    if args.rerun_connect:
+        check_viewer_url(args.rerun_connect)
+    for option, path in (("--summary", args.summary), ("--plot", args.plot), ("--rrd", args.rrd)):
+        if path:
+            check_output_file(path, option)
+    if args.keep_logs:
+        folder = Path(args.keep_logs)
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except FileExistsError:
+            raise RecordingError(f"--keep-logs {folder}: is a file, expected a folder") from None
+        except OSError as exc:
+            raise RecordingError(f"--keep-logs {folder}: cannot create the folder: {exc.strerror}") from None
+        if not os.access(folder, os.W_OK | os.X_OK):
+            raise RecordingError(f"--keep-logs {folder}: the folder is not writable")
+
+
+def keep_logs(folder: Path, work: Path, names) -> None:
+    """Copy the processes' logs into ``folder``; a failure is said, it does not end the launch."""
+    for name in names:
+        try:
+            shutil.copy(work / f"{name}.log", folder / f"{name}.log")
+        except OSError as exc:
+            print(f"parafoil-gcs launch: --keep-logs {folder}: could not copy {name}.log: {exc.strerror}",
+                  file=sys.stderr)
+
+
 def launch(args: argparse.Namespace) -> int:
     try:
         scn = scenario_mod.load(args.scenario)
-    except scenario_mod.ScenarioError as exc:
+        check_inputs(args)
+    except (scenario_mod.ScenarioError, RecordingError, LinkError) as exc:
         print(f"parafoil-gcs launch: {exc}", file=sys.stderr)
         return 2
     procs = Processes()
@@ -103,6 +149,9 @@ def launch(args: argparse.Namespace) -> int:
         work = Path(tmp)
         try:
             return _fly(args, scn, work, procs)
+        except LaunchInputError as exc:
+            print(f"parafoil-gcs launch: {exc}", file=sys.stderr)
+            return 2
         except (LaunchError, LinkError, UploadError) as exc:
             print(f"parafoil-gcs launch: {exc}", file=sys.stderr)
             for name in procs.procs:
@@ -112,6 +161,18 @@ def launch(args: argparse.Namespace) -> int:
             return 1
         finally:
             procs.stop_all()
+            if args.keep_logs:
+                keep_logs(Path(args.keep_logs), work, procs.procs)
+
+
+def _said_at_start(log: Path, prog: str) -> str:
+    """The one-line error a process printed before it stopped (``prog: ...``), or ""."""
+    try:
+        lines = log.read_text(errors="replace").splitlines()
+    except OSError:
+        return ""
+    said = [line for line in lines if line.startswith(f"{prog}: ")]
+    return said[-1].removeprefix(f"{prog}: ") if said else ""
 
 
 def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
@@ -130,20 +191,30 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
                                + (["--rerun-connect", args.rerun_connect] if args.rerun_connect else [])
                                + ["--recording-id", recording_id])
     clock = ["--realtime"] if args.realtime else []
+    gnc_args: list[str] = []
+    gnc_path = work / "gnc.toml"
+    if scn.gnc:
+        gnc_path.write_text(scenario_mod.gnc_toml(scn))
+        gnc_args = ["--gnc", str(gnc_path)]
 
     hub = procs.start("hub", [py, "-m", "links.can.hub", "--port", str(hub_port)], work)
     wait_for_tcp(hub_port, HUB_START_TIMEOUT_S, hub, "the CAN hub")
     truth = open_link(f"udpin:127.0.0.1:{truth_port}", SYSID_GCS, COMPID_GCS_LAUNCHER)
     fsw = procs.start("fsw", [py, "-m", "flightsw.app", "--sensors", f"udpin:127.0.0.1:{sensor_port}",
                               "--ground", f"udpin:127.0.0.1:{ground_port}", "--key", str(key_path),
-                              "--can-channel", channel, *clock, *rerun_args("fsw.rrd")], work)
+                              "--can-channel", channel, *clock, *gnc_args, *rerun_args("fsw.rrd")], work)
     gcs = open_link(f"udpout:127.0.0.1:{ground_port}", SYSID_GCS, COMPID_GCS_LAUNCHER)
     gcs.setup_signing(key, sign_outgoing=True)
     deadline = time.monotonic() + FSW_START_TIMEOUT_S
     while gcs.recv_match(type="HEARTBEAT", blocking=True, timeout=0.2) is None:
         gcs.mav.heartbeat_send(dialect.MAV_TYPE_GCS, dialect.MAV_AUTOPILOT_INVALID, 0, 0, dialect.MAV_STATE_ACTIVE)
         if fsw.poll() is not None:
-            raise LaunchError(f"the flight software exited at start (code {fsw.returncode})")
+            said = _said_at_start(work / "fsw.log", "parafoil-fsw")
+            if gnc_args and said.startswith(f"{gnc_path}: "):
+                raise LaunchInputError(f"{scn.path}: the flight software refused the [gnc] table: "
+                                       f"{said.removeprefix(f'{gnc_path}: ')}")
+            raise LaunchError(f"the flight software exited at start (code {fsw.returncode})"
+                              + (f": {said}" if said else ""))
         if time.monotonic() > deadline:
             raise LaunchError(f"no heartbeat from the flight software within {FSW_START_TIMEOUT_S:.0f} s")
     target = (SYSID_VEHICLE, COMPID_FSW)
@@ -190,11 +261,9 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
         tm.drain(gcs, truth)
     books, state, touchdown, track, modes = tm.books, tm.state, tm.touchdown, tm.track, tm.modes
     procs.stop_all()
-    if args.keep_logs:
-        for name in procs.procs:
-            shutil.copy(work / f"{name}.log", Path(args.keep_logs) / f"{name}.log")
     if sim.returncode != 0:
-        raise LaunchError(f"the simulator failed (code {sim.returncode})")
+        said = _said_at_start(work / "sim.log", "parafoil-sim")
+        raise LaunchError(f"the simulator failed (code {sim.returncode})" + (f": {said}" if said else ""))
     status, integrity = books.status, books.integrity
     if status is None:
         raise LaunchError("no status telemetry from the flight software")
