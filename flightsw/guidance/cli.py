@@ -1,8 +1,11 @@
 """``parafoil-guidance``: the terminal guidance generator as a command-line tool.
 
 * ``parafoil-guidance solve [FILE|-]`` reads JSON Lines problems and writes one JSON Lines result
-  per problem, in order. A bad line gives ``{"id", "error"}`` naming the field; the tool goes on
-  and exits 2 at the end.
+  per problem, in order. A bad line (not UTF-8, not JSON, longer than ``MAX_LINE_BYTES``, a
+  field missing, mistyped or outside its physical range) gives ``{"id", "line", "error"}``
+  naming the field and the value; the tool goes on, says on stderr how many lines it refused
+  and exits 2 at the end (1 if the solver itself failed on a line: a bug, reported the same
+  way). The ranges (``MAX_*`` below) bound the work one line can ask for.
 * ``parafoil-guidance sweep`` varies one boundary condition (thesis Figs. 4-4, 4-10, 4-11), draws
   the plans coloured by class and the max heading rate, missing time and final heading rate
   against the swept value (Figs. 4-12 to 4-14) to a PNG.
@@ -18,8 +21,9 @@ import argparse
 import dataclasses
 import json
 import math
+import os
 import sys
-from typing import Any, Sequence, TextIO
+from typing import Any, BinaryIO, Iterator, Sequence, TextIO
 
 import numpy as np
 
@@ -29,9 +33,40 @@ from .plan import Plan
 from .problem import (MODES, CircleZone, GuidanceProblem, PolygonZone, StartState, TargetState,
                       WindTable)
 from .solver import solve
+from links.wind_table import MAX_ALTITUDE_M as WIND_MAX_ALTITUDE_M, MAX_LAYERS, MAX_WIND_SPEED_MPS, MIN_ALTITUDE_M
 
 #: Table 7 of the thesis (percent): optimal, sub-optimal, not acceptable.
 THESIS_TABLE7 = {"spo": (43.16, 15.71, 41.13), "tpo": (85.35, 9.38, 5.27)}
+
+# Physical ranges of a problem line: beyond them no parafoil flies, and the solver's work
+# (path samples grow with the maneuver time) stays well under a second a line.
+MAX_LINE_BYTES = 1 << 20
+"""Longest problem line (bytes)."""
+MAX_MANEUVER_TIME_S = 3600.0
+"""Longest maneuver time, given or altitude / sink rate (s): an hour of descent."""
+MAX_DISTANCE_M = 100_000.0
+"""Largest |north_m|, |east_m| of a start, target or no-fly zone, and largest zone radius (m)."""
+MAX_HEADING_DEG = 360.0
+"""Headings lie within +- this (deg)."""
+MAX_HEADING_RATE_DEG_S = 90.0
+"""Largest |start heading rate| (deg/s); a parafoil turns at under 10 deg/s."""
+MAX_AIRSPEED_MPS = 100.0
+"""Largest airspeed (m/s)."""
+MAX_SINK_RATE_MPS = 50.0
+"""Largest sink rate (m/s)."""
+MAX_ALTITUDE_M = WIND_MAX_ALTITUDE_M
+"""Largest altitude above the landing point (m), the uplinked wind table's ceiling."""
+MAX_ZONES = 100
+"""Most no-fly zones in one problem."""
+MAX_POLYGON_VERTICES = 1000
+"""Most vertices of one no-fly polygon."""
+MIN_STEP_S = 0.04
+"""Finest path sample step in the output (s): one 25 Hz frame."""
+MAX_PATH_ROWS = 100_000
+"""Most rows of an output path; a longer path (a backup or fallback longer than T_m) is written
+at a coarser step, given as ``step_s`` in the result."""
+MAX_SWEEP_STEPS = 2000
+"""Most values one sweep solves."""
 
 
 class ProblemError(ValueError):
@@ -43,7 +78,8 @@ class ProblemError(ValueError):
 
 
 def _number(obj: dict, key: str, where: str, *, required: bool = True, default: float | None = None,
-            positive: bool = False) -> float | None:
+            positive: bool = False, limit: float | None = None, unit: str = "") -> float | None:
+    """``obj[key]`` as a finite float; ``positive``: > 0; ``limit``: |value| <= limit (in ``unit``)."""
     name = f"{where}{key}"
     if key not in obj:
         if required:
@@ -52,11 +88,17 @@ def _number(obj: dict, key: str, where: str, *, required: bool = True, default: 
     value = obj[key]
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ProblemError(f"{name}: must be a number, got {type(value).__name__}")
-    value = float(value)
+    try:
+        value = float(value)
+    except OverflowError:  # a JSON integer of hundreds of digits
+        raise ProblemError(f"{name}: must be finite, got an integer of {value.bit_length()} bits") from None
     if not math.isfinite(value):
         raise ProblemError(f"{name}: must be finite")
     if positive and value <= 0.0:
         raise ProblemError(f"{name}: must be positive")
+    if limit is not None and abs(value) > limit:
+        bound = f"at most {limit:g} {unit}" if positive else f"within +-{limit:g} {unit}"
+        raise ProblemError(f"{name}: {value!r} {unit} is out of range (must be {bound})")
     return value
 
 
@@ -86,21 +128,31 @@ def parse_problem(obj: Any) -> GuidanceProblem:
     unknown = sorted(set(obj) - _TOP)
     if unknown:
         raise ProblemError(f"{unknown[0]}: unknown field")
+    dist = {"limit": MAX_DISTANCE_M, "unit": "m"}
+    heading = {"limit": MAX_HEADING_DEG, "unit": "deg"}
     s = _object(obj, "start", {"north_m", "east_m", "heading_deg", "heading_rate_deg_s"})
-    start = StartState(_number(s, "north_m", "start."), _number(s, "east_m", "start."),
-                       _number(s, "heading_deg", "start.") * DEG,
-                       _number(s, "heading_rate_deg_s", "start.", required=False, default=0.0) * DEG)
+    start = StartState(_number(s, "north_m", "start.", **dist), _number(s, "east_m", "start.", **dist),
+                       _number(s, "heading_deg", "start.", **heading) * DEG,
+                       _number(s, "heading_rate_deg_s", "start.", required=False, default=0.0,
+                               limit=MAX_HEADING_RATE_DEG_S, unit="deg/s") * DEG)
     t = _object(obj, "target", {"north_m", "east_m", "heading_deg"})
-    target = TargetState(_number(t, "north_m", "target."), _number(t, "east_m", "target."),
-                         _number(t, "heading_deg", "target.") * DEG)
-    airspeed = _number(obj, "airspeed_mps", "", positive=True)
-    t_m = _number(obj, "maneuver_time_s", "", required=False, positive=True)
-    altitude = _number(obj, "altitude_m", "", required=False, positive=True)
-    sink = _number(obj, "sink_rate_mps", "", required=False, positive=True)
+    target = TargetState(_number(t, "north_m", "target.", **dist), _number(t, "east_m", "target.", **dist),
+                         _number(t, "heading_deg", "target.", **heading) * DEG)
+    airspeed = _number(obj, "airspeed_mps", "", positive=True, limit=MAX_AIRSPEED_MPS, unit="m/s")
+    t_m = _number(obj, "maneuver_time_s", "", required=False, positive=True, limit=MAX_MANEUVER_TIME_S, unit="s")
+    altitude = _number(obj, "altitude_m", "", required=False, positive=True, limit=MAX_ALTITUDE_M, unit="m")
+    sink = _number(obj, "sink_rate_mps", "", required=False, positive=True, limit=MAX_SINK_RATE_MPS, unit="m/s")
     if t_m is None and (altitude is None or sink is None):
         missing = "maneuver_time_s" if altitude is None and sink is None else (
             "sink_rate_mps" if sink is None else "altitude_m")
         raise ProblemError(f"{missing}: missing (give maneuver_time_s, or altitude_m and sink_rate_mps)")
+    straight_s = math.hypot(target.north_m - start.north_m, target.east_m - start.east_m) / airspeed
+    if straight_s > MAX_MANEUVER_TIME_S:
+        raise ProblemError(f"airspeed_mps: the target is {straight_s * airspeed:.0f} m from the start, {straight_s:.0f} s "
+                           f"of flight at {airspeed:g} m/s; at most {MAX_MANEUVER_TIME_S:g} s (the longest maneuver)")
+    if t_m is None and altitude / sink > MAX_MANEUVER_TIME_S:
+        raise ProblemError(f"altitude_m / sink_rate_mps: {altitude:g} m / {sink:g} m/s = {altitude / sink:.0f} s "
+                           f"of maneuver, at most {MAX_MANEUVER_TIME_S:g} s")
     wind = None
     if "wind" in obj:
         w = _object(obj, "wind", {"table"})
@@ -109,13 +161,20 @@ def parse_problem(obj: Any) -> GuidanceProblem:
             raise ProblemError("wind.table: missing")
         if not isinstance(table, list) or not table:
             raise ProblemError("wind.table: must be a non-empty list of [altitude_m, north_mps, east_mps]")
+        if len(table) > MAX_LAYERS:
+            raise ProblemError(f"wind.table: {len(table)} rows, at most {MAX_LAYERS}")
         rows = []
         for i, row in enumerate(table):
-            if (not isinstance(row, list) or len(row) != 3
-                    or any(isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x)
-                           for x in row)):
+            if not isinstance(row, list) or len(row) != 3:
                 raise ProblemError(f"wind.table[{i}]: must be [altitude_m, north_mps, east_mps], finite numbers")
-            rows.append(row)
+            cells = dict(zip(("altitude_m", "north_mps", "east_mps"), row))
+            where = f"wind.table[{i}]."
+            rows.append([_number(cells, "altitude_m", where),
+                         _number(cells, "north_mps", where, limit=MAX_WIND_SPEED_MPS, unit="m/s"),
+                         _number(cells, "east_mps", where, limit=MAX_WIND_SPEED_MPS, unit="m/s")])
+            if not MIN_ALTITUDE_M <= rows[-1][0] <= WIND_MAX_ALTITUDE_M:
+                raise ProblemError(f"{where}altitude_m: {rows[-1][0]!r} m is out of range "
+                                   f"(must be within [{MIN_ALTITUDE_M:g}, {WIND_MAX_ALTITUDE_M:g}] m)")
         arr = np.array(rows, dtype=float)
         if np.any(np.diff(arr[:, 0]) <= 0.0):
             raise ProblemError("wind.table: altitudes must be strictly increasing")
@@ -126,6 +185,8 @@ def parse_problem(obj: Any) -> GuidanceProblem:
     if "no_fly_zones" in obj:
         if not isinstance(obj["no_fly_zones"], list):
             raise ProblemError("no_fly_zones: must be a list")
+        if len(obj["no_fly_zones"]) > MAX_ZONES:
+            raise ProblemError(f"no_fly_zones: {len(obj['no_fly_zones'])} zones, at most {MAX_ZONES}")
         for i, z in enumerate(obj["no_fly_zones"]):
             where = f"no_fly_zones[{i}]"
             if not isinstance(z, dict) or len(z) != 1 or not ({"polygon", "circle"} & set(z)):
@@ -137,12 +198,17 @@ def parse_problem(obj: Any) -> GuidanceProblem:
                                or any(isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x)
                                       for x in v) for v in verts)):
                     raise ProblemError(f"{where}.polygon: must be at least three [north_m, east_m] pairs")
-                zones.append(PolygonZone(tuple((float(v[0]), float(v[1])) for v in verts)))
+                if len(verts) > MAX_POLYGON_VERTICES:
+                    raise ProblemError(f"{where}.polygon: {len(verts)} vertices, at most {MAX_POLYGON_VERTICES}")
+                zones.append(PolygonZone(tuple(
+                    (_number({"north_m": v[0]}, "north_m", f"{where}.polygon[{k}].", **dist),
+                     _number({"east_m": v[1]}, "east_m", f"{where}.polygon[{k}].", **dist))
+                    for k, v in enumerate(verts))))
             else:
                 c = _object(z, "circle", {"north_m", "east_m", "radius_m"}, f"{where}.")
-                zones.append(CircleZone(_number(c, "north_m", f"{where}.circle."),
-                                        _number(c, "east_m", f"{where}.circle."),
-                                        _number(c, "radius_m", f"{where}.circle.", positive=True)))
+                zones.append(CircleZone(_number(c, "north_m", f"{where}.circle.", **dist),
+                                        _number(c, "east_m", f"{where}.circle.", **dist),
+                                        _number(c, "radius_m", f"{where}.circle.", positive=True, **dist)))
     mode = obj.get("mode", "auto") if "mode" in obj else "auto"
     if not isinstance(mode, str) or mode not in MODES:
         raise ProblemError(f"mode: must be one of {', '.join(MODES)}")
@@ -168,7 +234,9 @@ def _json_params(plan: Plan) -> dict:
 
 def result_record(problem_id: Any, plan: Plan, step_s: float = 1.0) -> dict:
     """The JSON result of one solved problem: ``path`` in the wind-fixed frame, rows
-    ``[t_s, north_m, east_m]``; with a wind table also ``path_ground`` over the ground."""
+    ``[t_s, north_m, east_m]``; with a wind table also ``path_ground`` over the ground. At most
+    MAX_PATH_ROWS rows: a longer path is sampled more coarsely (``step_s`` says how)."""
+    step_s = max(step_s, plan.path_time_s / MAX_PATH_ROWS)
     path = plan.path_samples(step_s, "wf")
     out = {
         "id": problem_id,
@@ -181,6 +249,7 @@ def result_record(problem_id: Any, plan: Plan, step_s: float = 1.0) -> dict:
         "path_time_s": plan.path_time_s,
         "params": _json_params(plan),
         "drift_ne_m": list(plan.drift_ne_m),
+        "step_s": step_s,
         "path": [[round(float(t), 4), round(float(n), 4), round(float(e), 4)] for t, n, e in path],
     }
     if plan.drift_ne_m != (0.0, 0.0):
@@ -190,29 +259,74 @@ def result_record(problem_id: Any, plan: Plan, step_s: float = 1.0) -> dict:
     return out
 
 
-def _solve_stream(lines: TextIO, out: TextIO, params: GuidanceParams, step_s: float) -> int:
-    bad = 0
-    for raw in lines:
-        if not raw.strip():
+def _lines(stream: BinaryIO) -> Iterator[tuple[int, bytes | None]]:
+    """(line number, bytes) of each line; ``None`` for a line longer than MAX_LINE_BYTES (read
+    through in pieces, never held whole)."""
+    number = 0
+    while raw := stream.readline(MAX_LINE_BYTES + 1):
+        number += 1
+        if len(raw) > MAX_LINE_BYTES and not raw.endswith(b"\n"):
+            while (rest := stream.readline(MAX_LINE_BYTES)) and not rest.endswith(b"\n"):
+                pass
+            yield number, None
+        else:
+            yield number, raw
+
+
+def _decode(raw: bytes | None) -> Any:
+    """One line as decoded JSON (ProblemError naming what is wrong with the line)."""
+    if raw is None:
+        raise ProblemError(f"line: longer than {MAX_LINE_BYTES} bytes")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ProblemError(f"line: not UTF-8 text (byte 0x{raw[exc.start]:02x} at column {exc.start + 1})") from None
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        where = f"line {exc.lineno} column {exc.colno}" if exc.lineno > 1 else f"column {exc.colno}"
+        raise ProblemError(f"line: not JSON ({exc.msg} at {where})") from exc
+    except RecursionError:
+        raise ProblemError("line: not JSON (nested too deep)") from None
+    except ValueError as exc:  # an integer of more digits than Python converts (sys.get_int_max_str_digits)
+        raise ProblemError(f"line: not usable JSON ({exc})") from None
+
+
+def _solve_stream(lines: BinaryIO, out: TextIO, params: GuidanceParams, step_s: float, source: str = "stdin") -> int:
+    """Solve each problem line of ``lines`` (bytes) in order; 0 if all were good, 2 if any line
+    was refused, 1 if the solver failed on one (a bug); refusals are summed up on stderr."""
+    bad, failed, total, first = 0, 0, 0, ""
+    for number, raw in _lines(lines):
+        if raw is not None and not raw.strip():
             continue
+        total += 1
         problem_id = None
         try:
-            try:
-                obj = json.loads(raw)
-            except json.JSONDecodeError as exc:
-                raise ProblemError(f"line: not JSON ({exc.msg})") from exc
+            obj = _decode(raw)
             if isinstance(obj, dict):
                 problem_id = obj.get("id")
             problem = parse_problem(obj)
         except ProblemError as exc:
             bad += 1
-            out.write(json.dumps({"id": problem_id, "error": str(exc)}) + "\n")
+            first = first or f"line {number}: {str(exc).removeprefix('line: ')}"
+            out.write(json.dumps({"id": problem_id, "line": number, "error": str(exc)}) + "\n")
             out.flush()
             continue
-        plan = solve(problem, params)
-        out.write(json.dumps(result_record(problem_id, plan, step_s)) + "\n")
+        try:
+            record = result_record(problem_id, solve(problem, params), step_s)
+        except Exception as exc:  # noqa: BLE001 - one line's solver failure must not end the batch
+            failed += 1
+            first = first or f"line {number}: solver failed: {type(exc).__name__}: {exc}"
+            out.write(json.dumps({"id": problem_id, "line": number,
+                                  "error": f"solver failed ({type(exc).__name__}: {exc}); please report this line"}) + "\n")
+            out.flush()
+            continue
+        out.write(json.dumps(record) + "\n")
         out.flush()
-    return 2 if bad else 0
+    if bad or failed:
+        print(f"parafoil-guidance solve: {source}: {bad + failed} of {total} problem lines not solved "
+              f"(first: {first})", file=sys.stderr)
+    return 1 if failed else (2 if bad else 0)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -373,14 +487,73 @@ def _load_params(path: str | None) -> GuidanceParams:
         return GuidanceParams.from_mapping(json.load(fh))
 
 
+class InputError(ValueError):
+    """A file or option of the command line cannot be used; the message names it."""
+
+
+def _open_input(path: str, expected: str) -> BinaryIO:
+    """``path`` opened for reading bytes; InputError naming it if it cannot be."""
+    try:
+        return open(path, "rb")
+    except IsADirectoryError:
+        raise InputError(f"{path}: is a directory, expected {expected}") from None
+    except OSError as exc:
+        raise InputError(f"{path}: {exc.strerror}") from None
+
+
+def _read_base(path: str) -> dict:
+    """The sweep's base problem: one JSON object, checked as a problem line is."""
+    with _open_input(path, "a JSON file with one problem") as fh:
+        raw = fh.read(MAX_LINE_BYTES + 1)
+    if len(raw) > MAX_LINE_BYTES:
+        raise InputError(f"{path}: larger than {MAX_LINE_BYTES} bytes, expected one problem")
+    try:
+        base = _decode(raw)
+        parse_problem(base)
+    except ProblemError as exc:
+        raise InputError(f"{path}: {exc}".replace(": line: ", ": ")) from None
+    return base
+
+
+def _check_output(path: str, option: str) -> None:
+    """InputError unless a file can be written at ``path`` (checked before the work, not after)."""
+    folder = os.path.dirname(path) or "."
+    if os.path.isdir(path):
+        raise InputError(f"{option} {path}: is a directory, expected a file name")
+    if not os.path.isdir(folder):
+        raise InputError(f"{option} {path}: folder {folder} does not exist")
+
+
+def _check_sweep(base: dict, field: str, start: float, stop: float, steps: int) -> None:
+    """InputError unless every swept problem is a good one (the ranges are intervals: both ends)."""
+    if not 1 <= steps <= MAX_SWEEP_STEPS:
+        raise InputError(f"--steps {steps}: must be from 1 to {MAX_SWEEP_STEPS}")
+    section, _, key = field.rpartition(".")
+    for option, value in (("--from", start), ("--to", stop)):
+        obj = json.loads(json.dumps(base))
+        (obj.setdefault(section, {}) if section else obj)[key] = value
+        try:
+            parse_problem(obj)
+        except ProblemError as exc:
+            raise InputError(f"{option} {value:g}: {exc}") from None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """``parafoil-guidance solve|sweep|mc``; returns the exit code (2 if any problem line was bad)."""
+    try:
+        return _main(argv)
+    except InputError as exc:
+        print(f"parafoil-guidance: {exc}", file=sys.stderr)
+        return 2
+
+
+def _main(argv: Sequence[str] | None) -> int:
     parser = argparse.ArgumentParser(prog="parafoil-guidance", description="Parafoil terminal guidance generator (PGUI core)")
     parser.add_argument("--params", help="JSON file of guidance parameters (unknown keys are errors)")
     sub = parser.add_subparsers(dest="command", required=True)
     p_solve = sub.add_parser("solve", help="solve JSON Lines problems")
     p_solve.add_argument("file", nargs="?", default="-", help="JSON Lines file, or - for stdin")
-    p_solve.add_argument("--step-s", type=float, default=1.0, help="path sample step in the output, s (<= 1)")
+    p_solve.add_argument("--step-s", type=float, default=1.0, help=f"path sample step in the output, s ({MIN_STEP_S} to 1)")
     p_mc = sub.add_parser("mc", help="Monte Carlo of section 4.4.3 (Table 7)")
     p_mc.add_argument("--cases", type=int, default=1000)
     p_mc.add_argument("--seed", type=int, default=0)
@@ -392,7 +565,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_sw.add_argument("--vary", default="start.heading_deg", choices=_SWEEP_FIELDS)
     p_sw.add_argument("--from", dest="start", type=float, default=0.0)
     p_sw.add_argument("--to", dest="stop", type=float, default=360.0)
-    p_sw.add_argument("--steps", type=int, default=100)
+    p_sw.add_argument("--steps", type=int, default=100, help=f"number of values, 1 to {MAX_SWEEP_STEPS}")
     p_sw.add_argument("--modes", default="spo,tpo", help="comma-separated modes to compare")
     p_sw.add_argument("--png", default="guidance_sweep.png", help="output figure ('' for none)")
     args = parser.parse_args(argv)
@@ -402,17 +575,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"parafoil-guidance: bad --params: {exc}", file=sys.stderr)
         return 2
     if args.command == "solve":
-        if not 0.0 < args.step_s <= 1.0:
-            print("parafoil-guidance: --step-s must be in (0, 1]", file=sys.stderr)
-            return 2
+        if not MIN_STEP_S <= args.step_s <= 1.0:
+            raise InputError(f"--step-s {args.step_s:g}: must be from {MIN_STEP_S} to 1 s")
         if args.file == "-":
-            return _solve_stream(sys.stdin, sys.stdout, params, args.step_s)
-        with open(args.file, encoding="utf-8") as fh:
-            return _solve_stream(fh, sys.stdout, params, args.step_s)
+            return _solve_stream(sys.stdin.buffer, sys.stdout, params, args.step_s)
+        with _open_input(args.file, "a JSON Lines file") as fh:
+            return _solve_stream(fh, sys.stdout, params, args.step_s, args.file)
     if args.command == "mc":
         if args.cases < 1:
             print("parafoil-guidance: --cases must be positive", file=sys.stderr)
             return 2
+        if args.json:
+            _check_output(args.json, "--json")
         try:
             overrides = json.loads(args.spread)
             if not isinstance(overrides, dict):
@@ -426,16 +600,15 @@ def main(argv: Sequence[str] | None = None) -> int:
                 json.dump(summary, fh, indent=2)
         return 0
     if args.command == "sweep":
-        base = _DEFAULT_BASE
-        if args.base:
-            with open(args.base, encoding="utf-8") as fh:
-                base = json.load(fh)
-            parse_problem(base)
+        base = _read_base(args.base) if args.base else _DEFAULT_BASE
         modes = [m.strip() for m in args.modes.split(",") if m.strip()]
         if not modes or any(m not in MODES for m in modes):
             print(f"parafoil-guidance: --modes must be from {', '.join(MODES)}", file=sys.stderr)
             return 2
-        run_sweep(base, args.vary, np.linspace(args.start, args.stop, max(args.steps, 1)), modes, params,
+        _check_sweep(base, args.vary, args.start, args.stop, args.steps)
+        if args.png:
+            _check_output(args.png, "--png")
+        run_sweep(base, args.vary, np.linspace(args.start, args.stop, args.steps), modes, params,
                   args.png or None, sys.stdout)
         return 0
     return 2  # pragma: no cover
