@@ -322,12 +322,11 @@ class FlightSoftware:
 
     # ------------------------------------------------------------------ loops
 
-    def read_sensors(self) -> list:
-        """Every queued sensor datagram, parsed one by one (a bad one cannot eat the next)."""
-        messages = []
-        while (batch := recv_datagram(self.sensors)) is not None:
-            messages.extend(batch)
-        return messages
+    def read_sensors(self):
+        """The messages of every queued sensor datagram, datagram by datagram (a bad one cannot
+        eat the next), as they are read: a frame's batch runs its frame before the next read."""
+        while (batch := recv_datagram(self.sensors, bookkeeping=False)) is not None:
+            yield from batch
 
     def loop_lockstep(self) -> None:
         fds = [self.sensors.port, self.ground.port]

@@ -111,15 +111,17 @@ def parse_datagram(mav, data: bytes) -> list:
     return messages
 
 
-def recv_datagram(conn: mavutil.mavfile) -> list | None:
-    """The messages of the next queued UDP datagram of ``conn`` (:func:`parse_datagram`), with the
-    link's bookkeeping (``post_message``); None when no datagram is queued."""
+def recv_datagram(conn: mavutil.mavfile, bookkeeping: bool = True) -> list | None:
+    """The messages of the next queued UDP datagram of ``conn`` (:func:`parse_datagram`); None when
+    no datagram is queued. ``bookkeeping``: pymavlink's per-link records (``post_message``: last
+    message of each type, sequence losses), which a link that only feeds the intake can skip."""
     data = conn.recv()
     if not data:
         return None
     messages = parse_datagram(conn.mav, data)
-    for msg in messages:
-        conn.post_message(msg)
+    if bookkeeping:
+        for msg in messages:
+            conn.post_message(msg)
     return messages
 
 
