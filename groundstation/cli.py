@@ -228,6 +228,8 @@ def build_parser() -> argparse.ArgumentParser:
     lp.add_argument("--sensor-port", type=int, help="UDP port of the flight software's sensor link on 127.0.0.1 "
                     "(default: a free port); for tests that inject packets as a hostile peer would")
     lp.add_argument("--hub-port", type=int, help="TCP port of the CAN hub on 127.0.0.1 (default: a free port)")
+    lp.add_argument("--cpus", help="pin the hub, flight software and simulator to these CPUs (comma list) or 'all' "
+                    "for no pinning (default: lockstep on the last CPU, real time not pinned)")
     lp.add_argument("--timeout", type=float, default=900.0, help="give up after this many wall seconds (default %(default)s)")
     lp.add_argument("--quiet", action="store_true", help="no progress lines")
     lp.add_argument("--keep-logs", metavar="DIR", help="copy the processes' logs into this folder at the end, "

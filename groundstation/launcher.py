@@ -61,25 +61,55 @@ def free_port(kind: int = socket.SOCK_DGRAM) -> int:
 @dataclass
 class Processes:
     procs: dict[str, subprocess.Popen] = field(default_factory=dict)
+    cpus: set[int] | None = None
+    """CPUs the processes are pinned to (None: wherever the OS puts them)."""
 
     def start(self, name: str, argv: list[str], log_dir: Path) -> subprocess.Popen:
         log = open(log_dir / f"{name}.log", "w")
         env = dict(os.environ, PYTHONUNBUFFERED="1", RERUN_ANALYTICS="false")
         proc = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=env)
         self.procs[name] = proc
+        if self.cpus:
+            try:
+                os.sched_setaffinity(proc.pid, self.cpus)
+            except OSError:  # it may already have exited; start-up failures are reported by the caller
+                pass
         return proc
 
     def stop_all(self) -> None:
-        for name, proc in reversed(list(self.procs.items())):
+        """Stop the processes in reverse start order, each before the next (the simulator and
+        the flight software let go of the CAN hub before the hub stops)."""
+        deadline = time.monotonic() + STOP_GRACE_S
+        for proc in reversed(list(self.procs.values())):
             if proc.poll() is None:
                 proc.send_signal(signal.SIGTERM)
-        deadline = time.monotonic() + STOP_GRACE_S
-        for proc in self.procs.values():
             try:
                 proc.wait(timeout=max(0.1, deadline - time.monotonic()))
             except subprocess.TimeoutExpired:
                 proc.kill()
                 proc.wait()
+
+
+def lockstep_cpus(spec: str | None, realtime: bool) -> set[int] | None:
+    """CPUs for the three processes: ``spec`` is a comma list or ``all``; by default a lockstep
+    flight runs on the last CPU and a real-time one is not pinned.
+
+    Lockstep is a strict relay (simulator, flight software, CAN hub, simulator: one computes
+    at a time), so one CPU is enough, and on it each hand-over is a context switch instead of
+    a wake-up on another CPU: measured on the 2-core machine, 42-45 sim s per wall s unpinned
+    against 52-54 pinned (tests/benchmarks/test_bench_lockstep.py)."""
+    if spec == "all" or (spec is None and realtime):
+        return None
+    allowed = os.sched_getaffinity(0)
+    if spec is None:
+        return {max(allowed)}
+    try:
+        cpus = {int(part) for part in spec.split(",")}
+    except ValueError:
+        raise LaunchError(f"--cpus {spec!r}: expected a comma list of CPU numbers or 'all'") from None
+    if not cpus <= allowed:
+        raise LaunchError(f"--cpus {spec!r}: this process may use CPUs {sorted(allowed)} only")
+    return cpus
 
 
 def wait_for_tcp(port: int, timeout_s: float, proc: subprocess.Popen, what: str) -> None:
@@ -141,10 +171,11 @@ def launch(args: argparse.Namespace) -> int:
     try:
         scn = scenario_mod.load(args.scenario)
         check_inputs(args)
-    except (scenario_mod.ScenarioError, RecordingError, LinkError) as exc:
+        cpus = lockstep_cpus(args.cpus, args.realtime)
+    except (scenario_mod.ScenarioError, RecordingError, LinkError, LaunchError) as exc:
         print(f"parafoil-gcs launch: {exc}", file=sys.stderr)
         return 2
-    procs = Processes()
+    procs = Processes(cpus=cpus)
     with tempfile.TemporaryDirectory(prefix="parafoil-launch-") as tmp:
         work = Path(tmp)
         try:
