@@ -198,7 +198,7 @@ class FlightSoftware:
         self.last_lines, self.last_tag = lines, tag
 
     def run_frame(self, frame_index: int, t_s: float, tag: int, deadline_s: float | None = None) -> None:
-        started = time.perf_counter()
+        started, cpu_started = time.perf_counter(), time.thread_time()
         latest = self.intake.latest
         inputs = FrameInputs(t_s, latest.gps, latest.imu, latest.radalt, self.landing_point, self.wind_table)
         out, _ = self.pgnc.step(frame_index, inputs)
@@ -223,11 +223,13 @@ class FlightSoftware:
         self.last_frame_t_s = t_s
         self.frames_run += 1
         elapsed_ms = (time.perf_counter() - started) * 1e3
+        cpu_ms = (time.thread_time() - cpu_started) * 1e3
         missed = deadline_s is not None and time.monotonic() > deadline_s
         if missed:
             print(f"[fsw] frame {frame_index} missed its deadline by {(time.monotonic() - deadline_s) * 1e3:.1f} ms"
-                  f" (ran {elapsed_ms:.1f} ms)", flush=True)
-        self.pgnc.executive.record_frame(elapsed_ms, missed_deadline=missed)
+                  f" (ran {elapsed_ms:.1f} ms, {cpu_ms:.1f} ms of it on the CPU; monotonic {time.monotonic():.3f} s)",
+                  flush=True)
+        self.pgnc.executive.record_frame(elapsed_ms, missed_deadline=missed, cpu_ms=cpu_ms)
 
     def report_faults(self) -> None:
         """STATUSTEXT for each task with a new core fault (at most one per task per second)."""
@@ -285,7 +287,7 @@ class FlightSoftware:
         self.ground.mav.parafoil_integrity_send(
             int(t_s * 1e6), *(intake.check.refused[r] for r in REFUSAL_REASONS), intake.bad_datagrams,
             intake.duplicate_samples, ex.faults, stats.late_start, stats.over_budget,
-            ex.books["pgui"].slot_misses)
+            ex.books["pgui"].slot_misses, stats.cpu_p99_ms, stats.cpu_max_ms)
 
     def send_books(self) -> None:
         """Status, integrity and every task's timing: the flight's final books for the ground."""

@@ -149,11 +149,16 @@ class FrameStats:
     max_ms: float
     late_start: int = 0
     over_budget: int = 0
+    cpu_p99_ms: float = 0.0
+    """99th percentile of the frame thread's CPU time per frame: a frame whose wall time is far
+    above its CPU time was waiting (descheduled by the host or another process, or the GIL)."""
+    cpu_max_ms: float = 0.0
 
     def as_dict(self) -> dict[str, float]:
         return {"count": self.count, "overruns": self.overruns, "late_start": self.late_start,
                 "over_budget": self.over_budget, "p50_ms": round(self.p50_ms, 4), "p99_ms": round(self.p99_ms, 4),
-                "max_ms": round(self.max_ms, 4)}
+                "max_ms": round(self.max_ms, 4), "cpu_p99_ms": round(self.cpu_p99_ms, 4),
+                "cpu_max_ms": round(self.cpu_max_ms, 4)}
 
 
 # ---------------------------------------------------------------------------------------------- runners
@@ -272,6 +277,7 @@ class Executive:
     """Lockstep: the uptake waits for the beside task's result (bit-exact flights). Real time: False."""
     books: dict[str, TaskBooks] = field(default_factory=dict)
     frame: TimingBook = field(init=False)
+    frame_cpu: TimingBook = field(init=False)
     late_start: int = 0
     _pending: dict[str, Handle | None] = field(default_factory=dict)
 
@@ -281,6 +287,7 @@ class Executive:
             raise ValueError(f"task table names tasks without a function: {missing}")
         self.books = {t.name: TaskBooks(t, TimingBook(t.budget_ms)) for t in self.tasks}
         self.frame = TimingBook(self.frame_budget_ms)
+        self.frame_cpu = TimingBook(self.frame_budget_ms)
         self._pending = {t.name: None for t in self.tasks if t.beside}
 
     def _fault(self, task: TaskSpec, error: BaseException) -> None:
@@ -341,10 +348,13 @@ class Executive:
                 except Exception:  # noqa: BLE001 - counted if it is ever taken up; nothing to adopt now
                     pass
 
-    def record_frame(self, elapsed_ms: float, missed_deadline: bool = False) -> None:
-        """Book a whole frame (cores plus I/O). A frame over the frame budget is ``over_budget``
-        (our code); one that missed its deadline within budget started late (the host)."""
+    def record_frame(self, elapsed_ms: float, missed_deadline: bool = False, cpu_ms: float | None = None) -> None:
+        """Book a whole frame (cores plus I/O; ``cpu_ms`` the frame thread's CPU time). A frame
+        over the frame budget is ``over_budget`` (our code); one that missed its deadline within
+        budget started late (the host)."""
         over = self.frame.add(elapsed_ms)
+        if cpu_ms is not None:
+            self.frame_cpu.add(cpu_ms)
         if missed_deadline and not over:
             self.late_start += 1
 
@@ -356,7 +366,8 @@ class Executive:
         """Whole-flight frame statistics from the histogram: cheap enough for every telemetry frame."""
         f = self.frame
         return FrameStats(f.count, f.over_budget + self.late_start, f.percentile_ms(0.5), f.percentile_ms(0.99),
-                          f.max_ms, self.late_start, f.over_budget)
+                          f.max_ms, self.late_start, f.over_budget, self.frame_cpu.percentile_ms(0.99),
+                          self.frame_cpu.max_ms)
 
     def report(self) -> dict[str, Any]:
         """Timing books of the frame and of every task (the summary's ``frames`` and ``tasks``)."""

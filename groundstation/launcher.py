@@ -306,6 +306,8 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
         "frames": {"count": status.frame_count, "overruns": status.overruns,
                    "late_start": integrity.frames_late_start if integrity else None,
                    "over_budget": integrity.frames_over_budget if integrity else None,
+                   "cpu_p99_ms": round(integrity.frame_cpu_p99_ms, 4) if integrity else None,
+                   "cpu_max_ms": round(integrity.frame_cpu_max_ms, 4) if integrity else None,
                    "p50_ms": round(status.frame_p50_ms, 4), "p99_ms": round(status.frame_p99_ms, 4),
                    "max_ms": round(status.frame_max_ms, 4)},
         "tasks": {name: task_summary(t) for name, t in books.timing.items()},

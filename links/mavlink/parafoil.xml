@@ -147,6 +147,8 @@
       <field type="uint32_t" name="frames_late_start">Frames that missed their deadline within budget: they started late (the host).</field>
       <field type="uint32_t" name="frames_over_budget">Frames whose execution exceeded the frame budget (the flight software).</field>
       <field type="uint32_t" name="guidance_slot_misses">Guidance cycles not ready at their slot.</field>
+      <field type="float" name="frame_cpu_p99_ms" units="ms">99th percentile of the frame thread's CPU time per frame (wall time far above it: the frame was waiting, not computing).</field>
+      <field type="float" name="frame_cpu_max_ms" units="ms">Largest CPU time of the frame thread in one frame.</field>
     </message>
     <message id="52109" name="PARAFOIL_TOUCHDOWN">
       <description>Simulator to ground: the ground crossing, interpolated between the last two frames (sent a few times on the truth link when the vehicle lands).</description>

@@ -43,6 +43,7 @@ def test_bare_loop_wakeup_lateness():
 
 
 @pytest.mark.benchmark
+@pytest.mark.timeout(900)  # the default flight takes 5.5 minutes in real time
 @pytest.mark.parametrize("scenario", ["short", "default"])
 def test_realtime_flight_frame_and_task_figures(tmp_path, scenario):
     result = run(gcs("launch", "--scenario", scenario, "--realtime", "--quiet", "--summary", str(tmp_path / "s.json")),

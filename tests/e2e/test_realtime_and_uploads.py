@@ -97,6 +97,7 @@ def test_realtime_holds_the_frame_with_zero_overruns(realtime_flight):
 
 
 @pytest.mark.slow  # a full default flight in real time takes 5.5 minutes
+@pytest.mark.timeout(900)
 def test_the_default_flight_in_real_time_holds_the_frame(tmp_path):
     result = run(gcs("launch", "--realtime", "--summary", str(tmp_path / "summary.json"), "--quiet"), tmp_path,
                  timeout=900)
