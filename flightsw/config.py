@@ -25,6 +25,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
 
+from links.textfile import TextFileError, read_text
+
 
 class ConfigError(ValueError):
     """A configuration key is unknown, mistyped or out of range (the message names it)."""
@@ -175,16 +177,9 @@ class GncConfig:
         ConfigError naming the file (and the key) if it cannot be read or is refused."""
         path = Path(path)
         try:
-            raw = path.read_bytes()
-        except IsADirectoryError:
-            raise ConfigError(f"{path}: is a directory, expected a TOML file") from None
-        except OSError as exc:
-            raise ConfigError(f"{path}: {exc.strerror}") from None
-        try:
-            text = raw.decode("utf-8")
-        except UnicodeDecodeError as exc:
-            line = raw[:exc.start].count(b"\n") + 1
-            raise ConfigError(f"{path}:{line}: not UTF-8 text (byte 0x{raw[exc.start]:02x}), expected a TOML file") from None
+            text = read_text(path, "a TOML file")
+        except TextFileError as exc:
+            raise ConfigError(str(exc)) from None
         try:
             values = tomllib.loads(text)
         except ValueError as exc:  # TOMLDecodeError, or an integer too long to convert

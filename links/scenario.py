@@ -58,6 +58,7 @@ from pathlib import Path
 from typing import Any
 
 from links.messages import LandingPoint
+from links.textfile import TextFileError, read_text
 from links.wind_table import WindLayer, WindTableError, check_version, validate_layers
 
 SCENARIO_DIR = Path(__file__).resolve().parents[1] / "groundstation" / "scenarios"
@@ -201,17 +202,9 @@ def _check_keys(path: Path, where: str, table: dict, schema: dict, optional: set
 def load(name_or_path: str) -> Scenario:
     path = resolve(name_or_path)
     try:
-        raw = path.read_bytes()
-    except IsADirectoryError:
-        raise ScenarioError(f"{path}: is a directory, expected a scenario TOML file") from None
-    except OSError as exc:
-        raise ScenarioError(f"{path}: {exc.strerror}") from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        line = raw[:exc.start].count(b"\n") + 1
-        raise ScenarioError(f"{path}:{line}: not UTF-8 text (byte 0x{raw[exc.start]:02x}), "
-                            "expected a scenario TOML file") from None
+        text = read_text(path, "a scenario TOML file")
+    except TextFileError as exc:
+        raise ScenarioError(str(exc)) from None
     try:
         data = tomllib.loads(text)
     except ValueError as exc:  # TOMLDecodeError, or an integer too long to convert

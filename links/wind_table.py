@@ -18,6 +18,8 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from links.textfile import TextFileError, read_text
+
 CSV_HEADER = ("altitude_m", "wind_north_mps", "wind_east_mps")
 MAX_LAYERS = 200
 MAX_WIND_SPEED_MPS = 60.0
@@ -115,22 +117,10 @@ def parse_csv(path: Path | str) -> list[WindLayer]:
     """Read and validate a wind-table CSV; WindTableError names ``file:line`` of the problem."""
     path = Path(path)
     try:
-        with open(path, "rb") as fh:
-            raw = fh.read(MAX_CSV_BYTES + 1)
-    except IsADirectoryError:
-        raise WindTableError(f"{path}: is a directory, expected a CSV file") from None
-    except OSError as exc:
-        raise WindTableError(f"{path}: {exc.strerror}") from None
-    if len(raw) > MAX_CSV_BYTES:
-        raise WindTableError(f"{path}: larger than {MAX_CSV_BYTES} bytes; a table has at most {MAX_LAYERS} layers")
-    try:
-        text = raw.decode("utf-8-sig")  # a spreadsheet's byte-order mark is not part of the header
-    except UnicodeDecodeError as exc:
-        line = raw[:exc.start].count(b"\n") + 1
-        raise WindTableError(f"{path}:{line}: not UTF-8 text (byte 0x{raw[exc.start]:02x}), expected a CSV file") from None
-    if "\0" in text:
-        line = text[:text.index("\0")].count("\n") + 1
-        raise WindTableError(f"{path}:{line}: NUL byte, expected a CSV text file")
+        # utf-8-sig: a spreadsheet's byte-order mark is not part of the header
+        text = read_text(path, f"a CSV file (at most {MAX_LAYERS} layers)", MAX_CSV_BYTES, "utf-8-sig")
+    except TextFileError as exc:
+        raise WindTableError(str(exc)) from None
     try:
         rows = list(csv.reader(text.splitlines()))
     except csv.Error as exc:

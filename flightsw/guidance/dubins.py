@@ -169,6 +169,22 @@ def _advance(n0: float, e0: float, h0: float, kind: str, s: float, radius: float
             h)
 
 
+def _normalised(start_ne_m, start_heading_rad, end_ne_m, end_heading_rad, radius_m):
+    """The Dubins problem in its normal form: headings ``alpha``, ``beta`` relative to the chord
+    (rad, [0, 2 pi)), chord length ``d`` in radii, broadcast together; and the radius (m)."""
+    p0 = np.asarray(start_ne_m, dtype=float)
+    p1 = np.asarray(end_ne_m, dtype=float)
+    r = np.asarray(radius_m, dtype=float)
+    dn = p1[..., 0] - p0[..., 0]
+    de = p1[..., 1] - p0[..., 1]
+    dist = np.hypot(dn, de)
+    theta = np.where(dist > 0.0, _mod2pi(np.arctan2(de, dn)), 0.0)
+    alpha = _mod2pi(np.asarray(start_heading_rad, dtype=float) - theta)
+    beta = _mod2pi(np.asarray(end_heading_rad, dtype=float) - theta)
+    alpha, beta, d = np.broadcast_arrays(alpha, beta, dist / r)
+    return alpha, beta, d, r
+
+
 def word_lengths(start_ne_m, start_heading_rad, end_ne_m, end_heading_rad, radius_m):
     """Normalised segment lengths of all six Dubins words, vectorised.
 
@@ -177,17 +193,7 @@ def word_lengths(start_ne_m, start_heading_rad, end_ne_m, end_heading_rad, radiu
     ``(..., 6)`` in units of the radius (multiply by ``radius_m`` for metres), NaN where a word
     does not exist, in the order of :data:`WORDS`.
     """
-    p0 = np.asarray(start_ne_m, dtype=float)
-    p1 = np.asarray(end_ne_m, dtype=float)
-    r = np.asarray(radius_m, dtype=float)
-    dn = p1[..., 0] - p0[..., 0]
-    de = p1[..., 1] - p0[..., 1]
-    dist = np.hypot(dn, de)
-    d = dist / r
-    theta = np.where(dist > 0.0, _mod2pi(np.arctan2(de, dn)), 0.0)
-    alpha = _mod2pi(np.asarray(start_heading_rad, dtype=float) - theta)
-    beta = _mod2pi(np.asarray(end_heading_rad, dtype=float) - theta)
-    alpha, beta, d = np.broadcast_arrays(alpha, beta, d)
+    alpha, beta, d, _ = _normalised(start_ne_m, start_heading_rad, end_ne_m, end_heading_rad, radius_m)
     sa, sb, ca, cb = np.sin(alpha), np.sin(beta), np.cos(alpha), np.cos(beta)
     c_ab = np.cos(alpha - beta)
     nan = np.full(d.shape, np.nan)
@@ -363,16 +369,7 @@ def _shortest_normalised(alpha: np.ndarray, beta: np.ndarray, d: np.ndarray) -> 
 def shortest_length_m(start_ne_m, start_heading_rad, end_ne_m, end_heading_rad, radius_m) -> np.ndarray:
     """Length (m) of the Dubins shortest path, vectorised over broadcast inputs (see
     :func:`word_lengths`; the same value bit for bit, computed without the per-word arrays)."""
-    p0 = np.asarray(start_ne_m, dtype=float)
-    p1 = np.asarray(end_ne_m, dtype=float)
-    r = np.asarray(radius_m, dtype=float)
-    dn = p1[..., 0] - p0[..., 0]
-    de = p1[..., 1] - p0[..., 1]
-    dist = np.hypot(dn, de)
-    theta = np.where(dist > 0.0, _mod2pi(np.arctan2(de, dn)), 0.0)
-    alpha = _mod2pi(np.asarray(start_heading_rad, dtype=float) - theta)
-    beta = _mod2pi(np.asarray(end_heading_rad, dtype=float) - theta)
-    alpha, beta, d = np.broadcast_arrays(alpha, beta, dist / r)
+    alpha, beta, d, r = _normalised(start_ne_m, start_heading_rad, end_ne_m, end_heading_rad, radius_m)
     return _shortest_normalised(alpha, beta, d) * r
 
 

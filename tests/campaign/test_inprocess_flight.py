@@ -11,6 +11,7 @@ from links.mavlink import codec
 from links.messages import ImuSample
 from links.scenario import load
 from simulator.campaign.inprocess import InProcessFlight
+from tests.e2e.helpers import send_random_sensor_packets
 
 
 def fly(before_frame=None, scenario="default", seed=None):
@@ -113,19 +114,7 @@ def test_random_well_formed_sensor_fields_do_not_crash_the_flight(nominal):
     rng = np.random.default_rng(7)
 
     def fuzz(link):
-        for _ in range(40):
-            v = rng.normal(0.0, 1e3, 12) * rng.choice([1e-3, 1.0, 1e6], 12)
-            kind = rng.integers(4)
-            if kind == 0:
-                link.mav.attitude_quaternion_send(0, *v[:7])
-            elif kind == 1:
-                link.mav.hil_sensor_send(int(abs(v[0]) * 1e3), *v[1:11], 0.0, 0.0, 15.0, 0x1FFF)
-            elif kind == 2:
-                link.mav.hil_gps_send(int(abs(v[0]) * 1e3), 3, int(v[1]) % 900_000_000, int(v[2]) % 1_800_000_000,
-                                      int(v[3]) % 10**7, 100, 100, 0, int(v[4]) % 30000, int(v[5]) % 30000,
-                                      int(v[6]) % 30000, 0, 10)
-            else:
-                link.mav.parafoil_radalt_send(int(abs(v[0]) * 1e3), v[1], 1500.0, 1)
+        send_random_sensor_packets(link.mav, rng, 40, time_scale_us=1e3)
 
     result = fly(lambda k, f: fuzz(f.link) if k % 500 == 250 else None)
     assert result.touchdown is not None

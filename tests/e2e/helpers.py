@@ -68,3 +68,21 @@ def project_processes() -> list[int]:
         if marker in environ and any(k in cmd for k in ("-m links.can.hub", "-m flightsw.app", "-m simulator.app")):
             pids.append(int(entry.name))
     return pids
+
+
+def send_random_sensor_packets(mav, rng, count: int, time_scale_us: float = 1e6) -> None:
+    """``count`` sensor messages of random kinds with random, well-formed but wild fields (the
+    kind of traffic a broken or hostile peer sends), through the pymavlink sender ``mav``."""
+    for _ in range(count):
+        v = rng.normal(0.0, 1e3, 12) * rng.choice([1e-3, 1.0, 1e6], 12)
+        kind = rng.integers(4)
+        t_us = int(abs(v[0]) * time_scale_us)
+        if kind == 0:
+            mav.attitude_quaternion_send(0, *v[:7])
+        elif kind == 1:
+            mav.hil_sensor_send(t_us, *v[1:11], 0.0, 0.0, 15.0, 0x1FFF)
+        elif kind == 2:
+            mav.hil_gps_send(t_us, 3, int(v[1]) % 900_000_000, int(v[2]) % 1_800_000_000, int(v[3]) % 10**7,
+                             100, 100, 0, int(v[4]) % 30000, int(v[5]) % 30000, int(v[6]) % 30000, 0, 10)
+        else:
+            mav.parafoil_radalt_send(t_us, v[1], 1500.0, 1)

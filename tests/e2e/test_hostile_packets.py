@@ -15,7 +15,7 @@ from links.can.bus import CanConfig, hub_channel, open_bus
 from links.mavlink import codec
 from links.mavlink.connection import SYSID_GCS, dialect, open_link
 from links.messages import ImuSample
-from tests.e2e.helpers import free_port, gcs, project_processes, run, start, stop
+from tests.e2e.helpers import free_port, gcs, project_processes, run, send_random_sensor_packets, start, stop
 
 INJECT_BELOW_M = 275.0
 """The packets go in when the vehicle reports this height (m)."""
@@ -64,6 +64,22 @@ def sensor_link(ports):
     return open_link(f"udpout:127.0.0.1:{ports['sensor']}", 2, 1)  # posing as the simulator
 
 
+def fly_sending(tmp, nominal, send):
+    """Fly with ``send(link, t_s)`` on the sensor link at INJECT_BELOW_M; check it landed like
+    the nominal flight without a core fault; return the summary."""
+    def inject(ports, t_s):
+        link = sensor_link(ports)
+        try:
+            send(link, t_s)
+        finally:
+            link.close()
+
+    summary, injected = launch_and_inject(tmp, inject)
+    assert injected
+    assert_lands_like(summary, nominal)
+    return summary
+
+
 def refused(summary, *reasons):
     return sum(summary["integrity"]["refused"][r] for r in reasons)
 
@@ -76,65 +92,29 @@ def assert_lands_like(summary, nominal):
 
 
 def test_one_radar_sample_of_0_3_m_at_275_m_does_not_latch_the_flare(tmp_path, nominal):
-    def inject(ports, t_s):
-        link = sensor_link(ports)
-        link.mav.parafoil_radalt_send(int((t_s + 0.3) * 1e6), 0.3, 1500.0, 1)
-        link.close()
-
-    summary, injected = launch_and_inject(tmp_path, inject)
-    assert injected
-    assert_lands_like(summary, nominal)
+    summary = fly_sending(tmp_path, nominal,
+                          lambda link, t_s: link.mav.parafoil_radalt_send(int((t_s + 0.3) * 1e6), 0.3, 1500.0, 1))
     assert refused(summary, "radalt_inconsistent", "time_order", "time_future") >= 1
 
 
 def test_one_all_nan_attitude_is_refused(tmp_path, nominal):
-    def inject(ports, t_s):
-        link = sensor_link(ports)
-        link.mav.attitude_quaternion_send(int(t_s * 1e3), *([math.nan] * 7))
-        link.close()
-
-    summary, injected = launch_and_inject(tmp_path, inject)
-    assert injected
-    assert_lands_like(summary, nominal)
+    summary = fly_sending(tmp_path, nominal,
+                          lambda link, t_s: link.mav.attitude_quaternion_send(int(t_s * 1e3), *([math.nan] * 7)))
     assert refused(summary, "non_finite") >= 1
 
 
 def test_random_but_well_formed_sensor_fields_are_refused(tmp_path, nominal):
     rng = np.random.default_rng(11)
-
-    def inject(ports, t_s):
-        link = sensor_link(ports)
-        for _ in range(60):
-            v = rng.normal(0.0, 1e3, 12) * rng.choice([1e-3, 1.0, 1e6], 12)
-            kind = rng.integers(4)
-            if kind == 0:
-                link.mav.attitude_quaternion_send(0, *v[:7])
-            elif kind == 1:
-                link.mav.hil_sensor_send(int(abs(v[0]) * 1e6), *v[1:11], 0.0, 0.0, 15.0, 0x1FFF)
-            elif kind == 2:
-                link.mav.hil_gps_send(int(abs(v[0]) * 1e6), 3, int(v[1]) % 900_000_000, int(v[2]) % 1_800_000_000,
-                                      int(v[3]) % 10**7, 100, 100, 0, int(v[4]) % 30000, int(v[5]) % 30000,
-                                      int(v[6]) % 30000, 0, 10)
-            else:
-                link.mav.parafoil_radalt_send(int(abs(v[0]) * 1e6), v[1], 1500.0, 1)
-        link.close()
-
-    summary, injected = launch_and_inject(tmp_path, inject)
-    assert injected
-    assert_lands_like(summary, nominal)
+    summary = fly_sending(tmp_path, nominal, lambda link, t_s: send_random_sensor_packets(link.mav, rng, 60))
     assert sum(summary["integrity"]["refused"].values()) >= 20
 
 
 def test_one_sensor_sample_from_the_future_does_not_freeze_lockstep(tmp_path, nominal):
-    def inject(ports, t_s):
-        link = sensor_link(ports)
+    def send(link, t_s):
         sample = ImuSample(t_s + 1e6, (0.0, 0.0, -9.8), (0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0), 1000.0)
         codec.send_imu(link.mav, sample, 0)
-        link.close()
 
-    summary, injected = launch_and_inject(tmp_path, inject)
-    assert injected
-    assert_lands_like(summary, nominal)
+    summary = fly_sending(tmp_path, nominal, send)
     assert refused(summary, "time_future") >= 1
 
 

@@ -1,0 +1,37 @@
+"""Reading the operator's text files (scenario and GNC TOML, wind-table CSV): one rule for all.
+
+``read_text`` returns the UTF-8 text of a file or raises :class:`TextFileError` with a message
+that names the file (and the line, for bytes that are not UTF-8 or a NUL byte), so that every
+loader refuses a directory, a missing file, a binary file or an oversized one the same way.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+class TextFileError(ValueError):
+    """A text file could not be read; the message names the file (and the line)."""
+
+
+def read_text(path: Path, what: str, max_bytes: int | None = None, encoding: str = "utf-8") -> str:
+    """The text of ``path`` (``what`` says what it should be, e.g. "a CSV file")."""
+    path = Path(path)
+    try:
+        with open(path, "rb") as fh:
+            raw = fh.read() if max_bytes is None else fh.read(max_bytes + 1)
+    except IsADirectoryError:
+        raise TextFileError(f"{path}: is a directory, expected {what}") from None
+    except OSError as exc:
+        raise TextFileError(f"{path}: {exc.strerror}") from None
+    if max_bytes is not None and len(raw) > max_bytes:
+        raise TextFileError(f"{path}: larger than {max_bytes} bytes, expected {what}")
+    try:
+        text = raw.decode(encoding)
+    except UnicodeDecodeError as exc:
+        line = raw[:exc.start].count(b"\n") + 1
+        raise TextFileError(f"{path}:{line}: not UTF-8 text (byte 0x{raw[exc.start]:02x}), expected {what}") from None
+    if "\0" in text:
+        line = text[:text.index("\0")].count("\n") + 1
+        raise TextFileError(f"{path}:{line}: NUL byte, expected {what}")
+    return text
