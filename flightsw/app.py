@@ -29,6 +29,7 @@ import time
 from flightsw.config import ConfigError, GncConfig
 from flightsw.executive import RealTimeClock, ThreadRunner
 from flightsw.modes.submode import Submode
+from flightsw.hostwatch import HostWatch
 from flightsw.intake import SensorIntake
 from flightsw.nav.sample_check import Verdict
 from flightsw.pgnc import FrameInputs, FrameOutputs, Pgnc
@@ -81,6 +82,8 @@ class FlightSoftware:
         self.last_tag = 0
         self.can_counter = 0
         self.frames_run = 0
+        self.host_watch: HostWatch | None = None
+        """Real time: tells a frame that ran long because the machine stopped (flightsw/hostwatch.py)."""
         self.submode = Submode.STANDBY
         self.last_outputs: FrameOutputs | None = None
         self.last_heartbeat_wall = 0.0
@@ -224,12 +227,18 @@ class FlightSoftware:
         self.frames_run += 1
         elapsed_ms = (time.perf_counter() - started) * 1e3
         cpu_ms = (time.thread_time() - cpu_started) * 1e3
-        missed = deadline_s is not None and time.monotonic() > deadline_s
+        now = time.monotonic()
+        missed = deadline_s is not None and now > deadline_s
+        stopped_ms = 0.0
+        if self.host_watch is not None and elapsed_ms > self.pgnc.executive.frame_budget_ms:
+            stopped_ms = self.host_watch.stopped_s(now - elapsed_ms * 1e-3, now) * 1e3
         if missed:
-            print(f"[fsw] frame {frame_index} missed its deadline by {(time.monotonic() - deadline_s) * 1e3:.1f} ms"
-                  f" (ran {elapsed_ms:.1f} ms, {cpu_ms:.1f} ms of it on the CPU; monotonic {time.monotonic():.3f} s)",
-                  flush=True)
-        self.pgnc.executive.record_frame(elapsed_ms, missed_deadline=missed, cpu_ms=cpu_ms)
+            window_ms = (self.host_watch.stopped_s(deadline_s - self.period_s, now) * 1e3
+                         if self.host_watch is not None else float("nan"))
+            print(f"[fsw] frame {frame_index} missed its deadline by {(now - deadline_s) * 1e3:.1f} ms (ran "
+                  f"{elapsed_ms:.1f} ms, {cpu_ms:.1f} ms on the CPU clock; the machine stopped {window_ms:.1f} ms "
+                  f"since the frame's start time; monotonic {now:.3f} s)", flush=True)
+        self.pgnc.executive.record_frame(elapsed_ms, missed, cpu_ms, stopped_ms)
 
     def report_faults(self) -> None:
         """STATUSTEXT for each task with a new core fault (at most one per task per second)."""
@@ -287,7 +296,7 @@ class FlightSoftware:
         self.ground.mav.parafoil_integrity_send(
             int(t_s * 1e6), *(intake.check.refused[r] for r in REFUSAL_REASONS), intake.bad_datagrams,
             intake.duplicate_samples, ex.faults, stats.late_start, stats.over_budget,
-            ex.books["pgui"].slot_misses, stats.cpu_p99_ms, stats.cpu_max_ms)
+            ex.books["pgui"].slot_misses, stats.cpu_p99_ms, stats.cpu_max_ms, stats.host_paused)
 
     def send_books(self) -> None:
         """Status, integrity and every task's timing: the flight's final books for the ground."""
@@ -358,6 +367,7 @@ class FlightSoftware:
             os.nice(REALTIME_NICE)
         except OSError:
             self.text("could not raise the process priority; frame deadlines may slip under load")
+        self.host_watch = HostWatch()
         clock = RealTimeClock(self.period_s)
 
         def idle(timeout_s: float) -> None:
@@ -375,6 +385,8 @@ class FlightSoftware:
 
     def close(self) -> None:
         self.pgnc.close()
+        if self.host_watch is not None:
+            self.host_watch.close()
         try:
             self.send_books()
         except Exception:  # noqa: BLE001 - best effort on the way out
@@ -420,7 +432,7 @@ def main(argv: list[str] | None = None) -> int:
                           f"({b.timing.over_budget} over budget, {b.slot_misses} slot misses, {b.faults} faults)"
                           for name, b in fsw.pgnc.executive.books.items())
         print(f"[fsw] stopped after {stats.count} frames, {stats.late_start} late starts, {stats.over_budget} over "
-              f"budget, p99 {stats.p99_ms:.3f} ms, max {stats.max_ms:.2f} ms; {tasks}; refused "
+              f"budget, {stats.host_paused} host-paused, p99 {stats.p99_ms:.3f} ms, max {stats.max_ms:.2f} ms; {tasks}; refused "
               f"{dict(fsw.intake.check.refused) or 'none'}, {fsw.intake.bad_datagrams} bad datagrams", flush=True)
     return 0
 

@@ -143,7 +143,7 @@ class TaskBooks:
 class FrameStats:
     count: int
     overruns: int
-    """Frames that missed their deadline or ran over budget: ``late_start + over_budget``."""
+    """Frames that missed their deadline or ran over budget: ``late_start + over_budget + host_paused``."""
     p50_ms: float
     p99_ms: float
     max_ms: float
@@ -153,10 +153,12 @@ class FrameStats:
     """99th percentile of the frame thread's CPU time per frame: a frame whose wall time is far
     above its CPU time was waiting (descheduled by the host or another process, or the GIL)."""
     cpu_max_ms: float = 0.0
+    host_paused: int = 0
+    """Frames over budget only because the host stopped the machine during them (host watch)."""
 
     def as_dict(self) -> dict[str, float]:
         return {"count": self.count, "overruns": self.overruns, "late_start": self.late_start,
-                "over_budget": self.over_budget, "p50_ms": round(self.p50_ms, 4), "p99_ms": round(self.p99_ms, 4),
+                "over_budget": self.over_budget, "host_paused": self.host_paused, "p50_ms": round(self.p50_ms, 4), "p99_ms": round(self.p99_ms, 4),
                 "max_ms": round(self.max_ms, 4), "cpu_p99_ms": round(self.cpu_p99_ms, 4),
                 "cpu_max_ms": round(self.cpu_max_ms, 4)}
 
@@ -279,6 +281,8 @@ class Executive:
     frame: TimingBook = field(init=False)
     frame_cpu: TimingBook = field(init=False)
     late_start: int = 0
+    over_budget: int = 0
+    host_paused: int = 0
     _pending: dict[str, Handle | None] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -348,14 +352,22 @@ class Executive:
                 except Exception:  # noqa: BLE001 - counted if it is ever taken up; nothing to adopt now
                     pass
 
-    def record_frame(self, elapsed_ms: float, missed_deadline: bool = False, cpu_ms: float | None = None) -> None:
-        """Book a whole frame (cores plus I/O; ``cpu_ms`` the frame thread's CPU time). A frame
-        over the frame budget is ``over_budget`` (our code); one that missed its deadline within
-        budget started late (the host)."""
-        over = self.frame.add(elapsed_ms)
+    def record_frame(self, elapsed_ms: float, missed_deadline: bool = False, cpu_ms: float | None = None,
+                     host_stopped_ms: float = 0.0) -> None:
+        """Book a whole frame (cores plus I/O; ``cpu_ms`` the frame thread's CPU time;
+        ``host_stopped_ms`` how long the host watch saw the machine stopped during it).
+
+        Over the frame budget once the machine's stop is taken out: ``over_budget`` (our code);
+        over it only with the stop: ``host_paused``; within budget but past its deadline:
+        ``late_start`` (it woke late: the host)."""
+        self.frame.add(elapsed_ms)
         if cpu_ms is not None:
             self.frame_cpu.add(cpu_ms)
-        if missed_deadline and not over:
+        if elapsed_ms - host_stopped_ms > self.frame_budget_ms:
+            self.over_budget += 1
+        elif elapsed_ms > self.frame_budget_ms:
+            self.host_paused += 1
+        elif missed_deadline:
             self.late_start += 1
 
     @property
@@ -365,9 +377,9 @@ class Executive:
     def stats(self) -> FrameStats:
         """Whole-flight frame statistics from the histogram: cheap enough for every telemetry frame."""
         f = self.frame
-        return FrameStats(f.count, f.over_budget + self.late_start, f.percentile_ms(0.5), f.percentile_ms(0.99),
-                          f.max_ms, self.late_start, f.over_budget, self.frame_cpu.percentile_ms(0.99),
-                          self.frame_cpu.max_ms)
+        return FrameStats(f.count, self.over_budget + self.host_paused + self.late_start, f.percentile_ms(0.5),
+                          f.percentile_ms(0.99), f.max_ms, self.late_start, self.over_budget,
+                          self.frame_cpu.percentile_ms(0.99), self.frame_cpu.max_ms, self.host_paused)
 
     def report(self) -> dict[str, Any]:
         """Timing books of the frame and of every task (the summary's ``frames`` and ``tasks``)."""

@@ -306,6 +306,7 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
         "frames": {"count": status.frame_count, "overruns": status.overruns,
                    "late_start": integrity.frames_late_start if integrity else None,
                    "over_budget": integrity.frames_over_budget if integrity else None,
+                   "host_paused": integrity.frames_host_paused if integrity else None,
                    "cpu_p99_ms": round(integrity.frame_cpu_p99_ms, 4) if integrity else None,
                    "cpu_max_ms": round(integrity.frame_cpu_max_ms, 4) if integrity else None,
                    "p50_ms": round(status.frame_p50_ms, 4), "p99_ms": round(status.frame_p99_ms, 4),

@@ -6972,22 +6972,22 @@ class MAVLink_parafoil_integrity_message(MAVLink_message):
 
     id = MAVLINK_MSG_ID_PARAFOIL_INTEGRITY
     msgname = "PARAFOIL_INTEGRITY"
-    fieldnames = ["time_usec", "refused_non_finite", "refused_out_of_range", "refused_bad_quaternion", "refused_gps_jump", "refused_time_order", "refused_time_future", "refused_radalt_inconsistent", "bad_datagrams", "duplicate_samples", "core_faults", "frames_late_start", "frames_over_budget", "guidance_slot_misses", "frame_cpu_p99_ms", "frame_cpu_max_ms"]
-    ordered_fieldnames = ["time_usec", "refused_non_finite", "refused_out_of_range", "refused_bad_quaternion", "refused_gps_jump", "refused_time_order", "refused_time_future", "refused_radalt_inconsistent", "bad_datagrams", "duplicate_samples", "core_faults", "frames_late_start", "frames_over_budget", "guidance_slot_misses", "frame_cpu_p99_ms", "frame_cpu_max_ms"]
-    fieldtypes = ["uint64_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "float", "float"]
+    fieldnames = ["time_usec", "refused_non_finite", "refused_out_of_range", "refused_bad_quaternion", "refused_gps_jump", "refused_time_order", "refused_time_future", "refused_radalt_inconsistent", "bad_datagrams", "duplicate_samples", "core_faults", "frames_late_start", "frames_over_budget", "guidance_slot_misses", "frame_cpu_p99_ms", "frame_cpu_max_ms", "frames_host_paused"]
+    ordered_fieldnames = ["time_usec", "refused_non_finite", "refused_out_of_range", "refused_bad_quaternion", "refused_gps_jump", "refused_time_order", "refused_time_future", "refused_radalt_inconsistent", "bad_datagrams", "duplicate_samples", "core_faults", "frames_late_start", "frames_over_budget", "guidance_slot_misses", "frame_cpu_p99_ms", "frame_cpu_max_ms", "frames_host_paused"]
+    fieldtypes = ["uint64_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "float", "float", "uint32_t"]
     fielddisplays_by_name: Dict[str, str] = {}
     fieldenums_by_name: Dict[str, str] = {}
     fieldunits_by_name: Dict[str, str] = {"time_usec": "us", "frame_cpu_p99_ms": "ms", "frame_cpu_max_ms": "ms"}
-    native_format = bytearray(b"<QIIIIIIIIIIIIIff")
-    orders = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15]
-    lengths = [1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1]
-    array_lengths = [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
-    crc_extra = 150
-    unpacker = struct.Struct("<QIIIIIIIIIIIIIff")
+    native_format = bytearray(b"<QIIIIIIIIIIIIIffI")
+    orders = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16]
+    lengths = [1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1]
+    array_lengths = [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
+    crc_extra = 185
+    unpacker = struct.Struct("<QIIIIIIIIIIIIIffI")
     instance_field = None
     instance_offset = -1
 
-    def __init__(self, time_usec: int, refused_non_finite: int, refused_out_of_range: int, refused_bad_quaternion: int, refused_gps_jump: int, refused_time_order: int, refused_time_future: int, refused_radalt_inconsistent: int, bad_datagrams: int, duplicate_samples: int, core_faults: int, frames_late_start: int, frames_over_budget: int, guidance_slot_misses: int, frame_cpu_p99_ms: float, frame_cpu_max_ms: float):
+    def __init__(self, time_usec: int, refused_non_finite: int, refused_out_of_range: int, refused_bad_quaternion: int, refused_gps_jump: int, refused_time_order: int, refused_time_future: int, refused_radalt_inconsistent: int, bad_datagrams: int, duplicate_samples: int, core_faults: int, frames_late_start: int, frames_over_budget: int, guidance_slot_misses: int, frame_cpu_p99_ms: float, frame_cpu_max_ms: float, frames_host_paused: int):
         MAVLink_message.__init__(self, MAVLink_parafoil_integrity_message.id, MAVLink_parafoil_integrity_message.msgname)
         self._fieldnames = MAVLink_parafoil_integrity_message.fieldnames
         self._instance_field = MAVLink_parafoil_integrity_message.instance_field
@@ -7008,9 +7008,10 @@ class MAVLink_parafoil_integrity_message(MAVLink_message):
         self.guidance_slot_misses = guidance_slot_misses
         self.frame_cpu_p99_ms = frame_cpu_p99_ms
         self.frame_cpu_max_ms = frame_cpu_max_ms
+        self.frames_host_paused = frames_host_paused
 
     def pack(self, mav: "MAVLink", force_mavlink1: bool = False) -> bytes:
-        return self._pack(mav, self.crc_extra, self.unpacker.pack(self.time_usec, self.refused_non_finite, self.refused_out_of_range, self.refused_bad_quaternion, self.refused_gps_jump, self.refused_time_order, self.refused_time_future, self.refused_radalt_inconsistent, self.bad_datagrams, self.duplicate_samples, self.core_faults, self.frames_late_start, self.frames_over_budget, self.guidance_slot_misses, self.frame_cpu_p99_ms, self.frame_cpu_max_ms), force_mavlink1=force_mavlink1)
+        return self._pack(mav, self.crc_extra, self.unpacker.pack(self.time_usec, self.refused_non_finite, self.refused_out_of_range, self.refused_bad_quaternion, self.refused_gps_jump, self.refused_time_order, self.refused_time_future, self.refused_radalt_inconsistent, self.bad_datagrams, self.duplicate_samples, self.core_faults, self.frames_late_start, self.frames_over_budget, self.guidance_slot_misses, self.frame_cpu_p99_ms, self.frame_cpu_max_ms, self.frames_host_paused), force_mavlink1=force_mavlink1)
 
 
 # Define name on the class for backwards compatibility (it is now msgname).
@@ -18074,7 +18075,7 @@ class MAVLink(object):
         """
         self.send(self.parafoil_task_timing_encode(time_usec, task_index, task_count, name, divider, beside, budget_ms, runs, p50_ms, p99_ms, max_ms, over_budget, slot_misses, faults), force_mavlink1=force_mavlink1)
 
-    def parafoil_integrity_encode(self, time_usec: int, refused_non_finite: int, refused_out_of_range: int, refused_bad_quaternion: int, refused_gps_jump: int, refused_time_order: int, refused_time_future: int, refused_radalt_inconsistent: int, bad_datagrams: int, duplicate_samples: int, core_faults: int, frames_late_start: int, frames_over_budget: int, guidance_slot_misses: int, frame_cpu_p99_ms: float, frame_cpu_max_ms: float) -> MAVLink_parafoil_integrity_message:
+    def parafoil_integrity_encode(self, time_usec: int, refused_non_finite: int, refused_out_of_range: int, refused_bad_quaternion: int, refused_gps_jump: int, refused_time_order: int, refused_time_future: int, refused_radalt_inconsistent: int, bad_datagrams: int, duplicate_samples: int, core_faults: int, frames_late_start: int, frames_over_budget: int, guidance_slot_misses: int, frame_cpu_p99_ms: float, frame_cpu_max_ms: float, frames_host_paused: int) -> MAVLink_parafoil_integrity_message:
         """
         Flight-software integrity counters at 1 Hz: sensor samples refused at
         the link boundary by reason, bad datagrams, core faults, frame
@@ -18092,15 +18093,16 @@ class MAVLink(object):
         duplicate_samples         : Sensor batches the simulator re-sent (lockstep), answered again. (type:uint32_t)
         core_faults               : Core faults caught at the frame, all tasks (per task in PARAFOIL_TASK_TIMING). (type:uint32_t)
         frames_late_start         : Frames that missed their deadline within budget: they started late (the host). (type:uint32_t)
-        frames_over_budget        : Frames whose execution exceeded the frame budget (the flight software). (type:uint32_t)
+        frames_over_budget        : Frames whose execution exceeded the frame budget once any stop of the machine is taken out (the flight software). (type:uint32_t)
         guidance_slot_misses        : Guidance cycles not ready at their slot. (type:uint32_t)
         frame_cpu_p99_ms          : 99th percentile of the frame thread's CPU time per frame (wall time far above it: the frame was waiting, not computing). [ms] (type:float)
         frame_cpu_max_ms          : Largest CPU time of the frame thread in one frame. [ms] (type:float)
+        frames_host_paused        : Frames over budget only because the machine stopped during them (seen by the flight software's host watch). (type:uint32_t)
 
         """
-        return MAVLink_parafoil_integrity_message(time_usec, refused_non_finite, refused_out_of_range, refused_bad_quaternion, refused_gps_jump, refused_time_order, refused_time_future, refused_radalt_inconsistent, bad_datagrams, duplicate_samples, core_faults, frames_late_start, frames_over_budget, guidance_slot_misses, frame_cpu_p99_ms, frame_cpu_max_ms)
+        return MAVLink_parafoil_integrity_message(time_usec, refused_non_finite, refused_out_of_range, refused_bad_quaternion, refused_gps_jump, refused_time_order, refused_time_future, refused_radalt_inconsistent, bad_datagrams, duplicate_samples, core_faults, frames_late_start, frames_over_budget, guidance_slot_misses, frame_cpu_p99_ms, frame_cpu_max_ms, frames_host_paused)
 
-    def parafoil_integrity_send(self, time_usec: int, refused_non_finite: int, refused_out_of_range: int, refused_bad_quaternion: int, refused_gps_jump: int, refused_time_order: int, refused_time_future: int, refused_radalt_inconsistent: int, bad_datagrams: int, duplicate_samples: int, core_faults: int, frames_late_start: int, frames_over_budget: int, guidance_slot_misses: int, frame_cpu_p99_ms: float, frame_cpu_max_ms: float, force_mavlink1: bool = False) -> None:
+    def parafoil_integrity_send(self, time_usec: int, refused_non_finite: int, refused_out_of_range: int, refused_bad_quaternion: int, refused_gps_jump: int, refused_time_order: int, refused_time_future: int, refused_radalt_inconsistent: int, bad_datagrams: int, duplicate_samples: int, core_faults: int, frames_late_start: int, frames_over_budget: int, guidance_slot_misses: int, frame_cpu_p99_ms: float, frame_cpu_max_ms: float, frames_host_paused: int, force_mavlink1: bool = False) -> None:
         """
         Flight-software integrity counters at 1 Hz: sensor samples refused at
         the link boundary by reason, bad datagrams, core faults, frame
@@ -18118,13 +18120,14 @@ class MAVLink(object):
         duplicate_samples         : Sensor batches the simulator re-sent (lockstep), answered again. (type:uint32_t)
         core_faults               : Core faults caught at the frame, all tasks (per task in PARAFOIL_TASK_TIMING). (type:uint32_t)
         frames_late_start         : Frames that missed their deadline within budget: they started late (the host). (type:uint32_t)
-        frames_over_budget        : Frames whose execution exceeded the frame budget (the flight software). (type:uint32_t)
+        frames_over_budget        : Frames whose execution exceeded the frame budget once any stop of the machine is taken out (the flight software). (type:uint32_t)
         guidance_slot_misses        : Guidance cycles not ready at their slot. (type:uint32_t)
         frame_cpu_p99_ms          : 99th percentile of the frame thread's CPU time per frame (wall time far above it: the frame was waiting, not computing). [ms] (type:float)
         frame_cpu_max_ms          : Largest CPU time of the frame thread in one frame. [ms] (type:float)
+        frames_host_paused        : Frames over budget only because the machine stopped during them (seen by the flight software's host watch). (type:uint32_t)
 
         """
-        self.send(self.parafoil_integrity_encode(time_usec, refused_non_finite, refused_out_of_range, refused_bad_quaternion, refused_gps_jump, refused_time_order, refused_time_future, refused_radalt_inconsistent, bad_datagrams, duplicate_samples, core_faults, frames_late_start, frames_over_budget, guidance_slot_misses, frame_cpu_p99_ms, frame_cpu_max_ms), force_mavlink1=force_mavlink1)
+        self.send(self.parafoil_integrity_encode(time_usec, refused_non_finite, refused_out_of_range, refused_bad_quaternion, refused_gps_jump, refused_time_order, refused_time_future, refused_radalt_inconsistent, bad_datagrams, duplicate_samples, core_faults, frames_late_start, frames_over_budget, guidance_slot_misses, frame_cpu_p99_ms, frame_cpu_max_ms, frames_host_paused), force_mavlink1=force_mavlink1)
 
     def parafoil_touchdown_encode(self, t_s: float, north_m: float, east_m: float, miss_m: float, heading_deg: float, ground_speed_mps: float, sink_mps: float) -> MAVLink_parafoil_touchdown_message:
         """

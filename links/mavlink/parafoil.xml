@@ -145,10 +145,11 @@
       <field type="uint32_t" name="duplicate_samples">Sensor batches the simulator re-sent (lockstep), answered again.</field>
       <field type="uint32_t" name="core_faults">Core faults caught at the frame, all tasks (per task in PARAFOIL_TASK_TIMING).</field>
       <field type="uint32_t" name="frames_late_start">Frames that missed their deadline within budget: they started late (the host).</field>
-      <field type="uint32_t" name="frames_over_budget">Frames whose execution exceeded the frame budget (the flight software).</field>
+      <field type="uint32_t" name="frames_over_budget">Frames whose execution exceeded the frame budget once any stop of the machine is taken out (the flight software).</field>
       <field type="uint32_t" name="guidance_slot_misses">Guidance cycles not ready at their slot.</field>
       <field type="float" name="frame_cpu_p99_ms" units="ms">99th percentile of the frame thread's CPU time per frame (wall time far above it: the frame was waiting, not computing).</field>
       <field type="float" name="frame_cpu_max_ms" units="ms">Largest CPU time of the frame thread in one frame.</field>
+      <field type="uint32_t" name="frames_host_paused">Frames over budget only because the machine stopped during them (seen by the flight software's host watch).</field>
     </message>
     <message id="52109" name="PARAFOIL_TOUCHDOWN">
       <description>Simulator to ground: the ground crossing, interpolated between the last two frames (sent a few times on the truth link when the vehicle lands).</description>

@@ -83,9 +83,10 @@ def check_realtime_books(summary, launch_log):
     assert frames["over_budget"] == 0, launch_log
     assert tasks["pgui"]["slot_misses"] == 0 and tasks["pgui"]["runs"] >= frames["count"] // 10 - 1
     assert set(tasks) == {"pnav", "pmng", "pgui", "pcon"}
-    assert frames["overruns"] == frames["late_start"]
-    if frames["late_start"]:
-        warnings.warn(f"{frames['late_start']} real-time frames started late (host), frame max {frames['max_ms']} ms")
+    assert frames["overruns"] == frames["late_start"] + frames["host_paused"]
+    if frames["overruns"]:
+        warnings.warn(f"host: {frames['late_start']} real-time frames started late, {frames['host_paused']} ran long "
+                      f"while the machine stopped (host watch); frame max {frames['max_ms']} ms")
 
 
 def test_realtime_holds_the_frame_with_zero_overruns(realtime_flight):

@@ -135,9 +135,11 @@ def test_frame_books_split_late_starts_from_over_budget_frames():
     ex.record_frame(45.0)                        # ran long: our code
     ex.record_frame(45.0, missed_deadline=True)  # ran long and missed: still our code
     ex.record_frame(2.0, missed_deadline=True)   # within budget but missed: woke late
+    ex.record_frame(60.0, missed_deadline=True, host_stopped_ms=58.0)  # long only while the machine stopped
+    ex.record_frame(70.0, host_stopped_ms=5.0)   # long by our own 65 ms: ours, whatever else happened
     stats = ex.stats()
-    assert (stats.count, stats.over_budget, stats.late_start, stats.overruns) == (4, 2, 1, 3)
-    assert stats.max_ms == 45.0 and stats.p50_ms == pytest.approx(2.0, abs=0.01)
+    assert (stats.count, stats.over_budget, stats.late_start, stats.host_paused, stats.overruns) == (6, 3, 1, 1, 5)
+    assert stats.max_ms == 70.0 and stats.p50_ms == pytest.approx(45.0, rel=0.01)
     report = ex.report()
     assert report["frames"]["late_start"] == 1 and set(report["tasks"]) == {"fast", "slow", "last"}
 
@@ -145,3 +147,27 @@ def test_frame_books_split_late_starts_from_over_budget_frames():
 def test_a_table_naming_a_task_without_a_function_is_refused():
     with pytest.raises(ValueError, match="without a function.*slow"):
         Executive(table(), {"fast": Counter(), "last": Counter()}, frame_budget_ms=40.0)
+
+
+def test_the_host_watch_sees_the_machine_stop_and_only_inside_the_window():
+    import os
+    import signal
+    import time
+
+    from flightsw.hostwatch import HostWatch
+
+    watch = HostWatch()
+    try:
+        time.sleep(0.3)  # the watch is up and ticking
+        before = time.monotonic()
+        os.kill(watch._proc.pid, signal.SIGSTOP)  # to the watch, this is the machine stopping
+        time.sleep(0.12)
+        os.kill(watch._proc.pid, signal.SIGCONT)
+        time.sleep(0.05)
+        after = time.monotonic()
+        assert watch.stopped_s(before, after) == pytest.approx(0.12, abs=0.03)
+        assert watch.stopped_s(after, after + 1.0) == 0.0
+        assert watch.stopped_s(before, before + 0.06) == pytest.approx(0.06, abs=0.02)  # the overlap only
+    finally:
+        watch.close()
+    assert watch._proc.poll() is not None  # stopped by close()
