@@ -35,7 +35,6 @@ from flightsw.nav.sample_check import Verdict
 from flightsw.pgnc import FrameInputs, FrameOutputs, Pgnc
 from links.can import codec as can_codec
 from links.can.bus import CanBusError, CanConfig, open_bus
-from links.deflection import LineDeflection
 from links.mavlink.connection import (COMPID_FSW, SYSID_VEHICLE, LinkError, SignedGroundLink, dialect,
                                       one_datagram, open_link, read_key, recv_datagram)
 from links.mavlink.transfer import Complete, Failed, ListReceiver, Request
@@ -78,9 +77,7 @@ class FlightSoftware:
         self.wind_rx = ListReceiver(MAX_LAYERS)
         self.mission_rx = ListReceiver(1)
         self.last_frame_t_s: float | None = None
-        self.last_lines: LineDeflection | None = None
-        self.last_tag = 0
-        self.can_counter = 0
+        self.lines_out = can_codec.LineCommandSender()
         self.frames_run = 0
         self.host_watch: HostWatch | None = None
         """Real time: tells a frame that ran long because the machine stopped (flightsw/hostwatch.py)."""
@@ -193,19 +190,12 @@ class FlightSoftware:
 
     # ------------------------------------------------------------------ sensors and frames
 
-    def send_lines(self, lines: LineDeflection, tag: int) -> None:
-        """One LINE_COMMAND frame, each with the next E2E counter (a repeat too: the receiver
-        refuses a repeated counter, so an identical frame would never be taken)."""
-        self.bus.send(can_codec.encode(lines, self.can_counter, tag))
-        self.can_counter = (self.can_counter + 1) % can_codec.COUNTER_MODULO
-        self.last_lines, self.last_tag = lines, tag
-
     def run_frame(self, frame_index: int, t_s: float, tag: int, deadline_s: float | None = None) -> None:
         started, cpu_started = time.perf_counter(), time.thread_time()
         latest = self.intake.latest
         inputs = FrameInputs(t_s, latest.gps, latest.imu, latest.radalt, self.landing_point, self.wind_table)
         out, _ = self.pgnc.step(frame_index, inputs)
-        self.send_lines(out.control.lines, tag)
+        self.bus.send(self.lines_out.frame(out.control.lines, tag))
         if out.faulted:
             self.report_faults()
         if out.submode != self.submode:
@@ -354,8 +344,8 @@ class FlightSoftware:
                     verdict, t_s = closed
                     if verdict is Verdict.REPEAT:
                         # the simulator repeated a sample it got no answer for: answer again
-                        if self.last_lines is not None:
-                            self.send_lines(self.last_lines, self.last_tag)
+                        if (again := self.lines_out.repeat()) is not None:
+                            self.bus.send(again)
                     elif verdict is Verdict.ACCEPT:
                         self.run_frame(frame_index, t_s, can_codec.frame_tag(t_s, self.period_s))
                         frame_index += 1

@@ -345,7 +345,7 @@ class Executive:
 
     def drain(self) -> None:
         """Wait for jobs still running (before the cores are inspected or the process stops)."""
-        for name, pending in self._pending.items():
+        for pending in self._pending.values():
             if pending is not None:
                 try:
                     pending.result()

@@ -10,24 +10,14 @@ quantisation, and the same parser.
 
 from __future__ import annotations
 
-from links.mavlink.connection import dialect, parse_datagram
-
-
-class _Datagrams:
-    """File-like sink of pymavlink's writes: one write is one datagram."""
-
-    def __init__(self) -> None:
-        self.queue: list[bytes] = []
-
-    def write(self, buf) -> None:
-        self.queue.append(bytes(buf))
+from links.mavlink.connection import DatagramSink, dialect, parse_datagram
 
 
 class InProcessLink:
     """One direction of a MAVLink 2 link, sender ``(source_system, source_component)``."""
 
     def __init__(self, source_system: int, source_component: int) -> None:
-        self._wire = _Datagrams()
+        self._wire = DatagramSink()
         self.mav = dialect.MAVLink(self._wire, source_system, source_component)
         """The sending end: ``codec.send_gps(link.mav, sample)`` and the like."""
         self._rx = dialect.MAVLink(None)

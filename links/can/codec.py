@@ -60,6 +60,29 @@ def encode(lines: LineDeflection, counter: int, frame_tag: int) -> can.Message:
     return can.Message(arbitration_id=LINE_COMMAND.frame_id, data=bytes(data), is_extended_id=False)
 
 
+class LineCommandSender:
+    """Sender-side E2E state (pure): the rolling counter and the last command.
+
+    Every frame, a repeat too, carries the next counter: the receiver refuses a repeated
+    counter, so the lockstep answer to a re-sent sample (:meth:`repeat`) must be a new frame."""
+
+    def __init__(self) -> None:
+        self.counter = 0
+        self.last: tuple[LineDeflection, int] | None = None
+        """The last command sent and its frame tag."""
+
+    def frame(self, lines: LineDeflection, tag: int) -> can.Message:
+        """The LINE_COMMAND for ``lines`` in the frame tagged ``tag``."""
+        msg = encode(lines, self.counter, tag)
+        self.counter = (self.counter + 1) % COUNTER_MODULO
+        self.last = (lines, tag)
+        return msg
+
+    def repeat(self) -> can.Message | None:
+        """The last command again, under a new counter (None before the first)."""
+        return self.frame(*self.last) if self.last is not None else None
+
+
 def crc_ok(data: bytes) -> bool:
     if len(data) != LINE_COMMAND.length:
         return False

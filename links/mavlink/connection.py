@@ -125,14 +125,15 @@ def recv_datagram(conn: mavutil.mavfile, bookkeeping: bool = True) -> list | Non
     return messages
 
 
-class _Collect:
-    """Stands in for a link's file while :func:`one_datagram` gathers the packets."""
+class DatagramSink:
+    """File-like sink of pymavlink's writes, one write a datagram: stands in for a link's file
+    while :func:`one_datagram` gathers packets, and is the wire of links.inprocess."""
 
     def __init__(self) -> None:
-        self.parts: list[bytes] = []
+        self.queue: list[bytes] = []
 
     def write(self, buf) -> None:
-        self.parts.append(bytes(buf))
+        self.queue.append(bytes(buf))
 
 
 @contextmanager
@@ -141,14 +142,14 @@ def one_datagram(link):
     back, as MAVLink over UDP allows): one frame's samples wake the receiver once, not once
     per message. ``link`` is a pymavlink connection or an in-process link (``.mav``, ``.write``)."""
     mav = link.mav
-    saved, collect = mav.file, _Collect()
+    saved, collect = mav.file, DatagramSink()
     mav.file = collect
     try:
         yield
     finally:
         mav.file = saved
-        if collect.parts:
-            link.write(b"".join(collect.parts))
+        if collect.queue:
+            link.write(b"".join(collect.queue))
 
 
 def _reset_parser(mav) -> None:

@@ -30,7 +30,6 @@ from flightsw.modes.submode import Submode
 from flightsw.nav.sample_check import Verdict
 from flightsw.pgnc import FrameInputs, FrameOutputs, Pgnc
 from links.can import codec as can_codec
-from links.deflection import NEUTRAL
 from links.inprocess import InProcessLink
 from links.mavlink.connection import COMPID_SIMULATOR, SYSID_SIMULATOR
 from links.messages import REFUSAL_REASONS, LandingPoint
@@ -83,8 +82,7 @@ class InProcessFlight:
         self.wind_table = make_table(scn.wind_table_version, uplinked_layers(scn.wind_table))
         self.before_frame = before_frame
         self.last_outputs: FrameOutputs | None = None
-        self._can_counter = 0
-        self._last_lines = NEUTRAL
+        self.lines_out = can_codec.LineCommandSender()
         self._last_frame_t_s: float | None = None
         self._frames = 0
 
@@ -101,13 +99,11 @@ class InProcessFlight:
                 latest = self.intake.latest
                 out, _ = self.pgnc.step(self._frames, FrameInputs(t_s, latest.gps, latest.imu, latest.radalt,
                                                                   self.landing_point, self.wind_table))
-                self.last_outputs, self._last_frame_t_s, self._last_lines = out, t_s, out.control.lines
+                self.last_outputs, self._last_frame_t_s = out, t_s
                 self._frames += 1
-            elif verdict is not Verdict.REPEAT:
-                continue
-            sent.append(can_codec.encode(self._last_lines, self._can_counter,
-                                         can_codec.frame_tag(t_s, self.world.dt_s)))
-            self._can_counter = (self._can_counter + 1) % can_codec.COUNTER_MODULO
+                sent.append(self.lines_out.frame(out.control.lines, can_codec.frame_tag(t_s, self.world.dt_s)))
+            elif verdict is Verdict.REPEAT and (again := self.lines_out.repeat()) is not None:
+                sent.append(again)
         return sent
 
     def run(self) -> FlightResult:
