@@ -12,6 +12,7 @@ ALLOWED = {
     "groundstation": {"links", "groundstation"},
 }
 CAMPAIGN_EXTRA = {"flightsw"}  # simulator/campaign/ may fly the real GNC in-process
+GUIDANCE_TOOL_EXTRA = {"flightsw"}  # groundstation/guidance_tool/ runs the guidance core offline
 
 
 def imported_packages(path: Path) -> set[str]:
@@ -31,7 +32,8 @@ def violations() -> list[str]:
         for path in sorted((ROOT / package).rglob("*.py")):
             rel = path.relative_to(ROOT)
             in_campaign = package == "simulator" and rel.parts[1] == "campaign"
-            extra = CAMPAIGN_EXTRA if in_campaign else set()
+            in_tool = package == "groundstation" and rel.parts[1] == "guidance_tool"
+            extra = CAMPAIGN_EXTRA if in_campaign else GUIDANCE_TOOL_EXTRA if in_tool else set()
             for imported in imported_packages(path) - allowed - extra:
                 bad.append(f"{rel} imports {imported}")
     return bad

@@ -17,8 +17,8 @@ import io
 
 import pytest
 
-from flightsw.guidance.cli import run_mc
 from flightsw.guidance.params import GuidanceParams
+from groundstation.guidance_tool.cli import run_mc
 
 CASES = 1000
 SEED = 0

@@ -24,7 +24,7 @@ SHORT = (SCENARIO_DIR / "short.toml").read_text()
 
 
 def guidance(*args: str) -> list[str]:
-    return [sys.executable, "-m", "flightsw.guidance.cli", *args]
+    return [sys.executable, "-m", "groundstation.guidance_tool.cli", *args]
 
 
 def refused(result, code: int, *words: str) -> None:

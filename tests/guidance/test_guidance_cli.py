@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from flightsw.guidance.cli import main, parse_problem, ProblemError
+from groundstation.guidance_tool.cli import main, parse_problem, ProblemError
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -17,7 +17,7 @@ GOOD = {"id": "a", "start": {"north_m": -500, "east_m": 900, "heading_deg": 180}
 
 
 def _run(stdin: str, *args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "flightsw.guidance.cli", *args], input=stdin, text=True,
+    return subprocess.run([sys.executable, "-m", "groundstation.guidance_tool.cli", *args], input=stdin, text=True,
                           capture_output=True, cwd=ROOT, timeout=120)
 
 

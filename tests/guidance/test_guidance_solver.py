@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from flightsw.guidance import scenarios
+from groundstation.guidance_tool import scenarios
 from flightsw.guidance.params import GuidanceParams
 from flightsw.guidance.problem import (CircleZone, GuidanceProblem, PolygonZone, StartState, TargetState,
                                        WindTable)

@@ -22,11 +22,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import direct_method as dm
-from .cost import DEG, classify, cost_terms
-from .dubins import shortest_length_m
-from .params import GuidanceParams
-from .problem import GuidanceProblem, StartState, TargetState
+from flightsw.guidance import direct_method as dm
+from flightsw.guidance.cost import DEG, classify, cost_terms
+from flightsw.guidance.dubins import shortest_length_m
+from flightsw.guidance.params import GuidanceParams
+from flightsw.guidance.problem import GuidanceProblem, StartState, TargetState
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,8 @@
 * ``parafoil-guidance mc --cases N --seed S`` runs the Monte Carlo of section 4.4.3 and prints the
   class table of Table 7 for SPO, TPO and auto with latency percentiles.
 
-This module is the only impure part of the guidance package (files, stdout, clock).
+A ground-side analysis tool (files, stdout, plots): it runs the onboard guidance core
+(``flightsw.guidance``, pure) on problems read from files; nothing here flies.
 """
 
 from __future__ import annotations
@@ -27,12 +28,12 @@ from typing import Any, BinaryIO, Iterator, Sequence, TextIO
 
 import numpy as np
 
-from .cost import DEG
-from .params import GuidanceParams
-from .plan import Plan
-from .problem import (MODES, CircleZone, GuidanceProblem, PolygonZone, StartState, TargetState,
-                      WindTable)
-from .solver import solve
+from flightsw.guidance.cost import DEG
+from flightsw.guidance.params import GuidanceParams
+from flightsw.guidance.plan import Plan
+from flightsw.guidance.problem import (MODES, CircleZone, GuidanceProblem, PolygonZone, StartState,
+                                       TargetState, WindTable)
+from flightsw.guidance.solver import solve
 from links.wind_table import MAX_ALTITUDE_M as WIND_MAX_ALTITUDE_M, MAX_LAYERS, MAX_WIND_SPEED_MPS, MIN_ALTITUDE_M
 
 #: Table 7 of the thesis (percent): optimal, sub-optimal, not acceptable.
@@ -340,7 +341,7 @@ def _percent(statuses: Sequence[str], name: str) -> float:
 def run_mc(cases: int, seed: int, params: GuidanceParams, reference: bool, out: TextIO,
            spread_overrides: dict | None = None) -> dict:
     """Monte Carlo of section 4.4.3: class table for SPO, TPO, auto and latency percentiles."""
-    from . import scenarios
+    from groundstation.guidance_tool import scenarios
 
     known = {f.name for f in dataclasses.fields(scenarios.ScenarioSpread)}
     unknown = sorted(set(spread_overrides or {}) - known)
@@ -381,7 +382,7 @@ def run_mc(cases: int, seed: int, params: GuidanceParams, reference: bool, out: 
                              "suboptimal": 100.0 * float(np.mean(cls == 1)),
                              "unacceptable": 100.0 * float(np.mean(cls == 2))}
     w = out.write
-    w(f"parafoil-guidance mc: {cases} problems, seed {seed} (spreads: flightsw/guidance/scenarios.py)\n")
+    w(f"parafoil-guidance mc: {cases} problems, seed {seed} (spreads: groundstation/guidance_tool/scenarios.py)\n")
     w(f"{'mode':<6}{'optimal %':>11}{'sub-opt %':>11}{'not acc %':>11}{'backup %':>10}"
       f"{'thesis T7 (opt/sub/not)':>26}{'opt|phys %':>12}{'fallback %':>12}{'p50 ms':>9}{'p99 ms':>9}{'max ms':>9}\n")
     for mode, r in rows.items():
