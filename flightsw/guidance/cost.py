@@ -21,16 +21,12 @@ from typing import Sequence
 
 import numpy as np
 
+from links.angles import angle_diff_rad
+
 from .params import GuidanceParams
 from .problem import CircleZone, NoFlyZone, PolygonZone
 
 DEG = np.pi / 180.0
-
-
-def angle_difference_rad(a_rad, b_rad):
-    """Four-quadrant difference ``a - b`` wrapped to ``[-pi, pi)``; ``|.|`` is pi for opposite
-    directions (thesis 4.4.1: aligned but opposite is 180 deg, not 0)."""
-    return np.mod(np.asarray(a_rad, dtype=float) - np.asarray(b_rad, dtype=float) + np.pi, 2.0 * np.pi) - np.pi
 
 
 def segment_directions_rad(north_m: np.ndarray, east_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -107,8 +103,8 @@ def cost_terms(north_m, east_m, total_time_s, hdr_rad_s, path_heading_i_rad, pat
     over = rate_deg >= params.psidot_lim2_deg_s
     rate_sum = np.where(over, np.where(np.isfinite(rate_deg), rate_deg, 1e6), 0.0).sum(axis=-1)
     max_rate = rate_deg.max(axis=-1)
-    dpsi_i = angle_difference_rad(path_heading_i_rad, heading_i_rad)
-    dpsi_f = angle_difference_rad(path_heading_f_rad, heading_f_rad)
+    dpsi_i = angle_diff_rad(path_heading_i_rad, heading_i_rad)
+    dpsi_f = angle_diff_rad(path_heading_f_rad, heading_f_rad)
     if zones:
         zn, ze = zone_ne_m if zone_ne_m is not None else (north_m, east_m)
         hit = inside_any_zone(zn, ze, zones).any(axis=-1)

@@ -24,6 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from links.angles import wrap_pi
+
 PI = np.pi
 
 #: Matrix of the linear system (155): ``M @ [a0, a1, a2, a3, b1, b2] =
@@ -199,11 +201,6 @@ class Trajectories:
     time_s: np.ndarray
     total_time_s: np.ndarray
     hdr_rad_s: np.ndarray
-
-
-def wrap_pi(angle_rad):
-    """Wrap to ``[-pi, pi)``."""
-    return np.mod(np.asarray(angle_rad) + PI, 2.0 * PI) - PI
 
 
 def evaluate(coef: np.ndarray, airspeed_mps, u: np.ndarray, with_heading: bool = True,

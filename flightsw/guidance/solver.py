@@ -50,6 +50,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from links.angles import angle_diff_rad, wrap_pi
+
 from . import direct_method as dm
 from .backup import point_to_target, precheck
 from .cost import CLASSES, DEG, classify, cost_terms, inside_any_zone
@@ -347,7 +349,7 @@ def _rates(t: np.ndarray, hdg: np.ndarray) -> np.ndarray:
 def _unwrap(hdg: np.ndarray) -> np.ndarray:
     if hdg.size < 2:
         return hdg
-    return np.concatenate([hdg[:1], hdg[0] + np.cumsum(dm.wrap_pi(np.diff(hdg)))])
+    return np.concatenate([hdg[:1], hdg[0] + np.cumsum(wrap_pi(np.diff(hdg)))])
 
 
 def _eval_times(path_time: float, params: GuidanceParams) -> np.ndarray:
@@ -373,8 +375,8 @@ def _finish(ctx: _Context, method: str, t_eval: np.ndarray, n_eval: np.ndarray, 
     n_g, e_g = ground[:, 0], ground[:, 1]
     if status is None:
         hit = bool(inside_any_zone(n_g, e_g, ctx.zones).any()) if ctx.zones else False
-        err_i = (hdg[0] - ctx.psi_i + np.pi) % (2 * np.pi) - np.pi
-        err_f = (hdg[-1] - ctx.psi_f + np.pi) % (2 * np.pi) - np.pi
+        err_i = angle_diff_rad(hdg[0], ctx.psi_i)
+        err_f = angle_diff_rad(hdg[-1], ctx.psi_f)
         status = CLASSES[int(classify(time_error, max_rate, err_i, err_f, hit, ctx.t_m, ctx.params))]
         flags = dict(flags, nfz_hit=hit)
     node_kw = {}
@@ -426,8 +428,8 @@ def _path_class(ctx: _Context, path, hdg: np.ndarray, path_time: float) -> int:
     between two evaluation samples."""
     turning = any(s.kind != "S" and s.length_m > 0.0 for s in path.segments)
     max_rate = ctx.v / path.radius_m / DEG if turning else 0.0
-    err_i = (float(hdg[0]) - ctx.psi_i + np.pi) % (2 * np.pi) - np.pi
-    err_f = (float(hdg[-1]) - ctx.psi_f + np.pi) % (2 * np.pi) - np.pi
+    err_i = angle_diff_rad(float(hdg[0]), ctx.psi_i)
+    err_f = angle_diff_rad(float(hdg[-1]), ctx.psi_f)
     return int(classify(path_time - ctx.t_m, max_rate, err_i, err_f, False, ctx.t_m, ctx.params))
 
 

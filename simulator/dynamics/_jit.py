@@ -12,13 +12,18 @@ try:  # pragma: no cover - which branch runs depends on the environment
 
     HAVE_NUMBA = True
 
-    def njit(func):
-        """Compile ``func`` with numba (nopython, cached on disk by numba, no fastmath)."""
-        return _numba.njit(cache=True, nogil=True)(func)
+    def njit(func=None, *, cache: bool = True):
+        """Compile ``func`` with numba (nopython, no fastmath), cached on disk unless ``cache`` is
+        False; usable as ``@njit`` or ``@njit(cache=False)``."""
+        if func is None:
+            return lambda f: _numba.njit(cache=cache, nogil=True)(f)
+        return _numba.njit(cache=cache, nogil=True)(func)
 
 except ImportError:  # pragma: no cover
     HAVE_NUMBA = False
 
-    def njit(func):
+    def njit(func=None, *, cache: bool = True):
         """numba is not installed: run the Python source as it is."""
+        if func is None:
+            return lambda f: f
         return func

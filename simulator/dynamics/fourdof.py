@@ -32,6 +32,7 @@ import numpy as np
 
 from links.deflection import SymAsym
 from simulator.dynamics._jit import njit
+from simulator.dynamics.integrate import rk4, substeps_for, wrap_pi
 from simulator.dynamics.protocol import GRAVITY_MPS2, StartState, VehicleTruth
 from simulator.vehicles.params import VehicleParams
 
@@ -111,30 +112,21 @@ def _rhs4(x, ds, da, wind, rho, k, dx):
 
 
 @njit
+def _rhs4_step(x, args, dx):
+    """:func:`_rhs4` in the integrator's form; ``args = (ds, da, wind, rho, k)``."""
+    ds, da, wind, rho, k = args
+    _rhs4(x, ds, da, wind, rho, k, dx)
+
+
+#: Not cached on disk: numba cannot cache a function that passes a compiled function as a value
+#: (numba issues #2956, #6972: "uses dynamic globals"); it compiles at the first step of each
+#: process (about 0.9 s). Passing the kernel from Python instead would cost ~4 us per step.
+@njit(cache=False)
 def _integrate4(x0, dt_s, substeps, ds, da, wind, rho, k):
-    n = x0.shape[0]
-    x = x0.copy()
-    k1 = np.empty(n)
-    k2 = np.empty(n)
-    k3 = np.empty(n)
-    k4 = np.empty(n)
-    xt = np.empty(n)
-    h = dt_s / substeps
-    for _ in range(substeps):
-        _rhs4(x, ds, da, wind, rho, k, k1)
-        for i in range(n):
-            xt[i] = x[i] + 0.5 * h * k1[i]
-        _rhs4(xt, ds, da, wind, rho, k, k2)
-        for i in range(n):
-            xt[i] = x[i] + 0.5 * h * k2[i]
-        _rhs4(xt, ds, da, wind, rho, k, k3)
-        for i in range(n):
-            xt[i] = x[i] + h * k3[i]
-        _rhs4(xt, ds, da, wind, rho, k, k4)
-        for i in range(n):
-            x[i] = x[i] + (h / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    """One step of the 4DOF model (RK4, command, wind and density held), yaw wrapped."""
+    x = rk4(_rhs4_step, x0, dt_s, substeps, (ds, da, wind, rho, k))
     if abs(x[4]) > math.pi:
-        x[4] = (x[4] + math.pi) % (2.0 * math.pi) - math.pi
+        x[4] = wrap_pi(x[4])
     return x
 
 
@@ -169,9 +161,9 @@ class FourDofModel:
 
     def step(self, x: np.ndarray, dt_s: float, command: SymAsym, wind_ned_mps: np.ndarray,
              rho_kgpm3: float) -> np.ndarray:
-        substeps = max(1, math.ceil(dt_s * SUBSTEP_HZ - 1e-9))
-        return _integrate4(np.asarray(x, float), float(dt_s), substeps, float(command.delta_s),
-                           float(command.delta_a), np.asarray(wind_ned_mps, float), float(rho_kgpm3), self._k)
+        return _integrate4(np.asarray(x, float), float(dt_s), substeps_for(dt_s, SUBSTEP_HZ),
+                           float(command.delta_s), float(command.delta_a), np.asarray(wind_ned_mps, float),
+                           float(rho_kgpm3), self._k)
 
     def truth(self, x: np.ndarray, command: SymAsym, wind_ned_mps: np.ndarray, rho_kgpm3: float) -> VehicleTruth:
         x = np.asarray(x, float)

@@ -66,14 +66,3 @@ class VehicleModel(Protocol):
         """The kinematic truth of state ``x``."""
         ...
 
-
-def rk4(f, x: np.ndarray, dt_s: float, substeps: int) -> np.ndarray:
-    """Fixed-step classical Runge-Kutta over ``dt_s`` in ``substeps`` equal steps; ``f(x) -> dx/dt``."""
-    h = dt_s / substeps
-    for _ in range(substeps):
-        k1 = f(x)
-        k2 = f(x + 0.5 * h * k1)
-        k3 = f(x + 0.5 * h * k2)
-        k4 = f(x + h * k3)
-        x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-    return x

@@ -50,6 +50,7 @@ from simulator.dynamics.apparent_mass import (
     generalized_mass_matrix,
     lissaman_brown_volumes,
 )
+from simulator.dynamics.integrate import rk4, substeps_for, wrap_pi
 from simulator.dynamics.protocol import GRAVITY_MPS2, StartState, VehicleTruth
 from simulator.vehicles.params import VehicleParams
 
@@ -203,32 +204,27 @@ def _rhs(x, ds, da, wind, rho, k, minv, dx):
 
 
 @njit
+def _mass_inverse(m0, m1, rho):
+    """Inverse of the 6x6 mass matrix ``m0 + rho m1`` at density ``rho`` (kg/m^3), eq. (82)."""
+    return np.linalg.inv(m0 + rho * m1)
+
+
+@njit
+def _rhs_step(x, args, dx):
+    """:func:`_rhs` in the integrator's form; ``args = (ds, da, wind, rho, k, minv)``."""
+    ds, da, wind, rho, k, minv = args
+    _rhs(x, ds, da, wind, rho, k, minv, dx)
+
+
+#: Not cached on disk: numba cannot cache a function that passes a compiled function as a value
+#: (numba issues #2956, #6972: "uses dynamic globals"); it compiles at the first step of each
+#: process (about 0.9 s). Passing the kernel from Python instead would cost ~4 us per step.
+@njit(cache=False)
 def _integrate(x0, dt_s, substeps, ds, da, wind, rho, k, m0, m1):
-    """RK4 over ``dt_s`` in ``substeps`` steps with command, wind and density held."""
-    minv = np.linalg.inv(m0 + rho * m1)
-    n = x0.shape[0]
-    x = x0.copy()
-    k1 = np.empty(n)
-    k2 = np.empty(n)
-    k3 = np.empty(n)
-    k4 = np.empty(n)
-    xt = np.empty(n)
-    h = dt_s / substeps
-    for _ in range(substeps):
-        _rhs(x, ds, da, wind, rho, k, minv, k1)
-        for i in range(n):
-            xt[i] = x[i] + 0.5 * h * k1[i]
-        _rhs(xt, ds, da, wind, rho, k, minv, k2)
-        for i in range(n):
-            xt[i] = x[i] + 0.5 * h * k2[i]
-        _rhs(xt, ds, da, wind, rho, k, minv, k3)
-        for i in range(n):
-            xt[i] = x[i] + h * k3[i]
-        _rhs(xt, ds, da, wind, rho, k, minv, k4)
-        for i in range(n):
-            x[i] = x[i] + (h / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-    if abs(x[5]) > math.pi:  # wrap yaw to [-pi, pi)
-        x[5] = (x[5] + math.pi) % (2.0 * math.pi) - math.pi
+    """One step of the 6DOF model (RK4, command, wind and density held), yaw wrapped."""
+    x = rk4(_rhs_step, x0, dt_s, substeps, (ds, da, wind, rho, k, _mass_inverse(m0, m1, rho)))
+    if abs(x[5]) > math.pi:
+        x[5] = wrap_pi(x[5])
     return x
 
 
@@ -236,7 +232,7 @@ def _integrate(x0, dt_s, substeps, ds, da, wind, rho, k, m0, m1):
 def _truth_kernel(x, ds, da, wind, rho, k, m0, m1, out):
     """What sensors see of state ``x``: ``out[0:3]`` the ground velocity (NED), ``out[3:6]`` the
     specific force at the centre of mass (body), ``out[6]`` the airspeed (one compiled call per frame)."""
-    minv = np.linalg.inv(m0 + rho * m1)
+    minv = _mass_inverse(m0, m1, rho)
     dx = np.empty(x.shape[0])
     _rhs(x, ds, da, wind, rho, k, minv, dx)
     phi, theta, psi = x[3], x[4], x[5]
@@ -374,10 +370,9 @@ class SixDofModel:
 
     def step(self, x: np.ndarray, dt_s: float, command: SymAsym, wind_ned_mps: np.ndarray,
              rho_kgpm3: float) -> np.ndarray:
-        substeps = max(1, math.ceil(dt_s * SUBSTEP_HZ - 1e-9))
-        return _integrate(np.asarray(x, dtype=float), float(dt_s), substeps, float(command.delta_s),
-                          float(command.delta_a), np.asarray(wind_ned_mps, dtype=float), float(rho_kgpm3),
-                          self._k, self._m0, self._m1)
+        return _integrate(np.asarray(x, dtype=float), float(dt_s), substeps_for(dt_s, SUBSTEP_HZ),
+                          float(command.delta_s), float(command.delta_a), np.asarray(wind_ned_mps, dtype=float),
+                          float(rho_kgpm3), self._k, self._m0, self._m1)
 
     def truth(self, x: np.ndarray, command: SymAsym, wind_ned_mps: np.ndarray, rho_kgpm3: float) -> VehicleTruth:
         x = np.asarray(x, dtype=float)

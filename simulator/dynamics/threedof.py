@@ -16,7 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from links.deflection import SymAsym
-from simulator.dynamics.protocol import GRAVITY_MPS2, StartState, VehicleTruth, rk4
+from simulator.dynamics._jit import njit
+from simulator.dynamics.integrate import rk4, substeps_for, wrap_pi
+from simulator.dynamics.protocol import GRAVITY_MPS2, StartState, VehicleTruth
 
 SUBSTEP_HZ = 100.0
 """Integration rate inside each step (Hz); the issue asks for at least 100 Hz."""
@@ -52,6 +54,20 @@ class ThreeDofParams:
             raise ValueError(f"3DOF parameter k_psidot_m must be >= 0, got {self.k_psidot_m!r}")
 
 
+@njit
+def _rhs3(x, args, dx):
+    """dx/dt of eqs. (47)-(50) into ``dx``; ``args = (delta_a, wind NED m/s, k)`` with
+    ``k = [V_ha0, V_va0, K_psidot, K_psi, T_psi]``."""
+    delta_a, wind, k = args
+    psi = x[3]
+    psidot = x[4]
+    dx[0] = k[0] * math.cos(psi) + wind[0]
+    dx[1] = k[0] * math.sin(psi) + wind[1]
+    dx[2] = k[1] + k[2] * abs(psidot) + wind[2]
+    dx[3] = psidot
+    dx[4] = (k[3] * delta_a - psidot) / k[4]
+
+
 class ThreeDofModel:
     """The 3DOF model of thesis section 3.5.1 behind the VehicleModel protocol."""
 
@@ -64,23 +80,22 @@ class ThreeDofModel:
         n, e, d = start.pos_ned_m
         return np.array([n, e, d, start.heading_rad, 0.0])
 
-    def _derivative(self, x: np.ndarray, delta_a: float, wind_ned_mps: np.ndarray) -> np.ndarray:
+    def _args(self, delta_a: float, wind_ned_mps: np.ndarray) -> tuple:
         p = self.params
-        psi, psidot = x[3], x[4]
-        return np.array([
-            p.v_ha0_mps * math.cos(psi) + wind_ned_mps[0],
-            p.v_ha0_mps * math.sin(psi) + wind_ned_mps[1],
-            p.v_va0_mps + p.k_psidot_m * abs(psidot) + wind_ned_mps[2],
-            psidot,
-            (p.k_psi_rad_s * delta_a - psidot) / p.t_psi_s,
-        ])
+        k = np.array([p.v_ha0_mps, p.v_va0_mps, p.k_psidot_m, p.k_psi_rad_s, p.t_psi_s])
+        return float(delta_a), np.asarray(wind_ned_mps, dtype=float), k
+
+    def _derivative(self, x: np.ndarray, delta_a: float, wind_ned_mps: np.ndarray) -> np.ndarray:
+        dx = np.empty(5)
+        _rhs3(np.asarray(x, dtype=float), self._args(delta_a, wind_ned_mps), dx)
+        return dx
 
     def step(self, x: np.ndarray, dt_s: float, command: SymAsym, wind_ned_mps: np.ndarray,
              rho_kgpm3: float) -> np.ndarray:
-        substeps = max(1, math.ceil(dt_s * SUBSTEP_HZ - 1e-9))
-        wind = np.asarray(wind_ned_mps, dtype=float)
-        x_new = rk4(lambda s: self._derivative(s, command.delta_a, wind), np.asarray(x, float), dt_s, substeps)
-        x_new[3] = math.remainder(x_new[3], 2.0 * math.pi)
+        x_new = rk4(_rhs3, np.asarray(x, float), float(dt_s), substeps_for(dt_s, SUBSTEP_HZ),
+                    self._args(command.delta_a, wind_ned_mps))
+        if abs(x_new[3]) > math.pi:
+            x_new[3] = wrap_pi(x_new[3])
         return x_new
 
     def truth(self, x: np.ndarray, command: SymAsym, wind_ned_mps: np.ndarray, rho_kgpm3: float) -> VehicleTruth:

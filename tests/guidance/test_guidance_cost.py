@@ -5,23 +5,24 @@ import math
 import numpy as np
 import pytest
 
-from flightsw.guidance.cost import (DEG, angle_difference_rad, classify, cost_terms, inside_any_zone,
+from flightsw.guidance.cost import (DEG, classify, cost_terms, inside_any_zone,
                                     inside_circle, inside_polygon)
 from flightsw.guidance.params import GuidanceParams
 from flightsw.guidance.problem import CircleZone, PolygonZone
+from links.angles import angle_diff_rad
 
 P = GuidanceParams()
 
 
 def test_angle_difference_is_four_quadrant():
-    assert abs(angle_difference_rad(0.0, math.pi)) == pytest.approx(math.pi)
-    assert abs(angle_difference_rad(math.pi / 2, -math.pi / 2)) == pytest.approx(math.pi)
-    assert abs(angle_difference_rad(3 * math.pi / 4, -math.pi / 4)) == pytest.approx(math.pi)
-    assert angle_difference_rad(2 * math.pi, 0.0) == pytest.approx(0.0)
-    assert angle_difference_rad(170 * DEG, -170 * DEG) == pytest.approx(-20 * DEG)
-    assert angle_difference_rad(-170 * DEG, 170 * DEG) == pytest.approx(20 * DEG)
+    assert abs(angle_diff_rad(0.0, math.pi)) == pytest.approx(math.pi)
+    assert abs(angle_diff_rad(math.pi / 2, -math.pi / 2)) == pytest.approx(math.pi)
+    assert abs(angle_diff_rad(3 * math.pi / 4, -math.pi / 4)) == pytest.approx(math.pi)
+    assert angle_diff_rad(2 * math.pi, 0.0) == pytest.approx(0.0)
+    assert angle_diff_rad(170 * DEG, -170 * DEG) == pytest.approx(-20 * DEG)
+    assert angle_diff_rad(-170 * DEG, 170 * DEG) == pytest.approx(20 * DEG)
     a = np.random.default_rng(0).uniform(-10, 10, 1000)
-    d = angle_difference_rad(a, a + math.pi)
+    d = angle_diff_rad(a, a + math.pi)
     assert np.allclose(np.abs(d), math.pi)
 
 

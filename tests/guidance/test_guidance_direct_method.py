@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from flightsw.guidance import direct_method as dm
+from links.angles import wrap_pi
 
 
 def _random_bc(rng, count):
@@ -80,16 +81,16 @@ def test_heading_at_the_end_nodes_is_the_boundary_heading_and_negative_tau_rever
     tau = rng.uniform(50, 900, 50)
     u = dm.virtual_grid(20, 2)
     traj = dm.evaluate(dm.coefficients(bc, tau), 15.0, u, tau_f=tau)
-    assert np.allclose(dm.wrap_pi(traj.heading_rad[:, 0] - psi_i), 0, atol=1e-9)
-    assert np.allclose(dm.wrap_pi(traj.heading_rad[:, -1] - psi_f), 0, atol=1e-9)
+    assert np.allclose(wrap_pi(traj.heading_rad[:, 0] - psi_i), 0, atol=1e-9)
+    assert np.allclose(wrap_pi(traj.heading_rad[:, -1] - psi_f), 0, atol=1e-9)
     # the unphysical members of Fig. 4-5: a negative tau_f flies every boundary backwards
     back = dm.evaluate(dm.coefficients(bc, -tau), 15.0, u, tau_f=-tau)
-    assert np.allclose(np.abs(dm.wrap_pi(back.heading_rad[:, 0] - psi_i)), math.pi, atol=1e-9)
+    assert np.allclose(np.abs(wrap_pi(back.heading_rad[:, 0] - psi_i)), math.pi, atol=1e-9)
 
 
 def test_heading_rate_is_the_finite_difference_of_the_heading():
     rng = np.random.default_rng(4)
     bc = _random_bc(rng, 3)
     traj = dm.evaluate(dm.coefficients(bc, 400.0), 15.0, dm.virtual_grid(20, 3))
-    expected = dm.wrap_pi(np.diff(traj.heading_rad, axis=-1)) / traj.dt_s
+    expected = wrap_pi(np.diff(traj.heading_rad, axis=-1)) / traj.dt_s
     assert np.allclose(traj.hdr_rad_s, expected)

@@ -7,11 +7,12 @@ import pytest
 
 from flightsw.guidance.dubins import (WORDS, lengthened_path, lengthened_paths, shortest_length_m,
                                       shortest_path, word_lengths)
+from links.angles import angle_diff_rad
 
 
 def _pose_error(path, end, heading):
     n, e, h = path.end_pose
-    return max(abs(n - end[0]), abs(e - end[1]), abs((h - heading + math.pi) % (2 * math.pi) - math.pi))
+    return max(abs(n - end[0]), abs(e - end[1]), abs(angle_diff_rad(h, heading)))
 
 
 def test_known_lengths():

@@ -13,6 +13,7 @@ from flightsw.guidance.problem import (CircleZone, GuidanceProblem, PolygonZone,
                                        WindTable)
 from flightsw.guidance.solver import solve
 from flightsw.guidance.wind_frame import drift_ne_m
+from links.angles import wrap_pi
 
 P = GuidanceParams()
 DEG = math.pi / 180.0
@@ -20,16 +21,12 @@ DEG = math.pi / 180.0
 
 # --- independent checks of a returned plan, from the definitions only: they read
 # nothing but the plan's sampled path (t, north, east in the wind-fixed frame) and the problem
-def wrap(a):
-    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
-
-
 def path_metrics(plan, step_s: float = 1.0) -> dict:
     rows = plan.path_samples(step_s, "wf")
     t, n, e = rows[:, 0], rows[:, 1], rows[:, 2]
     dn, de = np.diff(n), np.diff(e)
     chord_heading = np.arctan2(de, dn)
-    rates = wrap(np.diff(chord_heading)) / (0.5 * (np.diff(t)[1:] + np.diff(t)[:-1]))
+    rates = wrap_pi(np.diff(chord_heading)) / (0.5 * (np.diff(t)[1:] + np.diff(t)[:-1]))
     return {
         "t": t, "north": n, "east": e,
         "start": (n[0], e[0]), "end": (n[-1], e[-1]),
@@ -45,8 +42,8 @@ def independent_class(plan, problem, air_start, tr_max=0.01, lim1=7.0, lim2=10.0
     m = path_metrics(plan)
     t_m = problem.maneuver_time
     tr = abs(m["path_time"] - t_m) / t_m
-    err_i = abs(wrap(m["heading_first"] - problem.start.heading_rad)) / DEG
-    err_f = abs(wrap(m["heading_last"] - problem.target.heading_rad)) / DEG
+    err_i = abs(wrap_pi(m["heading_first"] - problem.start.heading_rad)) / DEG
+    err_f = abs(wrap_pi(m["heading_last"] - problem.target.heading_rad)) / DEG
     rate = m["max_rate_deg_s"]
     if tr >= tr_max or rate >= lim2 or err_i > heading_tol_deg or err_f > heading_tol_deg:
         cls = "unacceptable"
@@ -139,8 +136,8 @@ def test_every_class_agrees_with_an_independent_check_of_the_path(mode):
         if plan.status != "unacceptable" and plan.status != "backup":
             # never an unphysical plan: it leaves along the start heading, arrives along the target's
             m = path_metrics(plan)
-            assert abs(wrap(m["heading_first"] - problem.start.heading_rad)) < 5 * DEG
-            assert abs(wrap(m["heading_last"] - problem.target.heading_rad)) < 5 * DEG
+            assert abs(wrap_pi(m["heading_first"] - problem.start.heading_rad)) < 5 * DEG
+            assert abs(wrap_pi(m["heading_last"] - problem.target.heading_rad)) < 5 * DEG
     if mode == "spo":
         assert {"optimal", "suboptimal", "unacceptable"} <= seen  # the check saw every class
     if mode == "auto":
@@ -157,10 +154,10 @@ def test_unphysical_plans_never_come_out():
                                   mode=str(rng.choice(["spo", "tpo", "auto"])))
         plan = solve(problem, P)
         if plan.status in ("optimal", "suboptimal"):
-            assert abs(wrap(plan.hdg_rad[0] - problem.start.heading_rad)) < 1 * DEG
-            assert abs(wrap(plan.hdg_rad[-1] - problem.target.heading_rad)) < 2 * DEG
+            assert abs(wrap_pi(plan.hdg_rad[0] - problem.start.heading_rad)) < 1 * DEG
+            assert abs(wrap_pi(plan.hdg_rad[-1] - problem.target.heading_rad)) < 2 * DEG
             m = path_metrics(plan)
-            assert abs(wrap(m["heading_first"] - problem.start.heading_rad)) < 5 * DEG
+            assert abs(wrap_pi(m["heading_first"] - problem.start.heading_rad)) < 5 * DEG
 
 
 @pytest.mark.parametrize("zone", [CircleZone(-1100.0, 895.0, 150.0),
