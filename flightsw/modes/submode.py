@@ -20,21 +20,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from enum import IntEnum
 
 from flightsw.config import GncConfig
 from links.messages import NavState
-from links.mavlink.connection import dialect
-
-
-class Submode(IntEnum):
-    STANDBY = dialect.PARAFOIL_SUBMODE_STANDBY
-    HOMING = dialect.PARAFOIL_SUBMODE_HOMING
-    ENEMNG = dialect.PARAFOIL_SUBMODE_ENEMNG
-    TERGUID = dialect.PARAFOIL_SUBMODE_TERGUID
-    FINAL = dialect.PARAFOIL_SUBMODE_FINAL
-    FLARE = dialect.PARAFOIL_SUBMODE_FLARE
-    LANDED = dialect.PARAFOIL_SUBMODE_LANDED
+from links.submodes import Submode  # the dialect's numbers, without the MAVLink stack
 
 
 @dataclass(frozen=True, slots=True)
