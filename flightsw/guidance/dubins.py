@@ -25,31 +25,27 @@ from typing import Sequence
 
 import numpy as np
 
-TWO_PI = 2.0 * np.pi
+from links.angles import TAU as TWO_PI, wrap_2pi
+
+from .roots import refine_brackets
+
 #: round-off allowance on the existence tests of the words (normalised units)
 _EPS = 1e-9
 #: most refinement steps of one bracket of :func:`lengthened_paths`
 ROOT_ITERATIONS = 40
 #: a bracket of :func:`lengthened_paths` across which the length changes faster than this
-#: (m/m) is taken to hold a jump of L(d) and cut into SECTIONS + 1 parts: the families' own slopes stay below about
+#: (m/m) is taken to hold a jump of L(d) and cut into parts (roots.py): the families' own slopes stay below about
 #: 15 (a wider turn adds at most its turn angles, 4 pi, per metre of radius)
 JUMP_SLOPE = 1000.0
 #: a bracket narrower than this fraction of the wanted length whose both ends are still off by
 #: more than the tolerance holds a jump of L(d), not a root (a continuous L would need a slope
 #: above 200 there)
 JUMP_WIDTH = 1e-6
-#: inner points of one step on a steep bracket (each step narrows it SECTIONS + 1 times)
-SECTIONS = 15
 
 #: The six Dubins words, in the literature's letters (math frame, "L" = theta increasing).
 _WORDS_MATH = ("LSL", "LSR", "RSL", "RSR", "RLR", "LRL")
 #: Our physical letters for the same words (NED: theta increasing is a right turn).
 WORDS = tuple(w.translate(str.maketrans("LR", "RL")) for w in _WORDS_MATH)
-
-
-def _mod2pi(a: np.ndarray) -> np.ndarray:
-    return np.mod(a, TWO_PI)
-
 
 #: array size from which :func:`_mod2pi_near` is faster than ``np.mod`` (fewer calls, more of them)
 _NEAR_MOD_MIN_SIZE = 800
@@ -178,9 +174,9 @@ def _normalised(start_ne_m, start_heading_rad, end_ne_m, end_heading_rad, radius
     dn = p1[..., 0] - p0[..., 0]
     de = p1[..., 1] - p0[..., 1]
     dist = np.hypot(dn, de)
-    theta = np.where(dist > 0.0, _mod2pi(np.arctan2(de, dn)), 0.0)
-    alpha = _mod2pi(np.asarray(start_heading_rad, dtype=float) - theta)
-    beta = _mod2pi(np.asarray(end_heading_rad, dtype=float) - theta)
+    theta = np.where(dist > 0.0, wrap_2pi(np.arctan2(de, dn)), 0.0)
+    alpha = wrap_2pi(np.asarray(start_heading_rad, dtype=float) - theta)
+    beta = wrap_2pi(np.asarray(end_heading_rad, dtype=float) - theta)
     alpha, beta, d = np.broadcast_arrays(alpha, beta, dist / r)
     return alpha, beta, d, r
 
@@ -204,51 +200,51 @@ def word_lengths(start_ne_m, start_heading_rad, end_ne_m, end_heading_rad, radiu
         p_sq = 2.0 + d * d - 2.0 * c_ab + 2.0 * d * (sa - sb)
         tmp1 = np.arctan2(cb - ca, tmp0)
         ok = p_sq >= -_EPS
-        out_t.append(np.where(ok, _mod2pi(tmp1 - alpha), nan))
+        out_t.append(np.where(ok, wrap_2pi(tmp1 - alpha), nan))
         out_p.append(np.where(ok, np.sqrt(np.maximum(p_sq, 0.0)), nan))
-        out_q.append(np.where(ok, _mod2pi(beta - tmp1), nan))
+        out_q.append(np.where(ok, wrap_2pi(beta - tmp1), nan))
         # LSR
         p_sq = -2.0 + d * d + 2.0 * c_ab + 2.0 * d * (sa + sb)
         ok = p_sq >= -_EPS
         p = np.sqrt(np.maximum(p_sq, 0.0))
         tmp0 = np.arctan2(-ca - cb, d + sa + sb) - np.arctan2(-2.0, p)
-        out_t.append(np.where(ok, _mod2pi(tmp0 - alpha), nan))
+        out_t.append(np.where(ok, wrap_2pi(tmp0 - alpha), nan))
         out_p.append(np.where(ok, p, nan))
-        out_q.append(np.where(ok, _mod2pi(tmp0 - beta), nan))
+        out_q.append(np.where(ok, wrap_2pi(tmp0 - beta), nan))
         # RSL
         p_sq = -2.0 + d * d + 2.0 * c_ab - 2.0 * d * (sa + sb)
         ok = p_sq >= -_EPS
         p = np.sqrt(np.maximum(p_sq, 0.0))
         tmp0 = np.arctan2(ca + cb, d - sa - sb) - np.arctan2(2.0, p)
-        out_t.append(np.where(ok, _mod2pi(alpha - tmp0), nan))
+        out_t.append(np.where(ok, wrap_2pi(alpha - tmp0), nan))
         out_p.append(np.where(ok, p, nan))
-        out_q.append(np.where(ok, _mod2pi(beta - tmp0), nan))
+        out_q.append(np.where(ok, wrap_2pi(beta - tmp0), nan))
         # RSR
         tmp0 = d - sa + sb
         p_sq = 2.0 + d * d - 2.0 * c_ab + 2.0 * d * (sb - sa)
         ok = p_sq >= -_EPS
         tmp1 = np.arctan2(ca - cb, tmp0)
-        out_t.append(np.where(ok, _mod2pi(alpha - tmp1), nan))
+        out_t.append(np.where(ok, wrap_2pi(alpha - tmp1), nan))
         out_p.append(np.where(ok, np.sqrt(np.maximum(p_sq, 0.0)), nan))
-        out_q.append(np.where(ok, _mod2pi(tmp1 - beta), nan))
+        out_q.append(np.where(ok, wrap_2pi(tmp1 - beta), nan))
         # RLR
         tmp0 = (6.0 - d * d + 2.0 * c_ab + 2.0 * d * (sa - sb)) / 8.0
         phi = np.arctan2(ca - cb, d - sa + sb)
         ok = np.abs(tmp0) <= 1.0 + _EPS
-        p = _mod2pi(TWO_PI - np.arccos(np.clip(tmp0, -1.0, 1.0)))
-        t = _mod2pi(alpha - phi + _mod2pi(p / 2.0))
+        p = wrap_2pi(TWO_PI - np.arccos(np.clip(tmp0, -1.0, 1.0)))
+        t = wrap_2pi(alpha - phi + wrap_2pi(p / 2.0))
         out_t.append(np.where(ok, t, nan))
         out_p.append(np.where(ok, p, nan))
-        out_q.append(np.where(ok, _mod2pi(alpha - beta - t + _mod2pi(p)), nan))
+        out_q.append(np.where(ok, wrap_2pi(alpha - beta - t + wrap_2pi(p)), nan))
         # LRL
         tmp0 = (6.0 - d * d + 2.0 * c_ab + 2.0 * d * (sb - sa)) / 8.0
         phi = np.arctan2(ca - cb, d + sa - sb)
         ok = np.abs(tmp0) <= 1.0 + _EPS
-        p = _mod2pi(TWO_PI - np.arccos(np.clip(tmp0, -1.0, 1.0)))
-        t = _mod2pi(-alpha - phi + p / 2.0)
+        p = wrap_2pi(TWO_PI - np.arccos(np.clip(tmp0, -1.0, 1.0)))
+        t = wrap_2pi(-alpha - phi + p / 2.0)
         out_t.append(np.where(ok, t, nan))
         out_p.append(np.where(ok, p, nan))
-        out_q.append(np.where(ok, _mod2pi(beta - alpha - t + _mod2pi(p)), nan))
+        out_q.append(np.where(ok, wrap_2pi(beta - alpha - t + wrap_2pi(p)), nan))
     return np.stack(out_t, -1), np.stack(out_p, -1), np.stack(out_q, -1)
 
 
@@ -327,7 +323,7 @@ def _shortest_normalised(alpha: np.ndarray, beta: np.ndarray, d: np.ndarray) -> 
     c_ab = np.cos(alpha - beta)
     dd = d * d
     # every angle argument below lies in [-4 pi, 4 pi); the comparisons pay off on long arrays
-    _m = _mod2pi_near if d.size > _NEAR_MOD_MIN_SIZE else _mod2pi
+    _m = _mod2pi_near if d.size > _NEAR_MOD_MIN_SIZE else wrap_2pi
     with np.errstate(invalid="ignore"):
         # LSL
         p_sq = 2.0 + dd - 2.0 * c_ab + 2.0 * d * (sa - sb)
@@ -514,86 +510,14 @@ def lengthened_paths(start_ne_m, start_heading_rad: float, end_ne_m, end_heading
                             | (values[:, :-1] >= 0.0) & (values[:, 1:] < 0.0))
         if fam.size == 0:
             continue
-        b, fb = _refine(lengths, fam, grid[k], grid[k + 1], values[fam, k], values[fam, k + 1], length_m, tol)
+        b, fb = refine_brackets(lambda d, rows: lengths(d, fam[rows]) - length_m, grid[k], grid[k + 1],
+                                values[fam, k], values[fam, k + 1], tol=0.1 * tol, iterations=ROOT_ITERATIONS,
+                                jump_slope=JUMP_SLOPE, jump_width=JUMP_WIDTH * length_m, jump_tol=tol,
+                                min_width=1e-9 * length_m)
         for j in np.nonzero(np.abs(fb) <= tol)[0]:
             path = fams[fam[j]].build(float(b[j]))
             if abs(path.length_m - length_m) <= tol:
                 yield path
-
-
-def _refine(lengths, fam: np.ndarray, a: np.ndarray, b: np.ndarray, fa: np.ndarray, fb: np.ndarray,
-            length_m: float, tol: float) -> tuple[np.ndarray, np.ndarray]:
-    """Refine the brackets ``[a, b]`` (m of ``d``, ``fa``/``fb`` = L - length at the ends, of
-    opposite signs) of the families ``fam`` to roots of ``L(d) = length_m``; ``lengths(d, fam)``
-    evaluates L. Returns the refined ends ``b`` and their errors ``fb`` (m); a bracket whose
-    ``|fb|`` exceeds ``tol`` at the end holds no root.
-
-    Every bracket of every family is refined at once (one ``lengths`` call per step), each
-    stopping on its own once its error is below a tenth of ``tol``. A bracket takes Illinois
-    (regula falsi) steps while they converge. L(d) jumps where the Dubins distance does, and
-    Illinois only creeps towards a jump: a bracket whose last step neither halved the error nor
-    the bracket, or across which L changes faster than JUMP_SLOPE, is cut into SECTIONS + 1
-    parts instead and the first part with a sign change is kept. That isolates a root from a
-    jump beside it in a few steps; a steep bracket narrower than JUMP_WIDTH of the length with
-    both ends still off by more than the tolerance holds a jump, not a root."""
-    a, b, fa, fb = a.copy(), b.copy(), fa.copy(), fb.copy()
-    f_a = fa.copy()                  # L(a) - length (fa is Illinois' scaled copy of it)
-    width = np.abs(b - a)
-    steep = _steep(f_a, fb, width)
-    stalled = np.zeros(fam.size, dtype=bool)
-    running = np.ones(fam.size, dtype=bool)
-    frac = np.arange(1, SECTIONS + 1) / (SECTIONS + 1.0)
-    for _ in range(ROOT_ITERATIONS):
-        smooth = np.nonzero(running & ~steep & ~stalled)[0]
-        cut = np.nonzero(running & (steep | stalled))[0]
-        if smooth.size == 0 and cut.size == 0:
-            break
-        ai, bi, fai, fbi = a[smooth], b[smooth], fa[smooth], fb[smooth]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            c = bi - fbi * (bi - ai) / (fbi - fai)
-        c = np.where(np.isfinite(c), np.clip(c, np.minimum(ai, bi), np.maximum(ai, bi)), 0.5 * (ai + bi))
-        lo, hi = np.minimum(a[cut], b[cut]), np.maximum(a[cut], b[cut])
-        inner = lo[:, None] + (hi - lo)[:, None] * frac[None, :]
-        f_all = lengths(np.concatenate([c, inner.ravel()]),
-                        np.concatenate([fam[smooth], np.repeat(fam[cut], SECTIONS)])) - length_m
-        # smooth brackets: Illinois update
-        fc = f_all[:smooth.size]
-        opposite = np.sign(fc) != np.sign(fbi)
-        a[smooth] = np.where(opposite, bi, ai)
-        fa[smooth] = np.where(opposite, fbi, 0.5 * fai)
-        f_a[smooth] = np.where(opposite, fbi, f_a[smooth])
-        b[smooth], fb[smooth] = c, fc
-        w = np.abs(c - a[smooth])
-        stalled[smooth] = (np.abs(fc) > 0.5 * np.abs(fbi)) & (w > 0.5 * width[smooth])
-        width[smooth] = w
-        # steep or stalled brackets: keep the first part with a sign change, its better end as b
-        if cut.size:
-            f_lo = np.where(a[cut] <= b[cut], f_a[cut], fb[cut])
-            f_hi = np.where(a[cut] <= b[cut], fb[cut], f_a[cut])
-            xs = np.concatenate([lo[:, None], inner, hi[:, None]], axis=1)
-            fx = np.concatenate([f_lo[:, None], f_all[smooth.size:].reshape(cut.size, SECTIONS), f_hi[:, None]],
-                                axis=1)
-            change = ((fx[:, :-1] <= 0.0) & (fx[:, 1:] > 0.0)) | ((fx[:, :-1] >= 0.0) & (fx[:, 1:] < 0.0))
-            k = np.argmax(change, axis=1)
-            rows = np.arange(cut.size)
-            x0, x1, f0, f1 = xs[rows, k], xs[rows, k + 1], fx[rows, k], fx[rows, k + 1]
-            swap = np.abs(f0) < np.abs(f1)
-            a[cut], b[cut] = np.where(swap, x1, x0), np.where(swap, x0, x1)
-            f_a[cut], fb[cut] = np.where(swap, f1, f0), np.where(swap, f0, f1)
-            fa[cut] = f_a[cut]
-            width[cut] = np.abs(x1 - x0)
-            stalled[cut] = False
-        done = np.concatenate([smooth, cut])
-        steep[done] = _steep(f_a[done], fb[done], width[done])
-        jump = steep[done] & (width[done] < JUMP_WIDTH * length_m) & (np.minimum(np.abs(f_a[done]), np.abs(fb[done])) > tol)
-        running[done] = ~((np.abs(fb[done]) <= 0.1 * tol) | jump | (width[done] < 1e-9 * length_m))
-    return b, fb
-
-
-def _steep(f_a: np.ndarray, f_b: np.ndarray, width: np.ndarray) -> np.ndarray:
-    """True for the brackets of :func:`lengthened_paths` across which ``L(d)`` changes faster
-    than :data:`JUMP_SLOPE` (values ``f_a``, ``f_b`` in m at the ends, ``width`` in m)."""
-    return np.abs(f_b - f_a) > JUMP_SLOPE * width
 
 
 @dataclass(frozen=True)

@@ -59,6 +59,7 @@ from .dubins import lengthened_paths
 from .params import GuidanceParams
 from .plan import Plan
 from .problem import GuidanceProblem
+from .roots import refine_brackets
 from .wind_frame import drift_ne_m, ground_track_ne_m
 
 
@@ -172,17 +173,12 @@ def _roots(ctx: _Context, psidot_f: np.ndarray, tau_grid: np.ndarray) -> tuple[n
     else:
         fa, fb = g[fi, ki].copy(), g[fi, ki + 1].copy()
     sub = model.rows(fi)
-    for _ in range(params.root_iterations):
-        with np.errstate(divide="ignore", invalid="ignore"):
-            c = b - fb * (b - a) / (fb - fa)
-        c = np.where(np.isfinite(c), c, 0.5 * (a + b))
-        fc = sub.row_time_s(c) - ctx.t_m
-        opposite = np.sign(fc) != np.sign(fb)
-        a = np.where(opposite, b, a)
-        fa = np.where(opposite, fb, 0.5 * fa)
-        b, fb = c, fc
-        if np.all(np.abs(fb) < params.root_tol_s):
-            break
+
+    def time_error_s(tau: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        """dt_tot - T_m of the brackets ``rows`` at ``tau`` (all of them in order: no gather)."""
+        return (sub if rows.size == fi.size else sub.rows(rows)).row_time_s(tau) - ctx.t_m
+
+    b, _ = refine_brackets(time_error_s, a, b, fa, fb, tol=params.root_tol_s, iterations=params.root_iterations)
     return np.concatenate([b, extra_tau]), np.concatenate([psidot_f[fi], psidot_f])
 
 
