@@ -33,6 +33,7 @@ from flightsw.hostwatch import HostWatch
 from flightsw.intake import SensorIntake
 from flightsw.nav.sample_check import Verdict
 from flightsw.pgnc import FrameInputs, FrameOutputs, Pgnc
+from links import timebase
 from links.can import codec as can_codec
 from links.can.bus import CanBusError, CanConfig, open_bus
 from links.mavlink.connection import (COMPID_FSW, SYSID_VEHICLE, LinkError, SignedGroundLink, dialect,
@@ -347,7 +348,7 @@ class FlightSoftware:
                         if (again := self.lines_out.repeat()) is not None:
                             self.bus.send(again)
                     elif verdict is Verdict.ACCEPT:
-                        self.run_frame(frame_index, t_s, can_codec.frame_tag(t_s, self.period_s))
+                        self.run_frame(frame_index, t_s, timebase.frame_index(t_s))
                         frame_index += 1
             self.poll_ground()
 

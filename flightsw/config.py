@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from links.textfile import TextFileError, read_text
+from links.timebase import FRAME_PERIOD_S
 
 
 class ConfigError(ValueError):
@@ -39,8 +40,6 @@ _MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "terminal_guidance", "terminal_time_
 @dataclass(frozen=True, slots=True)
 class GncConfig:
     # --- executive (thesis section 2.3) ---
-    frame_hz: float = 25.0
-    """PGNC frame rate (Hz)."""
     guidance_divider: int = 10
     """PGUI runs every this many frames: 2.5 Hz at 25 Hz. Its own rate group: a cycle started
     at one slot is taken up at the next."""
@@ -164,7 +163,8 @@ class GncConfig:
 
     @property
     def frame_period_s(self) -> float:
-        return 1.0 / self.frame_hz
+        """The PGNC frame (s): links/timebase.py, not configurable (both processes share it)."""
+        return FRAME_PERIOD_S
 
     @property
     def plan_radius_m(self) -> float:

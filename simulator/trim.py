@@ -20,6 +20,7 @@ import numpy as np
 from scipy.optimize import fsolve
 
 from links.deflection import SymAsym
+from links.timebase import FRAME_PERIOD_S, frames_in
 from simulator.dynamics.protocol import StartState
 from simulator.dynamics.sixdof import IDX_EULER, IDX_RATES, IDX_VEL, STATE_SIZE, SixDofModel
 
@@ -27,8 +28,6 @@ SEA_LEVEL_RHO_KGPM3 = 1.225
 """ISA sea-level density, the default of the trim tables (kg/m^3)."""
 SETTLE_TIME_S = 90.0
 """Simulated time that brings the model near its steady turn before the Newton polish (s)."""
-FRAME_S = 0.04
-"""Integration frame of the settling simulation (one 25 Hz lockstep frame)."""
 RESIDUAL_TOL = 1e-6
 """Largest acceptable acceleration residual of a trim (m/s^2 and rad/s^2)."""
 SETTLE_ALTITUDE_M = 10000.0
@@ -81,8 +80,8 @@ def turn_trim(model: SixDofModel, delta_s: float, delta_a: float,
     command = SymAsym(delta_s, delta_a)
     still = np.zeros(3)
     x = model.initial_state(StartState((0.0, 0.0, -SETTLE_ALTITUDE_M), 0.0, delta_s), still, rho_kgpm3)
-    for _ in range(int(round(SETTLE_TIME_S / FRAME_S))):
-        x = model.step(x, FRAME_S, command, still, rho_kgpm3)
+    for _ in range(frames_in(SETTLE_TIME_S)):
+        x = model.step(x, FRAME_PERIOD_S, command, still, rho_kgpm3)
     p, q, r = x[IDX_RATES]
     phi, theta = x[3], x[4]
     psidot_guess = (math.sin(phi) * q + math.cos(phi) * r) / math.cos(theta)
@@ -173,16 +172,16 @@ def fit_reduced_models(model: SixDofModel, rho_kgpm3: float = SEA_LEVEL_RHO_KGPM
     x = model.initial_state(StartState((0.0, 0.0, -SETTLE_ALTITUDE_M), 0.0, 0.0), still, rho_kgpm3)
     command = SymAsym(0.0, 1.0)
     t_psi = t_phi = math.nan
-    n_frames = int(round(STEP_RESPONSE_S / FRAME_S))
+    n_frames = frames_in(STEP_RESPONSE_S)
     for i in range(1, n_frames + 1):
-        x = model.step(x, FRAME_S, command, still, rho_kgpm3)
+        x = model.step(x, FRAME_PERIOD_S, command, still, rho_kgpm3)
         phi, theta = x[3], x[4]
         q, r = x[10], x[11]
         psidot = (math.sin(phi) * q + math.cos(phi) * r) / math.cos(theta)
         if math.isnan(t_psi) and psidot >= FIRST_ORDER_RISE * turn.heading_rate_rad_s:
-            t_psi = i * FRAME_S
+            t_psi = i * FRAME_PERIOD_S
         if math.isnan(t_phi) and phi >= FIRST_ORDER_RISE * turn.phi_rad:
-            t_phi = i * FRAME_S
+            t_phi = i * FRAME_PERIOD_S
     return ReducedFit(
         k_psi_rad_s=turn.heading_rate_rad_s, t_psi_s=t_psi, k_phi_rad=turn.phi_rad, t_phi_s=t_phi,
         k_psidot_m=(turn.sink_mps - glide.sink_mps) / turn.heading_rate_rad_s,

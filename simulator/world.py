@@ -2,7 +2,7 @@
 winches, touchdown. The simulator process (simulator/app.py) wraps it with its links; an
 in-process flight (simulator/campaign/inprocess.py) wraps it with the flight-software cores.
 
-Time: frame ``k`` covers ``[k dt, (k + 1) dt)`` with ``dt = 1 / FRAME_HZ``; :meth:`World.samples`
+Time: frame ``k`` covers ``[k dt, (k + 1) dt)`` with ``dt = links.timebase.FRAME_PERIOD_S``; :meth:`World.samples`
 draws frame ``k``'s sensor samples once (a re-send repeats them), :meth:`World.step`
 integrates the frame with the winch command, :meth:`World.touchdown` interpolates the
 ground crossing. Every random draw comes from the scenario's seed (or the one given).
@@ -21,13 +21,13 @@ from links.mavlink import codec
 from links.mavlink.connection import one_datagram
 from links.messages import GpsSample, ImuSample, RadaltSample
 from links.scenario import Scenario
+from links.timebase import FRAME_PERIOD_S
 from simulator.actuators.winch import WinchPair
 from simulator.dynamics import make_model
 from simulator.dynamics.protocol import StartState
 from simulator.environment.wind import WindProfile, WindTruth
 from simulator.sensors.models import RADALT_MAX_RANGE_M, SensorSuite
 
-FRAME_HZ = 25.0
 GPS_DIVIDER = 5
 """GPS fix every this many frames (5 Hz)."""
 
@@ -58,7 +58,7 @@ class World:
     def __init__(self, scn: Scenario, seed: int | None = None, stamp_offset_s: float = 0.0) -> None:
         self.scn = scn
         self.seed = scn.seed if seed is None else seed
-        self.dt_s = 1.0 / FRAME_HZ
+        self.dt_s = FRAME_PERIOD_S
         self.stamp_offset_s = stamp_offset_s
         sensor_seed, gust_seed = np.random.SeedSequence(self.seed).spawn(2)  # independent streams, one seed
         self.model = make_model(scn.model, dof=scn.dof)

@@ -14,10 +14,10 @@ import numpy as np
 import pytest
 
 from links.deflection import SymAsym
+from links.timebase import FRAME_PERIOD_S
 from simulator.dynamics import StartState, VehicleModel, VehicleTruth, make_model
 from simulator.dynamics.protocol import GRAVITY_MPS2
 
-FRAME_S = 0.04
 RHO = 1.225
 CALM = np.zeros(3)
 MODELS = [
@@ -27,8 +27,8 @@ MODELS = [
 
 
 def _fly(model, x, seconds, command, wind=CALM):
-    for _ in range(int(round(seconds / FRAME_S))):
-        x = model.step(x, FRAME_S, command, wind, RHO)
+    for _ in range(int(round(seconds / FRAME_PERIOD_S))):
+        x = model.step(x, FRAME_PERIOD_S, command, wind, RHO)
     return x
 
 
@@ -57,11 +57,11 @@ def test_initial_state_is_at_the_start(model):
 def test_step_returns_a_new_finite_state_and_leaves_the_input(model):
     x0 = model.initial_state(StartState((0.0, 0.0, -1000.0), 0.0, 0.0), CALM, RHO)
     before = x0.copy()
-    x1 = model.step(x0, FRAME_S, SymAsym(0.1, 0.3), CALM, RHO)
+    x1 = model.step(x0, FRAME_PERIOD_S, SymAsym(0.1, 0.3), CALM, RHO)
     assert x1 is not x0
     np.testing.assert_array_equal(x0, before)
     assert x1.shape == x0.shape and np.all(np.isfinite(x1))
-    again = model.step(x0, FRAME_S, SymAsym(0.1, 0.3), CALM, RHO)
+    again = model.step(x0, FRAME_PERIOD_S, SymAsym(0.1, 0.3), CALM, RHO)
     np.testing.assert_array_equal(x1, again)
 
 
@@ -69,10 +69,10 @@ def test_truth_velocity_is_the_rate_of_the_position(model):
     wind = np.array([3.0, -2.0, 0.0])
     x0 = model.initial_state(StartState((0.0, 0.0, -1000.0), 1.0, 0.0), wind, RHO)
     x0 = _fly(model, x0, 5.0, SymAsym(0.0, 0.4), wind)
-    x1 = model.step(x0, FRAME_S, SymAsym(0.0, 0.4), wind, RHO)
+    x1 = model.step(x0, FRAME_PERIOD_S, SymAsym(0.0, 0.4), wind, RHO)
     t0 = model.truth(x0, SymAsym(0.0, 0.4), wind, RHO)
     t1 = model.truth(x1, SymAsym(0.0, 0.4), wind, RHO)
-    finite_difference = (t1.pos_ned_m - t0.pos_ned_m) / FRAME_S
+    finite_difference = (t1.pos_ned_m - t0.pos_ned_m) / FRAME_PERIOD_S
     np.testing.assert_allclose(finite_difference, 0.5 * (t0.v_ned_mps + t1.v_ned_mps), atol=0.02)
     for field in ("pos_ned_m", "v_ned_mps", "euler_rad", "omega_body_rad_s", "specific_force_body_mps2"):
         assert getattr(t0, field).shape == (3,)

@@ -12,6 +12,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
+from links.timebase import FRAME_HZ
+
 
 def _p(default, unit: str, doc: str, *, low=None, high=None, low_open=False):
     return field(default=default, metadata={"unit": unit, "doc": doc, "low": low, "high": high,
@@ -66,7 +68,7 @@ class GuidanceParams:
     # --- output ---
     plan_eval_hz: float = _p(2.0, "Hz", "rate at which the chosen analytic path is evaluated before linear resampling to the control rate (heading error of the resampling is below 0.01 deg at 10 deg/s)", low=0.0, low_open=True)
     max_plan_samples: int = _p(100_000, "1", "cap on the samples of a plan (66 min at 25 Hz); only an absurdly long backup line is sampled more coarsely", low=100)
-    control_rate_hz: float = _p(25.0, "Hz", "rate of the resampled heading and heading-rate sequences for the tracker (PGNC frame rate)", low=0.0, low_open=True)
+    control_rate_hz: float = _p(FRAME_HZ, "Hz", "rate of the resampled heading and heading-rate sequences for the tracker (the PGNC frame rate, links/timebase.py)", low=0.0, low_open=True)
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):

@@ -30,12 +30,7 @@ COUNTER_MODULO = 16
 MAX_DELTA_COUNTER = 3
 """Largest counter step still accepted (up to two lost frames in between)."""
 FRAME_TAG_MODULO = 65536
-
-
-def frame_tag(t_s: float, period_s: float) -> int:
-    """Lockstep tag of the frame whose sample time is ``t_s`` (s): the frame index ``t / period``.
-    The simulator waits for the command carrying its frame's tag (modulo FRAME_TAG_MODULO)."""
-    return int(round(t_s / period_s))
+"""Range of the FRAME_TAG field: the frame index (links/timebase.frame_index) modulo this."""
 
 
 @dataclass(frozen=True, slots=True)

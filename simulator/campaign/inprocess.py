@@ -29,6 +29,7 @@ from flightsw.intake import SensorIntake
 from flightsw.modes.submode import Submode
 from flightsw.nav.sample_check import Verdict
 from flightsw.pgnc import FrameInputs, FrameOutputs, Pgnc
+from links import timebase
 from links.can import codec as can_codec
 from links.inprocess import InProcessLink
 from links.mavlink.connection import COMPID_SIMULATOR, SYSID_SIMULATOR
@@ -101,7 +102,7 @@ class InProcessFlight:
                                                                   self.landing_point, self.wind_table))
                 self.last_outputs, self._last_frame_t_s = out, t_s
                 self._frames += 1
-                sent.append(self.lines_out.frame(out.control.lines, can_codec.frame_tag(t_s, self.world.dt_s)))
+                sent.append(self.lines_out.frame(out.control.lines, timebase.frame_index(t_s)))
             elif verdict is Verdict.REPEAT and (again := self.lines_out.repeat()) is not None:
                 sent.append(again)
         return sent

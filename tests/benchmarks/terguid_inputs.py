@@ -34,6 +34,7 @@ from flightsw.guidance.interface import GuidanceInput
 from flightsw.guidance.terminal import TerminalGuidance
 from flightsw.modes.submode import Submode
 from links.messages import NavState
+from links.timebase import FRAME_PERIOD_S
 from links.wind_table import WindLayer, WindTable, make_table
 
 FIXTURE = Path(__file__).resolve().parents[1] / "data" / "terguid_inputs.json.gz"
@@ -105,7 +106,7 @@ def capture_flight(scenario: str, seed: int | None = None) -> Flight:
         return search_only(inp)
 
     tg._search, tg.update, tg.search_only = wrapped_search, wrapped_update, wrapped_search_only
-    dt = 1.0 / GncConfig().frame_hz
+    dt = FRAME_PERIOD_S
     k, t, gps = 0, 0.0, None
     command = NEUTRAL
     while True:

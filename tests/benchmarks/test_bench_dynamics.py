@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 from links.deflection import SymAsym
+from links.timebase import FRAME_PERIOD_S
 from simulator.dynamics import StartState, make_model
 from simulator.dynamics._jit import HAVE_NUMBA
 
-FRAME_S = 0.04
 SIM_SECONDS = 600.0
 RHO = 1.225
 
@@ -26,12 +26,12 @@ def test_bench_model_real_time_factor(dof):
     model = make_model("space_rider_class", dof=dof)
     wind = np.array([3.0, -2.0, 0.0])
     x = model.initial_state(StartState((0.0, 0.0, -3000.0), 0.0, 0.2), wind, RHO)
-    x = model.step(x, FRAME_S, SymAsym(0.2, 0.0), wind, RHO)  # compile / warm up
-    frames = int(SIM_SECONDS / FRAME_S)
+    x = model.step(x, FRAME_PERIOD_S, SymAsym(0.2, 0.0), wind, RHO)  # compile / warm up
+    frames = int(SIM_SECONDS / FRAME_PERIOD_S)
     commands = [SymAsym(0.2, 0.5 * np.sin(0.01 * k)) for k in range(frames)]
     t0 = time.perf_counter()
     for command in commands:
-        x = model.step(x, FRAME_S, command, wind, RHO)
+        x = model.step(x, FRAME_PERIOD_S, command, wind, RHO)
     wall = time.perf_counter() - t0
     factor = SIM_SECONDS / wall
     print(f"\n{dof}DOF space_rider_class: {SIM_SECONDS:.0f} s simulated in {wall:.3f} s wall: "

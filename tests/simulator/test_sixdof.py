@@ -8,20 +8,20 @@ import numpy as np
 import pytest
 
 from links.deflection import SymAsym
+from links.timebase import FRAME_PERIOD_S
 from simulator.dynamics import StartState, make_model
 from simulator.dynamics.sixdof import SixDofModel
 from simulator.trim import format_trim_table, trim_table, turn_trim
 from simulator.vehicles.loader import load_vehicle
 
-FRAME_S = 0.04
 RHO = 1.225
 CALM = np.zeros(3)
 VEHICLES = ("space_rider_class", "snowflake", "heavy")
 
 
 def _fly(model, x, seconds, command, wind=CALM, rho=RHO):
-    for _ in range(int(round(seconds / FRAME_S))):
-        x = model.step(x, FRAME_S, command, wind, rho)
+    for _ in range(int(round(seconds / FRAME_PERIOD_S))):
+        x = model.step(x, FRAME_PERIOD_S, command, wind, rho)
     return x
 
 
@@ -41,8 +41,8 @@ def test_trimmed_glide_holds_for_60_s(name, delta_s):
     v0, fpa0, psi0 = _air_angles(model, x0, command)
     x = x0
     worst = [0.0, 0.0, 0.0]
-    for _ in range(int(60.0 / FRAME_S)):
-        x = model.step(x, FRAME_S, command, CALM, RHO)
+    for _ in range(int(60.0 / FRAME_PERIOD_S)):
+        x = model.step(x, FRAME_PERIOD_S, command, CALM, RHO)
         v, fpa, psi = _air_angles(model, x, command)
         worst = [max(worst[0], abs(v / v0 - 1.0)), max(worst[1], abs(fpa - fpa0)),
                  max(worst[2], abs(math.remainder(psi - psi0, 2 * math.pi)))]
