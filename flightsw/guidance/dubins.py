@@ -431,7 +431,7 @@ def lengthened_paths(start_ne_m, start_heading_rad: float, end_ne_m, end_heading
        geometries where the first families' ``L(d)`` jumps over the wanted length.
 
     For each family the length ``L(d)`` is scanned on ``scan_points`` values of ``d``, every
-    bracket of ``L(d) = length_m`` is refined (:func:`_refine`: Illinois steps, brackets across
+    bracket of ``L(d) = length_m`` is refined (roots.py: Illinois steps, brackets across
     a jump cut into parts), and a candidate is kept only if its length error is below
     ``rel_tol * length_m`` (the Dubins distance has jumps; a bracket that straddles a jump is
     rejected, not returned). With ``batch`` all families are scanned and refined together, one
@@ -455,10 +455,22 @@ def lengthened_paths(start_ne_m, start_heading_rad: float, end_ne_m, end_heading
     if abs(base.length_m - length_m) <= tol:
         yield base
         return
+    # scan denser near zero, where the Dubins distance varies fastest; any extension longer than
+    # the whole path cannot help
+    grid = length_m * np.linspace(0.0, 1.0, scan_points) ** 2
+    families = _families(p0, h0, p1, h1, radius_m, base)
+    # every bracket is refined on its own, so the grouping changes the cost, not the paths
+    for group in ([families] if batch else [(f,) for f in families]):
+        yield from _family_paths([make() for make in group], radius_m, length_m, grid, tol)
+
+
+def _families(p0: np.ndarray, h0: float, p1: np.ndarray, h1: float, radius_m: float, base: SegmentPath) -> tuple:
+    """The families of :func:`lengthened_paths` in their yield order, each a callable that makes
+    its :class:`_Family` when needed (the later ones only matter in rare geometries)."""
     u1 = np.array([np.cos(h1), np.sin(h1)])
     u0 = np.array([np.cos(h0), np.sin(h0)])
     side = np.array([-np.sin(h1), np.cos(h1)])
-    d_max = length_m  # any extension longer than the whole path cannot help
+    side0 = np.array([-np.sin(h0), np.cos(h0)])
     zero = np.zeros(2)
 
     def build_final(d):
@@ -486,9 +498,7 @@ def lengthened_paths(start_ne_m, start_heading_rad: float, end_ne_m, end_heading
         mn, me, mh = (float(x[0]) for x in base.sample(0.5 * base.length_m))
         return via(np.array([mn, me]), sign * np.array([-np.sin(mh), np.cos(mh)]), mh)
 
-    side0 = np.array([-np.sin(h0), np.cos(h0)])
-    # in order (the yield order), built when needed: the later ones only matter in rare geometries
-    families = (
+    return (
         lambda: _Family(((p0, zero, h0, p1, -u1, h1, 0.0),), 1.0, build_final),     # final-approach extension
         lambda: _Family(((p0, u0, h0, p1, zero, h1, 0.0),), 1.0, build_initial),    # initial extension
         lambda: via(p1, 1.0 * side, h1), lambda: via(p1, -1.0 * side, h1),         # offset extension, both sides
@@ -497,27 +507,27 @@ def lengthened_paths(start_ne_m, start_heading_rad: float, end_ne_m, end_heading
         lambda: via(p0, u0, h0 + np.pi),                                           # fly ahead, turn back
         lambda: via(p0, side0, h0), lambda: via(p0, -side0, h0),
         lambda: via(p1, -u1, h1 + np.pi))                                          # overfly the target, come back
-    # scan denser near zero, where the Dubins distance varies fastest
-    grid = d_max * np.linspace(0.0, 1.0, scan_points) ** 2
-    # every bracket is refined on its own, so the grouping changes the cost, not the paths
-    groups = [families] if batch else [(f,) for f in families]
-    for group in groups:
-        fams = [make() for make in group]
-        lengths = _FamilyLengths(fams, radius_m)
-        values = (lengths(np.tile(grid, len(fams)), np.repeat(np.arange(len(fams)), grid.size))
-                  - length_m).reshape(len(fams), grid.size)
-        fam, k = np.nonzero((values[:, :-1] <= 0.0) & (values[:, 1:] > 0.0)
-                            | (values[:, :-1] >= 0.0) & (values[:, 1:] < 0.0))
-        if fam.size == 0:
-            continue
-        b, fb = refine_brackets(lambda d, rows: lengths(d, fam[rows]) - length_m, grid[k], grid[k + 1],
-                                values[fam, k], values[fam, k + 1], tol=0.1 * tol, iterations=ROOT_ITERATIONS,
-                                jump_slope=JUMP_SLOPE, jump_width=JUMP_WIDTH * length_m, jump_tol=tol,
-                                min_width=1e-9 * length_m)
-        for j in np.nonzero(np.abs(fb) <= tol)[0]:
-            path = fams[fam[j]].build(float(b[j]))
-            if abs(path.length_m - length_m) <= tol:
-                yield path
+
+
+def _family_paths(fams: list, radius_m: float, length_m: float, grid: np.ndarray, tol: float):
+    """Paths of the families ``fams`` whose length is ``length_m`` within ``tol`` (m): every sign
+    change of ``L(d) - length`` on ``grid`` (m of ``d``) refined, family by family, smallest ``d``
+    first."""
+    lengths = _FamilyLengths(fams, radius_m)
+    values = (lengths(np.tile(grid, len(fams)), np.repeat(np.arange(len(fams)), grid.size))
+              - length_m).reshape(len(fams), grid.size)
+    fam, k = np.nonzero((values[:, :-1] <= 0.0) & (values[:, 1:] > 0.0)
+                        | (values[:, :-1] >= 0.0) & (values[:, 1:] < 0.0))
+    if fam.size == 0:
+        return
+    b, fb = refine_brackets(lambda d, rows: lengths(d, fam[rows]) - length_m, grid[k], grid[k + 1],
+                            values[fam, k], values[fam, k + 1], tol=0.1 * tol, iterations=ROOT_ITERATIONS,
+                            jump_slope=JUMP_SLOPE, jump_width=JUMP_WIDTH * length_m, jump_tol=tol,
+                            min_width=1e-9 * length_m)
+    for j in np.nonzero(np.abs(fb) <= tol)[0]:
+        path = fams[fam[j]].build(float(b[j]))
+        if abs(path.length_m - length_m) <= tol:
+            yield path
 
 
 @dataclass(frozen=True)
