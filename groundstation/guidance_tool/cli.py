@@ -117,28 +117,50 @@ def _object(obj: dict, key: str, allowed: set[str], where: str = "") -> dict:
 
 _TOP = {"id", "start", "target", "airspeed_mps", "maneuver_time_s", "altitude_m", "sink_rate_mps",
         "wind", "no_fly_zones", "mode", "nodes"}
+_DIST = {"limit": MAX_DISTANCE_M, "unit": "m"}
+_HEADING = {"limit": MAX_HEADING_DEG, "unit": "deg"}
+_WIND_ROW = ("altitude_m", "north_mps", "east_mps")
 
 
 def parse_problem(obj: Any) -> GuidanceProblem:
     """Build a :class:`GuidanceProblem` from one decoded JSON problem (degrees in, radians inside).
 
-    Raises :class:`ProblemError` naming the first bad field.
+    Raises :class:`ProblemError` naming the first bad field (checked in the order of the fields
+    below).
     """
     if not isinstance(obj, dict):
         raise ProblemError("problem: must be a JSON object")
     unknown = sorted(set(obj) - _TOP)
     if unknown:
         raise ProblemError(f"{unknown[0]}: unknown field")
-    dist = {"limit": MAX_DISTANCE_M, "unit": "m"}
-    heading = {"limit": MAX_HEADING_DEG, "unit": "deg"}
+    start, target = _start(obj), _target(obj)
+    airspeed, t_m, altitude, sink = _speeds_and_time(obj)
+    _check_duration(start, target, airspeed, t_m, altitude, sink)
+    wind = _wind(obj, sink) if "wind" in obj else None
+    zones = _zones(obj) if "no_fly_zones" in obj else ()
+    mode, nodes = _mode(obj), _nodes(obj)
+    try:
+        return GuidanceProblem(start, target, airspeed, t_m, altitude, sink, wind, zones, mode, nodes)
+    except (TypeError, ValueError) as exc:  # any remaining consistency rule of the dataclass
+        raise ProblemError(str(exc)) from exc
+
+
+def _start(obj: dict) -> StartState:
     s = _object(obj, "start", {"north_m", "east_m", "heading_deg", "heading_rate_deg_s"})
-    start = StartState(_number(s, "north_m", "start.", **dist), _number(s, "east_m", "start.", **dist),
-                       _number(s, "heading_deg", "start.", **heading) * DEG,
-                       _number(s, "heading_rate_deg_s", "start.", required=False, default=0.0,
-                               limit=MAX_HEADING_RATE_DEG_S, unit="deg/s") * DEG)
+    return StartState(_number(s, "north_m", "start.", **_DIST), _number(s, "east_m", "start.", **_DIST),
+                      _number(s, "heading_deg", "start.", **_HEADING) * DEG,
+                      _number(s, "heading_rate_deg_s", "start.", required=False, default=0.0,
+                              limit=MAX_HEADING_RATE_DEG_S, unit="deg/s") * DEG)
+
+
+def _target(obj: dict) -> TargetState:
     t = _object(obj, "target", {"north_m", "east_m", "heading_deg"})
-    target = TargetState(_number(t, "north_m", "target.", **dist), _number(t, "east_m", "target.", **dist),
-                         _number(t, "heading_deg", "target.", **heading) * DEG)
+    return TargetState(_number(t, "north_m", "target.", **_DIST), _number(t, "east_m", "target.", **_DIST),
+                       _number(t, "heading_deg", "target.", **_HEADING) * DEG)
+
+
+def _speeds_and_time(obj: dict) -> tuple[float, float | None, float | None, float | None]:
+    """(airspeed, maneuver time, altitude, sink rate): the maneuver time, or altitude and sink rate."""
     airspeed = _number(obj, "airspeed_mps", "", positive=True, limit=MAX_AIRSPEED_MPS, unit="m/s")
     t_m = _number(obj, "maneuver_time_s", "", required=False, positive=True, limit=MAX_MANEUVER_TIME_S, unit="s")
     altitude = _number(obj, "altitude_m", "", required=False, positive=True, limit=MAX_ALTITUDE_M, unit="m")
@@ -147,6 +169,12 @@ def parse_problem(obj: Any) -> GuidanceProblem:
         missing = "maneuver_time_s" if altitude is None and sink is None else (
             "sink_rate_mps" if sink is None else "altitude_m")
         raise ProblemError(f"{missing}: missing (give maneuver_time_s, or altitude_m and sink_rate_mps)")
+    return airspeed, t_m, altitude, sink
+
+
+def _check_duration(start: StartState, target: TargetState, airspeed: float, t_m: float | None,
+                    altitude: float | None, sink: float | None) -> None:
+    """ProblemError unless the flight to the target and the maneuver both fit MAX_MANEUVER_TIME_S."""
     straight_s = math.hypot(target.north_m - start.north_m, target.east_m - start.east_m) / airspeed
     if straight_s > MAX_MANEUVER_TIME_S:
         raise ProblemError(f"airspeed_mps: the target is {straight_s * airspeed:.0f} m from the start, {straight_s:.0f} s "
@@ -154,74 +182,90 @@ def parse_problem(obj: Any) -> GuidanceProblem:
     if t_m is None and altitude / sink > MAX_MANEUVER_TIME_S:
         raise ProblemError(f"altitude_m / sink_rate_mps: {altitude:g} m / {sink:g} m/s = {altitude / sink:.0f} s "
                            f"of maneuver, at most {MAX_MANEUVER_TIME_S:g} s")
-    wind = None
-    if "wind" in obj:
-        w = _object(obj, "wind", {"table"})
-        table = w.get("table") if "table" in w else None
-        if table is None:
-            raise ProblemError("wind.table: missing")
-        if not isinstance(table, list) or not table:
-            raise ProblemError("wind.table: must be a non-empty list of [altitude_m, north_mps, east_mps]")
-        if len(table) > MAX_LAYERS:
-            raise ProblemError(f"wind.table: {len(table)} rows, at most {MAX_LAYERS}")
-        rows = []
-        for i, row in enumerate(table):
-            if not isinstance(row, list) or len(row) != 3:
-                raise ProblemError(f"wind.table[{i}]: must be [altitude_m, north_mps, east_mps], finite numbers")
-            cells = dict(zip(("altitude_m", "north_mps", "east_mps"), row))
-            where = f"wind.table[{i}]."
-            rows.append([_number(cells, "altitude_m", where),
-                         _number(cells, "north_mps", where, limit=MAX_WIND_SPEED_MPS, unit="m/s"),
-                         _number(cells, "east_mps", where, limit=MAX_WIND_SPEED_MPS, unit="m/s")])
-            if not MIN_ALTITUDE_M <= rows[-1][0] <= WIND_MAX_ALTITUDE_M:
-                raise ProblemError(f"{where}altitude_m: {rows[-1][0]!r} m is out of range "
-                                   f"(must be within [{MIN_ALTITUDE_M:g}, {WIND_MAX_ALTITUDE_M:g}] m)")
-        arr = np.array(rows, dtype=float)
-        if np.any(np.diff(arr[:, 0]) <= 0.0):
-            raise ProblemError("wind.table: altitudes must be strictly increasing")
-        if sink is None:
-            raise ProblemError("sink_rate_mps: missing (a wind table needs the sink rate)")
-        wind = WindTable(arr[:, 0], arr[:, 1], arr[:, 2])
-    zones = []
-    if "no_fly_zones" in obj:
-        if not isinstance(obj["no_fly_zones"], list):
-            raise ProblemError("no_fly_zones: must be a list")
-        if len(obj["no_fly_zones"]) > MAX_ZONES:
-            raise ProblemError(f"no_fly_zones: {len(obj['no_fly_zones'])} zones, at most {MAX_ZONES}")
-        for i, z in enumerate(obj["no_fly_zones"]):
-            where = f"no_fly_zones[{i}]"
-            if not isinstance(z, dict) or len(z) != 1 or not ({"polygon", "circle"} & set(z)):
-                raise ProblemError(f"{where}: must be {{\"polygon\": [...]}} or {{\"circle\": {{...}}}}")
-            if "polygon" in z:
-                verts = z["polygon"]
-                if (not isinstance(verts, list) or len(verts) < 3
-                        or any(not isinstance(v, list) or len(v) != 2
-                               or any(isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x)
-                                      for x in v) for v in verts)):
-                    raise ProblemError(f"{where}.polygon: must be at least three [north_m, east_m] pairs")
-                if len(verts) > MAX_POLYGON_VERTICES:
-                    raise ProblemError(f"{where}.polygon: {len(verts)} vertices, at most {MAX_POLYGON_VERTICES}")
-                zones.append(PolygonZone(tuple(
-                    (_number({"north_m": v[0]}, "north_m", f"{where}.polygon[{k}].", **dist),
-                     _number({"east_m": v[1]}, "east_m", f"{where}.polygon[{k}].", **dist))
-                    for k, v in enumerate(verts))))
-            else:
-                c = _object(z, "circle", {"north_m", "east_m", "radius_m"}, f"{where}.")
-                zones.append(CircleZone(_number(c, "north_m", f"{where}.circle.", **dist),
-                                        _number(c, "east_m", f"{where}.circle.", **dist),
-                                        _number(c, "radius_m", f"{where}.circle.", positive=True, **dist)))
-    mode = obj.get("mode", "auto") if "mode" in obj else "auto"
+
+
+def _wind(obj: dict, sink: float | None) -> WindTable:
+    """``wind.table``: rows [altitude_m, north_mps, east_mps], altitudes strictly increasing."""
+    w = _object(obj, "wind", {"table"})
+    table = w["table"] if "table" in w else None
+    if table is None:
+        raise ProblemError("wind.table: missing")
+    if not isinstance(table, list) or not table:
+        raise ProblemError("wind.table: must be a non-empty list of [altitude_m, north_mps, east_mps]")
+    if len(table) > MAX_LAYERS:
+        raise ProblemError(f"wind.table: {len(table)} rows, at most {MAX_LAYERS}")
+    arr = np.array([_wind_row(i, row) for i, row in enumerate(table)], dtype=float)
+    if np.any(np.diff(arr[:, 0]) <= 0.0):
+        raise ProblemError("wind.table: altitudes must be strictly increasing")
+    if sink is None:
+        raise ProblemError("sink_rate_mps: missing (a wind table needs the sink rate)")
+    return WindTable(arr[:, 0], arr[:, 1], arr[:, 2])
+
+
+def _wind_row(i: int, row: Any) -> list[float]:
+    if not isinstance(row, list) or len(row) != 3:
+        raise ProblemError(f"wind.table[{i}]: must be [altitude_m, north_mps, east_mps], finite numbers")
+    cells, where = dict(zip(_WIND_ROW, row)), f"wind.table[{i}]."
+    altitude = _number(cells, "altitude_m", where)
+    values = [altitude, _number(cells, "north_mps", where, limit=MAX_WIND_SPEED_MPS, unit="m/s"),
+              _number(cells, "east_mps", where, limit=MAX_WIND_SPEED_MPS, unit="m/s")]
+    if not MIN_ALTITUDE_M <= altitude <= WIND_MAX_ALTITUDE_M:
+        raise ProblemError(f"{where}altitude_m: {altitude!r} m is out of range "
+                           f"(must be within [{MIN_ALTITUDE_M:g}, {WIND_MAX_ALTITUDE_M:g}] m)")
+    return values
+
+
+def _zones(obj: dict) -> tuple[PolygonZone | CircleZone, ...]:
+    zones = obj["no_fly_zones"]
+    if not isinstance(zones, list):
+        raise ProblemError("no_fly_zones: must be a list")
+    if len(zones) > MAX_ZONES:
+        raise ProblemError(f"no_fly_zones: {len(zones)} zones, at most {MAX_ZONES}")
+    return tuple(_zone(f"no_fly_zones[{i}]", z) for i, z in enumerate(zones))
+
+
+def _zone(where: str, z: Any) -> PolygonZone | CircleZone:
+    if not isinstance(z, dict) or len(z) != 1 or not ({"polygon", "circle"} & set(z)):
+        raise ProblemError(f"{where}: must be {{\"polygon\": [...]}} or {{\"circle\": {{...}}}}")
+    return _polygon(where, z["polygon"]) if "polygon" in z else _circle(where, z)
+
+
+def _is_pair(v: Any) -> bool:
+    return isinstance(v, list) and len(v) == 2 and all(
+        not isinstance(x, bool) and isinstance(x, (int, float)) and math.isfinite(x) for x in v)
+
+
+def _polygon(where: str, verts: Any) -> PolygonZone:
+    if not isinstance(verts, list) or len(verts) < 3 or not all(_is_pair(v) for v in verts):
+        raise ProblemError(f"{where}.polygon: must be at least three [north_m, east_m] pairs")
+    if len(verts) > MAX_POLYGON_VERTICES:
+        raise ProblemError(f"{where}.polygon: {len(verts)} vertices, at most {MAX_POLYGON_VERTICES}")
+    return PolygonZone(tuple((_number({"north_m": v[0]}, "north_m", f"{where}.polygon[{k}].", **_DIST),
+                              _number({"east_m": v[1]}, "east_m", f"{where}.polygon[{k}].", **_DIST))
+                             for k, v in enumerate(verts)))
+
+
+def _circle(where: str, z: dict) -> CircleZone:
+    c = _object(z, "circle", {"north_m", "east_m", "radius_m"}, f"{where}.")
+    return CircleZone(_number(c, "north_m", f"{where}.circle.", **_DIST),
+                      _number(c, "east_m", f"{where}.circle.", **_DIST),
+                      _number(c, "radius_m", f"{where}.circle.", positive=True, **_DIST))
+
+
+def _mode(obj: dict) -> str:
+    mode = obj["mode"] if "mode" in obj else "auto"
     if not isinstance(mode, str) or mode not in MODES:
         raise ProblemError(f"mode: must be one of {', '.join(MODES)}")
-    nodes = None
-    if "nodes" in obj:
-        nodes = obj["nodes"]
-        if isinstance(nodes, bool) or not isinstance(nodes, int) or nodes < 3 or nodes > 1000:
-            raise ProblemError("nodes: must be an integer from 3 to 1000")
-    try:
-        return GuidanceProblem(start, target, airspeed, t_m, altitude, sink, wind, tuple(zones), mode, nodes)
-    except (TypeError, ValueError) as exc:  # any remaining consistency rule of the dataclass
-        raise ProblemError(str(exc)) from exc
+    return mode
+
+
+def _nodes(obj: dict) -> int | None:
+    if "nodes" not in obj:
+        return None
+    nodes = obj["nodes"]
+    if isinstance(nodes, bool) or not isinstance(nodes, int) or nodes < 3 or nodes > 1000:
+        raise ProblemError("nodes: must be an integer from 3 to 1000")
+    return nodes
 
 
 def _json_params(plan: Plan) -> dict:
