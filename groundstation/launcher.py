@@ -207,128 +207,177 @@ def _said_at_start(log: Path, prog: str) -> str:
 
 
 def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
-    say = (lambda text: None) if args.quiet else (lambda text: print(text, flush=True))
-    hub_port = args.hub_port or free_port(socket.SOCK_STREAM)
-    sensor_port, truth_port = args.sensor_port or free_port(), free_port()
-    ground_port = args.ground_port or free_port()
-    key_path = Path(args.key) if args.key else work / "flight.key"
-    if not args.key:
-        write_key(key_path, generate_key())
-    key = read_key(key_path)
-    recording_id = str(uuid.uuid4())
-    py = sys.executable
-    channel = hub_channel(hub_port)
-    rerun_args = lambda part: ((["--rrd", str(work / part)] if args.rrd else [])  # noqa: E731
-                               + (["--rerun-connect", args.rerun_connect] if args.rerun_connect else [])
-                               + ["--recording-id", recording_id])
-    clock = ["--realtime"] if args.realtime else []
-    gnc_args: list[str] = []
-    gnc_path = work / "gnc.toml"
-    if scn.gnc:
-        gnc_path.write_text(scenario_mod.gnc_toml(scn))
-        gnc_args = ["--gnc", str(gnc_path)]
+    """One launched flight: start the processes, upload, follow to touchdown, report."""
+    flight = _Flight(args, scn, work, procs)
+    flight.start_hub_and_fsw()
+    flight.upload_mission()
+    flight.start_simulator()
+    flight.follow()
+    summary = flight.summary()
+    _write_outputs(args, scn, work, flight.tm, summary)
+    if flight.tm.touchdown is None and not (args.realtime and scn.realtime_duration_s):
+        print("parafoil-gcs launch: the flight ended without a touchdown", file=sys.stderr)
+        return 1
+    return 0
 
-    hub = procs.start("hub", [py, "-m", "links.can.hub", "--port", str(hub_port)], work)
-    wait_for_tcp(hub_port, HUB_START_TIMEOUT_S, hub, "the CAN hub")
-    truth = open_link(f"udpin:127.0.0.1:{truth_port}", SYSID_GCS, COMPID_GCS_LAUNCHER)
-    fsw = procs.start("fsw", [py, "-m", "flightsw.app", "--sensors", f"udpin:127.0.0.1:{sensor_port}",
-                              "--ground", f"udpin:127.0.0.1:{ground_port}", "--key", str(key_path),
-                              "--can-channel", channel, *clock, *gnc_args, *rerun_args("fsw.rrd")], work)
-    gcs = open_link(f"udpout:127.0.0.1:{ground_port}", SYSID_GCS, COMPID_GCS_LAUNCHER)
-    gcs.setup_signing(key, sign_outgoing=True)
-    deadline = time.monotonic() + FSW_START_TIMEOUT_S
-    while gcs.recv_match(type="HEARTBEAT", blocking=True, timeout=0.2) is None:
-        gcs.mav.heartbeat_send(dialect.MAV_TYPE_GCS, dialect.MAV_AUTOPILOT_INVALID, 0, 0, dialect.MAV_STATE_ACTIVE)
-        if fsw.poll() is not None:
-            said = _said_at_start(work / "fsw.log", "parafoil-fsw")
-            if gnc_args and said.startswith(f"{gnc_path}: "):
-                raise LaunchInputError(f"{scn.path}: the flight software refused the [gnc] table: "
-                                       f"{said.removeprefix(f'{gnc_path}: ')}")
-            raise LaunchError(f"the flight software exited at start (code {fsw.returncode})"
-                              + (f": {said}" if said else ""))
-        if time.monotonic() > deadline:
-            raise LaunchError(f"no heartbeat from the flight software within {FSW_START_TIMEOUT_S:.0f} s")
-    target = (SYSID_VEHICLE, COMPID_FSW)
-    lp_result = upload(gcs, MissionKind(), target, 0, [scn.landing_point])
-    wind_result = upload(gcs, WindTableKind(), target, scn.wind_table_version, list(scn.wind_table))
-    say(f"landing point and wind table v{scn.wind_table_version} uploaded "
-        f"({lp_result.round_trip_s * 1e3:.1f} ms, {wind_result.round_trip_s * 1e3:.1f} ms)")
 
-    sim_argv = [py, "-m", "simulator.app", "--scenario", str(scn.path), "--sensors", f"udpout:127.0.0.1:{sensor_port}",
-                "--truth", f"udpout:127.0.0.1:{truth_port}", "--can-channel", channel, *clock, *rerun_args("sim.rrd")]
-    if args.seed is not None:
-        sim_argv += ["--seed", str(args.seed)]
-    started = time.monotonic()
-    sim = procs.start("sim", sim_argv, work)
-    say(f"flying scenario {scn.name} ({'real time' if args.realtime else 'lockstep'}); ports: sensors {sensor_port}, "
-        f"ground {ground_port} (attach with udpout:127.0.0.1:{ground_port}), CAN hub {hub_port}")
+class _Flight:
+    """The launcher's side of one flight: ports, key, processes and ground links, in order."""
 
-    tm = Telemetry(say)
-    last_progress = 0.0
-    last_hb = 0.0
-    while True:
-        now = time.monotonic()
-        if now - last_hb > 1.0:
-            gcs.mav.heartbeat_send(dialect.MAV_TYPE_GCS, dialect.MAV_AUTOPILOT_INVALID, 0, 0, dialect.MAV_STATE_ACTIVE)
-            last_hb = now
-        tm.drain(gcs, truth)
-        state = tm.state
-        if now - last_progress > PROGRESS_PERIOD_S and state is not None:
-            last_progress = now
-            say(f"  t {state.time_usec / 1e6:6.1f} s  alt {state.altitude_m:7.1f} m  "
-                f"pos ({state.north_m:7.1f}, {state.east_m:7.1f}) m")
-        if sim.poll() is not None:
-            break
-        if fsw.poll() is not None:
-            raise LaunchError(f"the flight software stopped during the flight (code {fsw.returncode})")
-        if now - started > args.timeout:
-            raise LaunchError(f"no touchdown within {args.timeout:.0f} s of wall time")
-        time.sleep(0.01)
-    wall_s = time.monotonic() - started
-    flight_wall_s = time.monotonic() - (tm.flying_since or started)
-    end = time.monotonic() + 0.3  # what the processes sent last
-    while time.monotonic() < end:
-        time.sleep(0.05)
-        tm.drain(gcs, truth)
-    books, state, touchdown, track, modes = tm.books, tm.state, tm.touchdown, tm.track, tm.modes
-    procs.stop_all()
-    if sim.returncode != 0:
-        said = _said_at_start(work / "sim.log", "parafoil-sim")
-        raise LaunchError(f"the simulator failed (code {sim.returncode})" + (f": {said}" if said else ""))
-    status, integrity = books.status, books.integrity
-    if status is None:
-        raise LaunchError("no status telemetry from the flight software")
-    summary = {
-        "scenario": scn.name,
-        "mode": "realtime" if args.realtime else "lockstep",
-        "landed": touchdown is not None,
-        "touchdown": touchdown,
-        "frames": {"count": status.frame_count, "overruns": status.overruns,
-                   "late_start": integrity.frames_late_start if integrity else None,
-                   "over_budget": integrity.frames_over_budget if integrity else None,
-                   "host_paused": integrity.frames_host_paused if integrity else None,
-                   "cpu_p99_ms": round(integrity.frame_cpu_p99_ms, 4) if integrity else None,
-                   "cpu_max_ms": round(integrity.frame_cpu_max_ms, 4) if integrity else None,
-                   "p50_ms": round(status.frame_p50_ms, 4), "p99_ms": round(status.frame_p99_ms, 4),
-                   "max_ms": round(status.frame_max_ms, 4)},
-        "tasks": {name: task_summary(t) for name, t in books.timing.items()},
-        "integrity": integrity_summary(integrity) if integrity else None,
-        "wind_table": {"version": status.wind_table_version, "layers": status.wind_table_layers},
-        "uploads_ms": {"landing_point": round(lp_result.round_trip_s * 1e3, 2),
-                       "wind_table": round(wind_result.round_trip_s * 1e3, 2)},
-        "ground_refused": {"unsigned": status.gnd_unsigned_refused, "bad_signature": status.gnd_badsig_refused},
-        "wall_time_s": round(wall_s, 2),
-        "flight_wall_s": round(flight_wall_s, 2),
-        "sim_time_s": round(state.time_usec / 1e6, 2) if state else None,
-        "can": {"valid": state.can_valid, "bad_crc": state.can_bad_crc, "stale": state.can_stale} if state else None,
-        "recording_id": recording_id,
-    }
-    if summary["sim_time_s"]:
-        # the lockstep rate of the flight itself, from the simulator's first state to touchdown
-        # (wall_time_s also holds the simulator's start-up: imports, the 6DOF kernel's cache)
-        summary["sim_s_per_wall_s"] = round(summary["sim_time_s"] / flight_wall_s, 2)
+    def __init__(self, args: argparse.Namespace, scn, work: Path, procs: Processes) -> None:
+        self.args, self.scn, self.work, self.procs = args, scn, work, procs
+        self.say = (lambda text: None) if args.quiet else (lambda text: print(text, flush=True))
+        self.hub_port = args.hub_port or free_port(socket.SOCK_STREAM)
+        self.sensor_port, self.truth_port = args.sensor_port or free_port(), free_port()
+        self.ground_port = args.ground_port or free_port()
+        self.key_path = Path(args.key) if args.key else work / "flight.key"
+        if not args.key:
+            write_key(self.key_path, generate_key())
+        self.recording_id = str(uuid.uuid4())
+        self.channel = hub_channel(self.hub_port)
+        self.clock = ["--realtime"] if args.realtime else []
+        self.tm = Telemetry(self.say)
+
+    def _rerun_args(self, part: str) -> list[str]:
+        a = self.args
+        return ((["--rrd", str(self.work / part)] if a.rrd else [])
+                + (["--rerun-connect", a.rerun_connect] if a.rerun_connect else [])
+                + ["--recording-id", self.recording_id])
+
+    def start_hub_and_fsw(self) -> None:
+        """The CAN hub, then the flight software, until its first heartbeat on the signed ground link."""
+        py, work, scn = sys.executable, self.work, self.scn
+        gnc_args: list[str] = []
+        gnc_path = work / "gnc.toml"
+        if scn.gnc:
+            gnc_path.write_text(scenario_mod.gnc_toml(scn))
+            gnc_args = ["--gnc", str(gnc_path)]
+        hub = self.procs.start("hub", [py, "-m", "links.can.hub", "--port", str(self.hub_port)], work)
+        wait_for_tcp(self.hub_port, HUB_START_TIMEOUT_S, hub, "the CAN hub")
+        self.truth = open_link(f"udpin:127.0.0.1:{self.truth_port}", SYSID_GCS, COMPID_GCS_LAUNCHER)
+        self.fsw = fsw = self.procs.start("fsw", [
+            py, "-m", "flightsw.app", "--sensors", f"udpin:127.0.0.1:{self.sensor_port}",
+            "--ground", f"udpin:127.0.0.1:{self.ground_port}", "--key", str(self.key_path),
+            "--can-channel", self.channel, *self.clock, *gnc_args, *self._rerun_args("fsw.rrd")], work)
+        self.gcs = gcs = open_link(f"udpout:127.0.0.1:{self.ground_port}", SYSID_GCS, COMPID_GCS_LAUNCHER)
+        gcs.setup_signing(read_key(self.key_path), sign_outgoing=True)
+        deadline = time.monotonic() + FSW_START_TIMEOUT_S
+        while gcs.recv_match(type="HEARTBEAT", blocking=True, timeout=0.2) is None:
+            self._heartbeat()
+            if fsw.poll() is not None:
+                said = _said_at_start(work / "fsw.log", "parafoil-fsw")
+                if gnc_args and said.startswith(f"{gnc_path}: "):
+                    raise LaunchInputError(f"{scn.path}: the flight software refused the [gnc] table: "
+                                           f"{said.removeprefix(f'{gnc_path}: ')}")
+                raise LaunchError(f"the flight software exited at start (code {fsw.returncode})"
+                                  + (f": {said}" if said else ""))
+            if time.monotonic() > deadline:
+                raise LaunchError(f"no heartbeat from the flight software within {FSW_START_TIMEOUT_S:.0f} s")
+
+    def _heartbeat(self) -> None:
+        self.gcs.mav.heartbeat_send(dialect.MAV_TYPE_GCS, dialect.MAV_AUTOPILOT_INVALID, 0, 0,
+                                    dialect.MAV_STATE_ACTIVE)
+
+    def upload_mission(self) -> None:
+        """The landing point, then the wind table, both acknowledged (signed ground link)."""
+        scn, target = self.scn, (SYSID_VEHICLE, COMPID_FSW)
+        self.lp_result = upload(self.gcs, MissionKind(), target, 0, [scn.landing_point])
+        self.wind_result = upload(self.gcs, WindTableKind(), target, scn.wind_table_version, list(scn.wind_table))
+        self.say(f"landing point and wind table v{scn.wind_table_version} uploaded "
+                 f"({self.lp_result.round_trip_s * 1e3:.1f} ms, {self.wind_result.round_trip_s * 1e3:.1f} ms)")
+
+    def start_simulator(self) -> None:
+        argv = [sys.executable, "-m", "simulator.app", "--scenario", str(self.scn.path),
+                "--sensors", f"udpout:127.0.0.1:{self.sensor_port}", "--truth", f"udpout:127.0.0.1:{self.truth_port}",
+                "--can-channel", self.channel, *self.clock, *self._rerun_args("sim.rrd")]
+        if self.args.seed is not None:
+            argv += ["--seed", str(self.args.seed)]
+        self.started = time.monotonic()
+        self.sim = self.procs.start("sim", argv, self.work)
+        self.say(f"flying scenario {self.scn.name} ({'real time' if self.args.realtime else 'lockstep'}); ports: "
+                 f"sensors {self.sensor_port}, ground {self.ground_port} (attach with "
+                 f"udpout:127.0.0.1:{self.ground_port}), CAN hub {self.hub_port}")
+
+    def follow(self) -> None:
+        """Telemetry until the simulator ends (touchdown or its duration), then the last books;
+        stops every process."""
+        tm, last_progress, last_hb = self.tm, 0.0, 0.0
+        while True:
+            now = time.monotonic()
+            if now - last_hb > 1.0:
+                self._heartbeat()
+                last_hb = now
+            tm.drain(self.gcs, self.truth)
+            state = tm.state
+            if now - last_progress > PROGRESS_PERIOD_S and state is not None:
+                last_progress = now
+                self.say(f"  t {state.time_usec / 1e6:6.1f} s  alt {state.altitude_m:7.1f} m  "
+                         f"pos ({state.north_m:7.1f}, {state.east_m:7.1f}) m")
+            if self.sim.poll() is not None:
+                break
+            if self.fsw.poll() is not None:
+                raise LaunchError(f"the flight software stopped during the flight (code {self.fsw.returncode})")
+            if now - self.started > self.args.timeout:
+                raise LaunchError(f"no touchdown within {self.args.timeout:.0f} s of wall time")
+            time.sleep(0.01)
+        self.wall_s = time.monotonic() - self.started
+        self.flight_wall_s = time.monotonic() - (tm.flying_since or self.started)
+        end = time.monotonic() + 0.3  # what the processes sent last
+        while time.monotonic() < end:
+            time.sleep(0.05)
+            tm.drain(self.gcs, self.truth)
+        self.procs.stop_all()
+        if self.sim.returncode != 0:
+            said = _said_at_start(self.work / "sim.log", "parafoil-sim")
+            raise LaunchError(f"the simulator failed (code {self.sim.returncode})" + (f": {said}" if said else ""))
+
+    def summary(self) -> dict[str, Any]:
+        """The flight's summary (JSON-ready): touchdown, frame and task books, integrity, uploads."""
+        books, state, tm = self.tm.books, self.tm.state, self.tm
+        status, integrity = books.status, books.integrity
+        if status is None:
+            raise LaunchError("no status telemetry from the flight software")
+        summary = {
+            "scenario": self.scn.name,
+            "mode": "realtime" if self.args.realtime else "lockstep",
+            "landed": tm.touchdown is not None,
+            "touchdown": tm.touchdown,
+            "frames": frames_summary(status, integrity),
+            "tasks": {name: task_summary(t) for name, t in books.timing.items()},
+            "integrity": integrity_summary(integrity) if integrity else None,
+            "wind_table": {"version": status.wind_table_version, "layers": status.wind_table_layers},
+            "uploads_ms": {"landing_point": round(self.lp_result.round_trip_s * 1e3, 2),
+                           "wind_table": round(self.wind_result.round_trip_s * 1e3, 2)},
+            "ground_refused": {"unsigned": status.gnd_unsigned_refused, "bad_signature": status.gnd_badsig_refused},
+            "wall_time_s": round(self.wall_s, 2),
+            "flight_wall_s": round(self.flight_wall_s, 2),
+            "sim_time_s": round(state.time_usec / 1e6, 2) if state else None,
+            "can": {"valid": state.can_valid, "bad_crc": state.can_bad_crc, "stale": state.can_stale} if state else None,
+            "recording_id": self.recording_id,
+        }
+        if summary["sim_time_s"]:
+            # the lockstep rate of the flight itself, from the simulator's first state to touchdown
+            # (wall_time_s also holds the simulator's start-up: imports, the 6DOF kernel's compile)
+            summary["sim_s_per_wall_s"] = round(summary["sim_time_s"] / self.flight_wall_s, 2)
+        return summary
+
+
+def frames_summary(status, integrity) -> dict[str, Any]:
+    """The summary's ``frames`` entry: counts and timing of the flight software's frames."""
+    return {"count": status.frame_count, "overruns": status.overruns,
+            "late_start": integrity.frames_late_start if integrity else None,
+            "over_budget": integrity.frames_over_budget if integrity else None,
+            "host_paused": integrity.frames_host_paused if integrity else None,
+            "cpu_p99_ms": round(integrity.frame_cpu_p99_ms, 4) if integrity else None,
+            "cpu_max_ms": round(integrity.frame_cpu_max_ms, 4) if integrity else None,
+            "p50_ms": round(status.frame_p50_ms, 4), "p99_ms": round(status.frame_p99_ms, 4),
+            "max_ms": round(status.frame_max_ms, 4)}
+
+
+def _write_outputs(args: argparse.Namespace, scn, work: Path, tm: "Telemetry", summary: dict[str, Any]) -> None:
+    """The merged rerun recording, the plot and the summary (stdout and ``--summary``)."""
     if args.rrd:
-        write_blueprint_part(recording_id, str(work / "blueprint.rrd"))
+        write_blueprint_part(summary["recording_id"], str(work / "blueprint.rrd"))
         parts = [str(work / p) for p in ("fsw.rrd", "sim.rrd", "blueprint.rrd") if (work / p).exists()]
         merged = subprocess.run([sys.executable, "-m", "rerun", "rrd", "merge", *parts, "-o", str(args.rrd)],
                                 capture_output=True, text=True, env=dict(os.environ, CI="1", RERUN_ANALYTICS="false"))
@@ -336,16 +385,12 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
             raise LaunchError(f"rerun rrd merge failed: {merged.stderr.strip()[-300:]}")
         summary["rrd"] = str(args.rrd)
     if args.plot:
-        plot_flight(Path(args.plot), scn, track, modes, touchdown)
+        plot_flight(Path(args.plot), scn, tm.track, tm.modes, tm.touchdown)
         summary["plot"] = str(args.plot)
     text = json.dumps(summary, indent=2)
     print(text)
     if args.summary:
         Path(args.summary).write_text(text + "\n")
-    if touchdown is None and not (args.realtime and scn.realtime_duration_s):
-        print("parafoil-gcs launch: the flight ended without a touchdown", file=sys.stderr)
-        return 1
-    return 0
 
 
 @dataclass
