@@ -231,8 +231,11 @@ def _zone(where: str, z: Any) -> PolygonZone | CircleZone:
 
 
 def _is_pair(v: Any) -> bool:
+    """``v`` is [north, east] of two numbers, not NaN or infinite (an integer too large for a
+    float passes here and is refused by :func:`_number`, with its field named)."""
     return isinstance(v, list) and len(v) == 2 and all(
-        not isinstance(x, bool) and isinstance(x, (int, float)) and math.isfinite(x) for x in v)
+        not isinstance(x, bool) and isinstance(x, (int, float)) and (isinstance(x, int) or math.isfinite(x))
+        for x in v)
 
 
 def _polygon(where: str, verts: Any) -> PolygonZone:

@@ -91,6 +91,16 @@ def test_parse_problem_wind_zones_and_errors():
         parse_problem(dict(obj, mode="fast"))
 
 
+def test_a_polygon_vertex_of_a_huge_integer_is_a_bad_line_not_a_traceback():
+    obj = json.loads(_with(no_fly_zones=[{"polygon": [[0, 0], [0, 10], [10, 10 ** 400]]}]))
+    with pytest.raises(ProblemError, match=r"no_fly_zones\[0\].polygon\[2\].east_m: must be finite, got an integer of"):
+        parse_problem(obj)
+    proc = _run(json.dumps(obj) + "\n" + json.dumps(GOOD) + "\n", "solve")
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    first, second = (json.loads(x) for x in proc.stdout.splitlines())
+    assert first["line"] == 1 and "polygon[2].east_m" in first["error"] and second["status"] == "optimal"
+
+
 def test_mc_prints_the_table(capsys):
     assert main(["mc", "--cases", "12", "--seed", "3"]) == 0
     text = capsys.readouterr().out
