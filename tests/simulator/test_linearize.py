@@ -29,13 +29,26 @@ def test_complete_analytical_model_matches_the_numerical_one(vehicle):
     np.testing.assert_allclose(result["b_analytical"], result["b_numerical"], rtol=1e-5, atol=1e-7)
 
 
-def test_printed_eq117_matches_the_large_vehicle_in_the_dominant_terms():
-    """Like Table 5: kinematic rows exact, B and the damping diagonal within a few %."""
+def test_eq116_matches_the_large_vehicle_but_the_yaw_from_roll_rate_term():
+    """Eq. (116), all four rate derivatives through J^-1, like Table 5 (matrix entries 1-based,
+    A_ij = row i, column j of the (phi, psi, p, r) model): kinematic rows exact, the roll and yaw
+    damping (A33, A44) and the roll-from-yaw-rate term A34 within a few %, B within 1 %. A43
+    (yaw acceleration from roll rate) is off by about 10 %: it holds the apparent-mass velocity
+    coupling ``S(omega) I_AM v`` that eq. (116) leaves out (the ``complete`` form keeps it)."""
     result = table5_comparison("space_rider_class", form="eq116")
     err = result["a_error_percent"]
     assert np.all(err[0:2] < 1e-6)
-    assert err[2, 2] < 5.0 and err[3, 3] < 1.0 and err[2, 3] < 1.0
+    assert err[2, 2] < 5.0 and err[2, 3] < 1.0 and err[3, 3] < 1.0
+    assert 5.0 < err[3, 2] < 20.0
     assert np.all(result["b_error_percent"] < 1.0)
+
+
+def test_printed_eq117_drops_the_cross_rate_terms_of_the_large_vehicle():
+    """Eq. (117) as printed keeps Clp in the p column and Cnr in the r column only: the damping
+    diagonal stays within 10 %, the cross terms A34 and A43 are far off (Clr, Cnp dropped)."""
+    err = table5_comparison("space_rider_class", form="eq117")["a_error_percent"]
+    assert err[2, 2] < 10.0 and err[3, 3] < 10.0
+    assert err[2, 3] > 20.0 and err[3, 2] > 100.0
 
 
 def test_printed_eq117_misses_the_apparent_mass_coupling_of_the_small_vehicle():

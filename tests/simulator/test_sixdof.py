@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -102,15 +103,29 @@ def test_turn_in_wind_is_the_still_air_turn_drifting_with_the_wind():
     np.testing.assert_allclose(windy[0:3] - still[0:3], 40.0 * wind, atol=1e-6)
 
 
-def test_space_rider_trim_is_in_the_public_ranges():
+def test_space_rider_trim_is_in_the_public_ranges_and_every_row_is_in_the_readme():
+    """Every row of the trim table (delta_s 0, 0.25, 0.5, 0.75): the unbraked glide in the public
+    ranges of ../shared/REFERENCES.md (V 15-17 m/s, sink 4-5 m/s, L/D 3.3-4, 5-10 deg/s at full
+    deflection); braking slows the glide, flattens it and leaves less turn (max delta_a is
+    1 - delta_s), sink stays 4-5 m/s; and the README's table is this table."""
     model = make_model("space_rider_class")
-    rows = trim_table(model, (0.0, 0.25, 0.5))
+    rows = trim_table(model)
     print("\n" + format_trim_table(rows))
+    assert [r.delta_s for r in rows] == [0.0, 0.25, 0.5, 0.75]
+    glide = rows[0]
+    assert 15.0 <= glide.airspeed_mps <= 17.0 and 3.3 <= glide.glide_ratio <= 4.0
+    assert 5.0 <= math.degrees(glide.max_turn_rate_rad_s) <= 10.0
     for row in rows:
-        assert 15.0 <= row.airspeed_mps <= 17.0
-        assert 4.0 <= row.sink_mps <= 5.0
-        assert 3.3 <= row.glide_ratio <= 4.0
-    assert 5.0 <= math.degrees(rows[0].max_turn_rate_rad_s) <= 10.0
+        assert 4.0 <= row.sink_mps <= 5.0 and row.airspeed_mps >= 14.0, row
+    for faster, slower in zip(rows, rows[1:]):
+        assert slower.airspeed_mps < faster.airspeed_mps
+        assert slower.glide_ratio < faster.glide_ratio
+        assert slower.max_turn_rate_rad_s < faster.max_turn_rate_rad_s
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    for row in rows:
+        line = (f"| {row.delta_s:.2f} | {row.airspeed_mps:.2f} | {row.sink_mps:.2f} | {row.glide_ratio:.2f} "
+                f"| {math.degrees(row.max_turn_rate_rad_s):.2f} |")
+        assert line in readme, f"README trim table lacks {line}"
     params = load_vehicle("space_rider_class")
     assert params.area_m2 == pytest.approx(270.0) and params.mass_kg == pytest.approx(3000.0)
 
