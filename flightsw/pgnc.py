@@ -1,8 +1,8 @@
 """The PGNC chain (PNAV -> PMNG -> PGUI -> PCON) and its task table; pure, no I/O.
 
 The onboard process (flightsw/app.py) feeds each frame's newest checked samples and uplinked
-data in and takes the line command out; a Monte Carlo campaign can fly the same object
-in-process (with :class:`flightsw.executive.InlineRunner`, same flight bit for bit).
+data in and takes the line command out; the in-process flight (simulator/campaign/inprocess.py)
+flies the same object with :class:`flightsw.executive.InlineRunner`, the same flight bit for bit.
 ``task_table`` is the one place where rates, slots and budgets are declared.
 
 PGUI is its own rate group (thesis 2.3 and 6.3: 2.5 Hz, every 10th frame): at its slot the

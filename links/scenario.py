@@ -8,7 +8,8 @@ Shipped scenarios live in groundstation/scenarios/ and are named by file stem
     name = "default"
     seed = 1                        # every random draw of the flight comes from it
     [vehicle]
-XX
+    model = "space_rider_class"    # a file stem under simulator/vehicles/ (or a .toml path)
+    dof = 6                         # optional: 3, 4 or 6 (default 6)
     [start]
     north_m = -1000.0               # NED from the landing point (m)
     east_m = 0.0

@@ -48,7 +48,6 @@ class Plan:
     cost: float
     solve_ms: float
     fallback_used: bool = False
-    precheck_ok: bool = True
     mode: str = "auto"
     flags: dict[str, Any] = field(default_factory=dict)
     node_t_s: np.ndarray = field(default_factory=lambda: np.empty(0))
@@ -65,10 +64,6 @@ class Plan:
             arr = np.asarray(getattr(self, name), dtype=float)
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
-
-    @property
-    def is_optimal(self) -> bool:
-        return self.status == "optimal"
 
     def position_wf_at(self, t_s) -> np.ndarray:
         """Wind-fixed position (north_m, east_m) at plan times ``t_s`` (clipped to the plan)."""

@@ -3,8 +3,10 @@
 Position comes from the last GPS fix (5 Hz), converted to the landing-point NED frame and
 propagated with the GPS velocity to the frame time; attitude and rates from the IMU;
 height above ground from the radar altimeter when it is valid (0-1500 m), otherwise from
-GPS altitude above the landing point. There is no air-data sensor: the air velocity is
-the ground velocity minus the uplinked wind table at the current height.
+GPS altitude above the landing point. There is no air-data sensor: the air velocity comes
+from the IMU yaw and the trim airspeed at the local density, and the wind estimate is the
+GPS ground velocity minus it, low-pass filtered, starting at the uplinked table's wind
+(:class:`PassThroughNav`).
 """
 
 from __future__ import annotations

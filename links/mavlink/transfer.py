@@ -78,10 +78,6 @@ class ListReceiver:
         self.max_rerequests = max_rerequests
         self._active: _Transfer | None = None
 
-    @property
-    def busy(self) -> bool:
-        return self._active is not None
-
     def on_count(self, now_s: float, version: int, count: int, peer: tuple[int, int]) -> list[Action]:
         t = self._active
         if t is not None and t.version == version and t.peer == peer:
