@@ -20,12 +20,11 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
 
-from links.textfile import TextFileError, read_text
+from links.textfile import TextFileError, read_toml
 from links.timebase import FRAME_PERIOD_S
 
 
@@ -177,13 +176,9 @@ class GncConfig:
         ConfigError naming the file (and the key) if it cannot be read or is refused."""
         path = Path(path)
         try:
-            text = read_text(path, "a TOML file")
+            values = read_toml(path, "a TOML file")
         except TextFileError as exc:
             raise ConfigError(str(exc)) from None
-        try:
-            values = tomllib.loads(text)
-        except ValueError as exc:  # TOMLDecodeError, or an integer too long to convert
-            raise ConfigError(f"{path}: not valid TOML: {exc}") from None
         tables = sorted(k for k, v in values.items() if isinstance(v, dict))
         if tables:
             raise ConfigError(f"{path}: table(s) {', '.join(tables)}: the gnc keys go at the top level of the file")

@@ -53,13 +53,12 @@ from __future__ import annotations
 
 import math
 import re
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from links.messages import LandingPoint
-from links.textfile import TextFileError, read_text
+from links.textfile import TextFileError, read_toml
 from links.wind_table import WindLayer, WindTableError, check_version, validate_layers
 
 SCENARIO_DIR = Path(__file__).resolve().parents[1] / "groundstation" / "scenarios"
@@ -203,13 +202,9 @@ def _check_keys(path: Path, where: str, table: dict, schema: dict, optional: set
 def load(name_or_path: str) -> Scenario:
     path = resolve(name_or_path)
     try:
-        text = read_text(path, "a scenario TOML file")
+        data = read_toml(path, "a scenario TOML file")
     except TextFileError as exc:
         raise ScenarioError(str(exc)) from None
-    try:
-        data = tomllib.loads(text)
-    except ValueError as exc:  # TOMLDecodeError, or an integer too long to convert
-        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
     top = {k: v for k, v in data.items() if not isinstance(v, dict)}
     tables = {k: v for k, v in data.items() if isinstance(v, dict)}
     _check_keys(path, "the top level", top, _TOP, _OPTIONAL)

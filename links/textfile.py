@@ -1,13 +1,16 @@
 """Reading the operator's text files (scenario and GNC TOML, wind-table CSV): one rule for all.
 
-``read_text`` returns the UTF-8 text of a file or raises :class:`TextFileError` with a message
-that names the file (and the line, for bytes that are not UTF-8 or a NUL byte), so that every
-loader refuses a directory, a missing file, a binary file or an oversized one the same way.
+``read_text`` returns the UTF-8 text of a file (``read_toml`` its parsed TOML) or raises
+:class:`TextFileError` with a message that names the file (and the line, for bytes that are not
+UTF-8, a NUL byte or bad TOML), so that every loader refuses a directory, a missing file, a
+binary file or an oversized one the same way.
 """
 
 from __future__ import annotations
 
+import tomllib
 from pathlib import Path
+from typing import Any
 
 
 class TextFileError(ValueError):
@@ -35,3 +38,13 @@ def read_text(path: Path, what: str, max_bytes: int | None = None, encoding: str
         line = text[:text.index("\0")].count("\n") + 1
         raise TextFileError(f"{path}:{line}: NUL byte, expected {what}")
     return text
+
+
+def read_toml(path: Path, what: str) -> dict[str, Any]:
+    """The parsed TOML of ``path`` (read with :func:`read_text`); TextFileError naming the file
+    (and the parser's line) if it cannot be read or is not valid TOML."""
+    text = read_text(path, what)
+    try:
+        return tomllib.loads(text)
+    except ValueError as exc:  # TOMLDecodeError, or an integer too long to convert
+        raise TextFileError(f"{path}: not valid TOML: {exc}") from None
