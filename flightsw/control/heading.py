@@ -19,7 +19,8 @@ from dataclasses import dataclass
 
 from flightsw.config import GncConfig
 from flightsw.guidance.interface import GuidanceOutput
-from flightsw.modes.submode import Submode, angle_diff_rad
+from flightsw.modes.submode import Submode
+from links.angles import angle_diff_rad
 from links.messages import NavState
 from links.deflection import NEUTRAL, LineDeflection, SymAsym, to_lines
 

@@ -22,6 +22,7 @@ import math
 from dataclasses import dataclass
 
 from flightsw.config import GncConfig
+from links.angles import angle_diff_rad
 from links.messages import NavState
 from links.submodes import Submode  # the dialect's numbers, without the MAVLink stack
 
@@ -36,11 +37,6 @@ class ModeInput:
     """Distance still to fly to the energy-management orbit (m), 0 when on it; from guidance."""
     optimal_plan_available: bool = False
     """The terminal guidance's last search found an optimal plan (section 6.2)."""
-
-
-def angle_diff_rad(a: float, b: float) -> float:
-    """a - b wrapped to [-pi, pi): opposite directions give +-pi, not 0."""
-    return (a - b + math.pi) % (2.0 * math.pi) - math.pi
 
 
 class SubmodeManager:

@@ -9,7 +9,7 @@ from flightsw.executive import RealTimeClock
 from flightsw.guidance.params import GuidanceParams
 from flightsw.guidance.interface import GuidanceInput
 from flightsw.guidance.terminal import TerminalGuidance
-from flightsw.modes.submode import ModeInput, Submode, SubmodeManager, angle_diff_rad
+from flightsw.modes.submode import ModeInput, Submode, SubmodeManager
 from flightsw.nav.passthrough import quat_to_euler
 from links.messages import NavState
 from links.wind_table import NO_TABLE
@@ -38,11 +38,6 @@ def test_realtime_clock_advances_deadlines_by_the_period_not_from_now():
     index, lateness = clock.wait_next()
     assert index == 1 and lateness == pytest.approx(0.06)
     assert clock.wait_next()[0] == 2 and clock.next_deadline == pytest.approx(100.12)
-
-
-def test_angle_difference_is_four_quadrant():
-    assert abs(angle_diff_rad(0.0, math.pi)) == pytest.approx(math.pi)
-    assert angle_diff_rad(math.radians(350), math.radians(10)) == pytest.approx(math.radians(-20))
 
 
 def test_quaternion_to_euler_round_trip():
