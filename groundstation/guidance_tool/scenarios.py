@@ -27,6 +27,7 @@ from flightsw.guidance.cost import DEG, classify, cost_terms
 from flightsw.guidance.dubins import shortest_length_m
 from flightsw.guidance.params import GuidanceParams
 from flightsw.guidance.problem import GuidanceProblem, StartState, TargetState
+from flightsw.guidance.roots import refine_brackets
 
 
 @dataclass(frozen=True)
@@ -98,14 +99,9 @@ def family_reference(problem: GuidanceProblem, params: GuidanceParams, tau_point
     fi, ki = np.nonzero(np.sign(g[:, :-1]) != np.sign(g[:, 1:]))
     if fi.size == 0:
         return 2
-    a, b = tau[ki], tau[ki + 1]
-    fa = g[fi, ki]
-    for _ in range(80):                         # plain bisection: slow, simple, independent
-        mid = 0.5 * (a + b)
-        fm = model.total_time_s(mid, fi) - t_m
-        left = np.sign(fm) == np.sign(fa)
-        a, fa, b = np.where(left, mid, a), np.where(left, fm, fa), np.where(left, b, mid)
-    root = 0.5 * (a + b)
+    # the dense scan is the independent part; each bracket is refined to 1 us of dt_tot
+    root, _ = refine_brackets(lambda x, rows: model.total_time_s(x, fi[rows]) - t_m, tau[ki], tau[ki + 1],
+                              g[fi, ki], g[fi, ki + 1], tol=1e-6, iterations=200)
     coef = dm.coefficients(bc[fi], root)
     traj = dm.evaluate(coef, v, u, tau_f=root)
     terms = cost_terms(traj.north_m, traj.east_m, traj.total_time_s, traj.hdr_rad_s, traj.heading_rad[:, 0],
