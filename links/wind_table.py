@@ -4,6 +4,11 @@ Both ends validate with the same rules: the ground CLI before it sends (errors n
 file and line), the flight software before it swaps a received table in (errors name the
 layer). A table is immutable; the flight software replaces the whole table or nothing.
 
+:class:`WindTable` is the one wind-table type from the uplink to the guidance solver (and the
+simulator's believed table): when a table is made (``make_table``, on acceptance onboard) it
+builds, once, the read-only arrays the guidance integrates (the columns and the integral of the
+wind in altitude at the layers), so the guidance snapshot shares it across threads as it is.
+
 CSV format (one header line, then one layer per line)::
 
     altitude_m,wind_north_mps,wind_east_mps
@@ -15,8 +20,10 @@ from __future__ import annotations
 
 import csv
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
+
+import numpy as np
 
 from links.textfile import TextFileError, read_text
 
@@ -50,10 +57,49 @@ class WindLayer:
     """Air-mass velocity towards east (m/s)."""
 
 
+def _read_only(values) -> np.ndarray:
+    arr = np.array(values, dtype=float)
+    arr.setflags(write=False)
+    return arr
+
+
 @dataclass(frozen=True, slots=True)
 class WindTable:
+    """Layers of wind against altitude above the landing point: linear in between, held constant
+    beyond the first and the last layer (no layers: no wind).
+
+    Built once with the table, read-only: ``altitude_m``, ``north_mps``, ``east_mps`` (the
+    columns, m and m/s) and ``knots_m`` / ``integral_ne_m2_s``, the integral of the wind from 0
+    to each knot (0 and the layer altitudes above it; m^2/s, shape (knots, 2)), from which
+    :meth:`integral_ne_m2_s_at` gives the integral to any height exactly."""
+
     version: int
     layers: tuple[WindLayer, ...]
+    altitude_m: np.ndarray = field(init=False, repr=False, compare=False)
+    north_mps: np.ndarray = field(init=False, repr=False, compare=False)
+    east_mps: np.ndarray = field(init=False, repr=False, compare=False)
+    knots_m: np.ndarray = field(init=False, repr=False, compare=False)
+    integral_ne_m2_s: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        layers = tuple(self.layers)
+        alt = _read_only([l.altitude_m for l in layers])
+        north = _read_only([l.wind_north_mps for l in layers])
+        east = _read_only([l.wind_east_mps for l in layers])
+        # trapezoids between 0 and the layers above it: exact for the piecewise-linear wind
+        knots = _read_only(np.concatenate([[0.0], alt[alt > 0.0]]))
+        if layers:
+            wind = np.stack([np.interp(knots, alt, north), np.interp(knots, alt, east)], axis=-1)
+            steps = 0.5 * (wind[1:] + wind[:-1]) * np.diff(knots)[:, None]
+            integral = np.concatenate([np.zeros((1, 2)), np.cumsum(steps, axis=0)])
+        else:
+            integral = np.zeros((1, 2))
+        for name, value in (("layers", layers), ("altitude_m", alt), ("north_mps", north), ("east_mps", east),
+                            ("knots_m", knots), ("integral_ne_m2_s", _read_only(integral))):
+            object.__setattr__(self, name, value)
+
+    def __reduce__(self):
+        return (WindTable, (self.version, self.layers))  # rebuilt (and read-only again) on unpickling
 
     def wind_ne_mps(self, altitude_m: float) -> tuple[float, float]:
         """Linear interpolation in altitude, held constant beyond the first and last layer."""
@@ -68,6 +114,30 @@ class WindTable:
                 return (lo.wind_north_mps + f * (hi.wind_north_mps - lo.wind_north_mps),
                         lo.wind_east_mps + f * (hi.wind_east_mps - lo.wind_east_mps))
         return (layers[-1].wind_north_mps, layers[-1].wind_east_mps)
+
+    def integral_ne_m2_s_at(self, heights_m) -> np.ndarray:
+        """``F(h) = int_0^h W(h') dh'`` (m^2/s) for each height (negative heights count as 0),
+        both components, shape ``heights.shape + (2,)``; exact for the piecewise-linear table."""
+        h = np.maximum(np.asarray(heights_m, dtype=float), 0.0)
+        out = np.zeros(h.shape + (2,))
+        if not self.layers:
+            return out
+        knots, alt = self.knots_m, self.altitude_m
+        k = np.searchsorted(knots, h, side="right") - 1
+        dh = h - knots[k]
+        # inside a knot interval the wind is linear, so the integral is quadratic: integrate exactly
+        for axis, column in enumerate((self.north_mps, self.east_mps)):
+            at_knot = np.interp(knots[k], alt, column)
+            out[..., axis] = self.integral_ne_m2_s[k, axis] + 0.5 * (at_knot + np.interp(h, alt, column)) * dh
+        return out
+
+    @classmethod
+    def from_columns(cls, altitude_m, north_mps, east_mps, version: int = 1) -> "WindTable":
+        """A validated table from three columns (offline tools and tests; WindTableError otherwise)."""
+        columns = [np.asarray(c, dtype=float).reshape(-1) for c in (altitude_m, north_mps, east_mps)]
+        if not columns[0].size == columns[1].size == columns[2].size:
+            raise WindTableError("wind table columns must have the same length")
+        return make_table(version, [WindLayer(float(a), float(n), float(e)) for a, n, e in zip(*columns)])
 
 
 NO_TABLE = WindTable(version=0, layers=())

@@ -5,6 +5,9 @@ point (``north_m``, ``east_m``). When a wind table is given, ``start`` is the ve
 position and the solver moves it into the wind-fixed frame (thesis eqs. 199-201); without a
 wind table the positions are taken as wind-fixed (air) positions. Headings are radians from
 north towards east, heading rates rad/s (positive = right turn).
+
+The wind table is the uplinked type itself (``links.wind_table.WindTable``, its arrays built
+once when the table was made); ``WindTable.from_columns`` makes one from three columns.
 """
 
 from __future__ import annotations
@@ -14,6 +17,8 @@ from dataclasses import dataclass, field
 from typing import Union
 
 import numpy as np
+
+from links.wind_table import WindTable
 
 MODES = ("spo", "tpo", "auto")
 
@@ -54,31 +59,6 @@ class TargetState:
             object.__setattr__(self, name, _finite(f"target.{name}", getattr(self, name)))
 
 
-@dataclass(frozen=True, eq=False)
-class WindTable:
-    """Uploaded wind table: wind (velocity of the air over the ground, NED, m/s) against altitude
-    above the landing point (m, strictly increasing); linear in between, constant outside."""
-
-    altitude_m: np.ndarray
-    north_mps: np.ndarray
-    east_mps: np.ndarray
-
-    def __post_init__(self) -> None:
-        arrays = {}
-        for name in ("altitude_m", "north_mps", "east_mps"):
-            arr = np.asarray(getattr(self, name), dtype=float).reshape(-1)
-            if arr.size == 0 or not np.all(np.isfinite(arr)):
-                raise ValueError(f"wind.{name} must be a non-empty array of finite numbers")
-            arrays[name] = arr
-        if not (arrays["altitude_m"].size == arrays["north_mps"].size == arrays["east_mps"].size):
-            raise ValueError("wind table columns must have the same length")
-        if np.any(np.diff(arrays["altitude_m"]) <= 0.0):
-            raise ValueError("wind.altitude_m must be strictly increasing")
-        for name, arr in arrays.items():
-            arr.setflags(write=False)
-            object.__setattr__(self, name, arr)
-
-
 @dataclass(frozen=True)
 class CircleZone:
     """Circular no-fly zone: centre (north_m, east_m) and radius_m, fixed to the ground (NED, LP origin)."""
@@ -117,7 +97,9 @@ class GuidanceProblem:
 
     Give either ``maneuver_time_s`` (T_m, eq. 129) or ``altitude_m`` with ``sink_rate_mps``
     (then T_m = altitude / sink). A wind table needs the descent: ``sink_rate_mps`` and either
-    ``altitude_m`` or ``maneuver_time_s``. ``nodes`` overrides ``GuidanceParams.nodes``.
+    ``altitude_m`` or ``maneuver_time_s``. ``wind_bias_ne_mps`` (m/s, only with a wind table, which
+    may have no layers) is added to the table at every height: onboard, the table's knowledge
+    error measured at the vehicle. ``nodes`` overrides ``GuidanceParams.nodes``.
     No-fly zones are fixed to the ground (NED, origin at the landing point): with a wind table
     the plan's ground track is checked against them, without one the two frames coincide.
     """
@@ -132,6 +114,7 @@ class GuidanceProblem:
     no_fly_zones: tuple[NoFlyZone, ...] = field(default=())
     mode: str = "auto"
     nodes: int | None = None
+    wind_bias_ne_mps: tuple[float, float] = (0.0, 0.0)
 
     def __post_init__(self) -> None:
         if _finite("airspeed_mps", self.airspeed_mps) <= 0.0:
@@ -145,6 +128,14 @@ class GuidanceProblem:
         if self.wind is not None and (self.sink_rate_mps is None
                                       or (self.altitude_m is None and self.maneuver_time_s is None)):
             raise ValueError("a wind table needs sink_rate_mps and altitude_m (or maneuver_time_s)")
+        if self.wind is not None and not isinstance(self.wind, WindTable):
+            raise TypeError("wind must be a links.wind_table.WindTable")
+        bias = tuple(_finite(f"wind_bias_ne_mps[{i}]", v) for i, v in enumerate(self.wind_bias_ne_mps))
+        if len(bias) != 2:
+            raise ValueError("wind_bias_ne_mps must be (north_mps, east_mps)")
+        if self.wind is None and bias != (0.0, 0.0):
+            raise ValueError("wind_bias_ne_mps needs a wind table")
+        object.__setattr__(self, "wind_bias_ne_mps", bias)
         if self.mode not in MODES:
             raise ValueError(f"mode must be one of {', '.join(MODES)}")
         if self.nodes is not None and (isinstance(self.nodes, bool) or not isinstance(self.nodes, int)

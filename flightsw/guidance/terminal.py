@@ -19,11 +19,10 @@ import numpy as np
 from flightsw.config import GncConfig
 from flightsw.guidance.params import GuidanceParams
 from flightsw.guidance.plan import Plan
-from flightsw.guidance.problem import GuidanceProblem, StartState, TargetState, WindTable
+from flightsw.guidance.problem import GuidanceProblem, StartState, TargetState
 from flightsw.guidance.interface import GuidanceInput, GuidanceOutput, wind_bias_ne_mps, wind_drift_ne_m
 from flightsw.guidance.solver import solve
 from links.atmosphere import density_ratio
-from links.wind_table import WindTable as UplinkedTable
 
 ACCEPTED = ("optimal", "suboptimal")
 TURN_SINK_MIN_CHANGE_S = 1.0
@@ -52,17 +51,6 @@ class TerminalStatus:
 
 
 NO_STATUS = TerminalStatus(False, "none", "none", 0, 0, False, 0.0)
-
-
-def _wind_for_solver(table: UplinkedTable, bias_ne_mps: tuple[float, float]) -> WindTable | None:
-    """The uplinked table shifted by the knowledge error estimated at the vehicle (m/s)."""
-    if not table.layers:
-        if bias_ne_mps == (0.0, 0.0):
-            return None
-        return WindTable(np.array([0.0]), np.array([bias_ne_mps[0]]), np.array([bias_ne_mps[1]]))
-    return WindTable(np.array([l.altitude_m for l in table.layers]),
-                     np.array([l.wind_north_mps for l in table.layers]) + bias_ne_mps[0],
-                     np.array([l.wind_east_mps for l in table.layers]) + bias_ne_mps[1])
 
 
 class TerminalGuidance:
@@ -103,7 +91,9 @@ class TerminalGuidance:
 
     def _problem(self, inp: GuidanceInput) -> GuidanceProblem:
         nav = inp.nav
-        wind = _wind_for_solver(inp.wind_table, wind_bias_ne_mps(nav))
+        bias = wind_bias_ne_mps(nav)
+        # the uplinked table as it is (shared, never copied): the knowledge error rides beside it
+        wind = inp.wind_table if inp.wind_table.layers or bias != (0.0, 0.0) else None
         h = max(nav.height_agl_m, 1.0)
         t_ground, airspeed = self.descent(h, inp.landing_alt_m)
         # slack in hand above the final-corrections height, none left by the time FINAL starts
@@ -112,7 +102,7 @@ class TerminalGuidance:
         return GuidanceProblem(
             StartState(nav.pos_ned_m[0], nav.pos_ned_m[1], nav.air_heading_rad, nav.omega_body_rad_s[2]),
             TargetState(0.0, 0.0, inp.approach_heading_rad), airspeed, maneuver_time_s=t_m,
-            altitude_m=h, sink_rate_mps=h / t_m, wind=wind)
+            altitude_m=h, sink_rate_mps=h / t_m, wind=wind, wind_bias_ne_mps=bias)
 
     def _search(self, inp: GuidanceInput) -> Plan:
         """Solve, then once more with the time the plan's own turns leave (eq. 50).

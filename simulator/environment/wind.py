@@ -3,11 +3,12 @@
 Frames: NED, m/s, the velocity of the air mass over the ground (a wind "from the north"
 blowing south is ``north_mps < 0``). Altitude is metres above the landing point.
 
-- :class:`WindProfile`: the mean wind table (piecewise linear in altitude);
+- :class:`WindProfile`: the true mean wind (piecewise linear in altitude), part of the truth model;
 - :class:`WindTruth`: profile + MIL-F-8785C log shear near the ground + Dryden turbulence
   (light / moderate / severe) from a seeded ``numpy.random.Generator``;
-- :func:`knowledge_error_profile`: the table the ground believes, truth plus a Gauss-Markov
-  error in altitude (the thesis' campaign: up to 5 m/s).
+- :func:`knowledge_error_profile`: the table the ground believes and uploads, truth plus a
+  Gauss-Markov error in altitude (the thesis' campaign: up to 5 m/s), as the uplink's own type
+  (``links.wind_table.WindTable``, validated by the uplink's rules).
 """
 
 from __future__ import annotations
@@ -16,6 +17,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from links.wind_table import WindLayer, WindTable, make_table
 
 
 @dataclass(frozen=True)
@@ -200,12 +203,14 @@ class DrydenTurbulence:
 
 def knowledge_error_profile(truth: WindProfile, rng: np.random.Generator, sigma_mps: float,
                             correlation_m: float, max_error_mps: float = 5.0,
-                            spacing_m: float = 50.0) -> WindProfile:
+                            spacing_m: float = 50.0, version: int = 1) -> WindTable:
     """The wind table the ground believes: truth plus a first-order Gauss-Markov error in altitude.
 
     Error per horizontal axis ``e(h + dh) = a e(h) + sigma sqrt(1 - a^2) n``, ``a = exp(-dh / L)``,
     on a grid of ``spacing_m`` over the truth's altitude range; the horizontal error magnitude
-    is clipped to ``max_error_mps`` (the thesis' campaign: up to 5 m/s).
+    is clipped to ``max_error_mps`` (the thesis' campaign: up to 5 m/s). Returned as the table
+    the ground uploads (``version``); a grid the uplink refuses (more than
+    ``links.wind_table.MAX_LAYERS`` layers, a speed above its limit) raises its WindTableError.
     """
     if not (sigma_mps >= 0.0 and correlation_m > 0.0 and spacing_m > 0.0 and max_error_mps >= 0.0):
         raise ValueError("knowledge error needs sigma >= 0, correlation > 0, spacing > 0, max >= 0")
@@ -221,7 +226,7 @@ def knowledge_error_profile(truth: WindProfile, rng: np.random.Generator, sigma_
     err *= scale[:, None]
     north = np.interp(alt, truth.altitude_m, truth.north_mps) + err[:, 0]
     east = np.interp(alt, truth.altitude_m, truth.east_mps) + err[:, 1]
-    return WindProfile(alt, north, east)
+    return make_table(version, [WindLayer(float(a), float(n), float(e)) for a, n, e in zip(alt, north, east)])
 
 
 class WindTruth:

@@ -175,7 +175,7 @@ def test_a_no_fly_zone_on_the_direct_route_is_avoided(zone):
 
 def test_wind_from_behind_shifts_the_air_start_downwind():
     # vehicle flying north, wind blowing towards the north (from behind): drift is northwards
-    table = WindTable([0.0, 500.0, 1500.0], [2.0, 4.0, 6.0], [0.0, 0.0, 0.0])
+    table = WindTable.from_columns([0.0, 500.0, 1500.0], [2.0, 4.0, 6.0], [0.0, 0.0, 0.0])
     drift = drift_ne_m(table, 1500.0, 5.0)
     assert drift[0] == pytest.approx((0.5 * (2 + 4) * 500 + 0.5 * (4 + 6) * 1000) / 5.0)
     assert drift[1] == pytest.approx(0.0)

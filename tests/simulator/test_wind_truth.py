@@ -19,6 +19,7 @@ from simulator.environment.wind import (
     knowledge_error_profile,
     log_shear_factor,
 )
+from links.wind_table import WindTable, WindTableError
 
 
 def _profile() -> WindProfile:
@@ -98,3 +99,8 @@ def test_knowledge_error_is_bounded_correlated_and_seeded():
     assert lag1 > 0.6  # 50 m spacing, 800 m correlation: a = 0.94 (61-sample estimate)
     again = knowledge_error_profile(truth, np.random.default_rng(11), sigma_mps=3.0, correlation_m=800.0)
     np.testing.assert_array_equal(again.north_mps, believed.north_mps)
+    # the table the ground uploads, in the uplink's own type, validated by its rules
+    assert isinstance(believed, WindTable) and believed.version == 1 and len(believed.layers) == alt.size
+    assert knowledge_error_profile(truth, np.random.default_rng(11), 3.0, 800.0, version=7).version == 7
+    with pytest.raises(WindTableError, match="layers, the limit is"):
+        knowledge_error_profile(truth, np.random.default_rng(11), 3.0, 800.0, spacing_m=10.0)
