@@ -1,4 +1,4 @@
-"""PGUI's typed interface: what every guidance law takes and returns, and the wind drift.
+"""PGUI's typed interface: what every guidance law takes and returns, and the wind knowledge error.
 
 The simple approach (flightsw/guidance/simple.py) and the direct-method TERGUID logic
 (flightsw/guidance/terminal.py) both return GuidanceOutput, which PCON tracks at 25 Hz.
@@ -6,15 +6,11 @@ The simple approach (flightsw/guidance/simple.py) and the direct-method TERGUID 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from flightsw.modes.submode import Submode
 from links.messages import NavState
 from links.wind_table import WindTable
-
-DRIFT_STEP_M = 25.0
-"""Altitude step of the wind-drift integration (m)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -55,20 +51,3 @@ def wind_bias_ne_mps(nav: NavState) -> tuple[float, float]:
     assumed to hold over the rest of the descent."""
     return (nav.wind_ne_mps[0] - nav.wind_table_ne_mps[0], nav.wind_ne_mps[1] - nav.wind_table_ne_mps[1])
 
-
-def wind_drift_ne_m(table: WindTable, height_m: float, sink_mps: float,
-                    bias_ne_mps: tuple[float, float] = (0.0, 0.0)) -> tuple[float, float]:
-    """Drift over the remaining descent, integral of (wind(h) + bias) dh / sink from 0 to height (m)."""
-    if height_m <= 0.0:
-        return (0.0, 0.0)
-    dn = bias_ne_mps[0] * height_m / sink_mps
-    de = bias_ne_mps[1] * height_m / sink_mps
-    if not table.layers:
-        return (dn, de)
-    steps = max(1, math.ceil(height_m / DRIFT_STEP_M))
-    dh = height_m / steps
-    for i in range(steps):
-        wn, we = table.wind_ne_mps((i + 0.5) * dh)
-        dn += wn * dh / sink_mps
-        de += we * dh / sink_mps
-    return (dn, de)

@@ -4,8 +4,9 @@ With the direct-method TERGUID enabled (the default) this law flies HOMING, ENEM
 and FLARE; with ``GncConfig.terminal_guidance = 0`` it also flies TERGUID as below.
 
 Planning happens in the wind-fixed (air) frame of thesis section 4.4.2: the vehicle will
-drift with the air by D(h) = integral of wind / sink over the remaining descent, so it aims
-its air path at the landing point minus that drift. The approach is a curvature-bounded
+drift with the air by D(h) = integral of wind / sink over the remaining descent (the one drift
+function, wind_frame.descent_drift_ne_m: the sink through the ISA atmosphere), so it aims its
+air path at the landing point minus that drift. The approach is a curvature-bounded
 (Dubins) path to a final-approach fix ``final_leg_m`` before the aim point on the approach
 heading, then straight in. Energy: the air path still available is airspeed * time to go;
 while it exceeds the needed path by more than the margin the vehicle homes and then
@@ -18,7 +19,8 @@ from __future__ import annotations
 import math
 from flightsw.config import GncConfig
 from flightsw.guidance.dubins import lengthened_path, shortest_path
-from flightsw.guidance.interface import IDLE, GuidanceInput, GuidanceOutput, wind_bias_ne_mps, wind_drift_ne_m
+from flightsw.guidance.interface import IDLE, GuidanceInput, GuidanceOutput, wind_bias_ne_mps
+from flightsw.guidance.wind_frame import descent_drift_ne_m
 from flightsw.modes.submode import Submode, angle_diff_rad
 from links.messages import NavState
 
@@ -61,7 +63,8 @@ class SimpleGuidance:
             return IDLE
         n, e, _ = nav.pos_ned_m
         h_avail = max(nav.height_agl_m, 0.0)  # the flare glides on about as far as straight flight would
-        drift_n, drift_e = wind_drift_ne_m(inp.wind_table, h_avail, c.sink_mps, wind_bias_ne_mps(nav))
+        drift_n, drift_e = descent_drift_ne_m(inp.wind_table, h_avail, c.sink_mps, inp.landing_alt_m,
+                                              wind_bias_ne_mps(nav))
         aim = (-drift_n, -drift_e)
         chi_f = inp.approach_heading_rad
         lookahead_m = c.airspeed_mps * c.lookahead_s

@@ -20,15 +20,13 @@ from flightsw.config import GncConfig
 from flightsw.guidance.params import GuidanceParams
 from flightsw.guidance.plan import Plan
 from flightsw.guidance.problem import GuidanceProblem, StartState, TargetState
-from flightsw.guidance.interface import GuidanceInput, GuidanceOutput, wind_bias_ne_mps, wind_drift_ne_m
+from flightsw.guidance.interface import GuidanceInput, GuidanceOutput, wind_bias_ne_mps
 from flightsw.guidance.solver import solve
-from links.atmosphere import density_ratio
+from flightsw.guidance.wind_frame import descent_drift_ne_m, fall_time_s
 
 ACCEPTED = ("optimal", "suboptimal")
 TURN_SINK_MIN_CHANGE_S = 1.0
 """Below this shortening of T_m by the plan's turns, the first plan is kept (s)."""
-DESCENT_STEPS = 16
-"""Layers of the time-to-ground integration over the remaining height (-)."""
 PROGRESS_BACK_S = 5.0
 PROGRESS_AHEAD_S = 20.0
 """Window (s of plan time) searched around the last progress for the vehicle's place on the plan."""
@@ -79,13 +77,12 @@ class TerminalGuidance:
 
         Airspeed and sink scale with 1/sqrt(sigma) (same lift in thinner air), so the glide
         ratio and the air path, V * T, do not depend on density but the time does: the
-        configured sea-level values would overestimate T, and with it the wind drift, by about
-        8 % from 1500 m. Integrated in DESCENT_STEPS layers of the ISA atmosphere."""
+        configured sea-level values would overestimate T, and with it the wind drift, by 4.4 %
+        from 1500 m above a landing point at 150 m (the sink up there is 8 % faster;
+        wind_frame.fall_time_s)."""
         c = self.config
         h = max(height_m, 1.0)
-        dh = h / DESCENT_STEPS
-        t_s = sum(dh * math.sqrt(density_ratio(landing_alt_m + (i + 0.5) * dh)) / c.sink_mps
-                  for i in range(DESCENT_STEPS))
+        t_s = fall_time_s(h, c.sink_mps, landing_alt_m)
         path_m = h * c.airspeed_mps / c.sink_mps
         return t_s, path_m / t_s
 
@@ -174,8 +171,8 @@ class TerminalGuidance:
         n, e = nav.pos_ned_m[0], nav.pos_ned_m[1]
         if self.backup_active or self.plan is None:
             # Point-to-Target (6.1.2): straight at the landing point's air position
-            drift_n, drift_e = wind_drift_ne_m(inp.wind_table, max(nav.height_agl_m, 0.0), c.sink_mps,
-                                               wind_bias_ne_mps(nav))
+            drift_n, drift_e = descent_drift_ne_m(inp.wind_table, max(nav.height_agl_m, 0.0), c.sink_mps,
+                                                  inp.landing_alt_m, wind_bias_ne_mps(nav))
             return GuidanceOutput(float("nan"), 0.0, (-drift_n, -drift_e), nav.t_s, nav.wind_ne_mps, 0.0,
                                   math.hypot(n, e), (-drift_n, -drift_e), ((n, e), (-drift_n, -drift_e)))
         plan = self.plan

@@ -1,4 +1,4 @@
-"""Wind-fixed frame (thesis section 4.4.2, eqs. 199-201).
+"""Wind-fixed frame (thesis section 4.4.2, eqs. 199-201) and the wind drift of the descent.
 
 The wind drift over the remaining descent is
 
@@ -7,10 +7,18 @@ The wind drift over the remaining descent is
 with the wind table ``W(h)`` (NED, m/s, velocity of the air over the ground; linear between rows,
 constant outside; ``links.wind_table.WindTable``, the uplinked type itself) plus, onboard, a
 constant knowledge error ``b`` (the estimated minus the tabled wind at the vehicle, assumed to
-hold down to the ground), and a constant sink rate ``V_va`` (m/s). The air (wind-fixed)
-position is ``X_a = X + dX_W`` (201): a wind blowing along the vehicle's track moves the air
-start point downwind. The landing point is fixed in both frames at touchdown, so the plan is
-made from ``X_a`` to the landing point in air coordinates, and the ground track is recovered as
+hold down to the ground), and the mean sink rate ``V_va = h_0 / T`` (m/s) over the fall time
+``T``. :func:`drift_ne_m` is the one drift function: TERGUID's solver calls it with the sink of
+its maneuver time, the simple approach and the Point-to-Target backup through
+:func:`descent_drift_ne_m` with the time to the ground through the ISA atmosphere
+(:func:`fall_time_s`: airspeed and sink scale with 1/sqrt(sigma), so the sea-level sink would
+overestimate the time, and the drift, by 4.4 % from 1500 m above a landing point at 150 m,
+where the sink is 8 % faster than at sea level).
+
+The air (wind-fixed) position is ``X_a = X + dX_W`` (201): a wind blowing along the vehicle's
+track moves the air start point downwind. The landing point is fixed in both frames at
+touchdown, so the plan is made from ``X_a`` to the landing point in air coordinates, and the
+ground track is recovered as
 
     X(t) = X_a(t) - dX_W + D(t),   D(t) = int_{h(t)}^{h_0} W(h) dh / V_va,   h(t) = h_0 - V_va t.
 
@@ -19,11 +27,27 @@ Pure functions; heights in m above the landing point.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from links.atmosphere import density_ratio
 from links.wind_table import WindTable
 
+DESCENT_STEPS = 16
+"""Layers of the time-to-ground integration over the remaining height (-)."""
 NO_BIAS = (0.0, 0.0)
+
+
+def fall_time_s(height_m: float, sink_mps: float, landing_alt_m: float = 0.0) -> float:
+    """Time (s) to sink ``height_m`` down to a landing point ``landing_alt_m`` above mean sea
+    level at the sea-level sink ``sink_mps``: ``int_0^h sqrt(sigma(h_LP + h')) dh' / sink``
+    (the sink in still air scales with 1/sqrt(sigma), ISA), midpoint rule in DESCENT_STEPS layers."""
+    if height_m <= 0.0:
+        return 0.0
+    dh = height_m / DESCENT_STEPS
+    return sum(dh * math.sqrt(density_ratio(landing_alt_m + (i + 0.5) * dh)) / sink_mps
+               for i in range(DESCENT_STEPS))
 
 
 def _integral(table: WindTable, heights_m, bias_ne_mps: tuple[float, float]) -> np.ndarray:
@@ -42,6 +66,17 @@ def drift_ne_m(table: WindTable, altitude_m: float, sink_rate_mps: float,
     if sink_rate_mps <= 0.0:
         raise ValueError("sink_rate_mps must be positive")
     return _integral(table, np.array(float(altitude_m)), bias_ne_mps) / sink_rate_mps
+
+
+def descent_drift_ne_m(table: WindTable, height_m: float, sink_mps: float, landing_alt_m: float = 0.0,
+                       bias_ne_mps: tuple[float, float] = NO_BIAS) -> tuple[float, float]:
+    """Drift (north_m, east_m) over the descent from ``height_m`` to the ground in straight flight:
+    :func:`drift_ne_m` at the mean sink of :func:`fall_time_s` (sea-level sink ``sink_mps``, the
+    landing point ``landing_alt_m`` above mean sea level); zero at or below the ground."""
+    if height_m <= 0.0:
+        return (0.0, 0.0)
+    drift = drift_ne_m(table, height_m, height_m / fall_time_s(height_m, sink_mps, landing_alt_m), bias_ne_mps)
+    return (float(drift[0]), float(drift[1]))
 
 
 def air_position_ne_m(ground_ne_m, table: WindTable, altitude_m: float, sink_rate_mps: float,
