@@ -253,6 +253,13 @@ class FlightSoftware:
             p, q, r = nav.omega_body_rad_s
             mav.attitude_send(boot_ms, roll, pitch, yaw, p, q, r)
         self.send_status(out, t_s)
+        self.send_wind(out, t_s)
+
+    def send_wind(self, out: FrameOutputs, t_s: float) -> None:
+        """PARAFOIL_WIND: the active table at the vehicle's height, the estimate, the guidance's drift."""
+        nav, drift = out.nav, out.guidance.drift_ne_m
+        self.ground.mav.parafoil_wind_send(int(t_s * 1e6), self.wind_table.version, nav.height_agl_m,
+                                           *nav.wind_table_ne_mps, *nav.wind_ne_mps, *drift)
 
     def send_status(self, out: FrameOutputs | None, t_s: float) -> None:
         """PARAFOIL_STATUS: with the frame's outputs, or (before the first frame) the bare state."""

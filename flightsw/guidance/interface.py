@@ -41,6 +41,11 @@ class GuidanceOutput:
     """Aim point in the air frame, relative to the current air position origin (m)."""
     planned_path_ne_m: tuple[tuple[float, float], ...]
     """Planned air path, coarse samples, landing-point NED (m) (for telemetry)."""
+    drift_ne_m: tuple[float, float] = (0.0, 0.0)
+    """Wind drift over the remaining descent from the cycle's state (m): the uplinked table plus
+    the knowledge error, through the ISA fall time (wind_frame.descent_drift_ne_m, the one drift
+    function). The simple approach and Point-to-Target aim at minus it; TERGUID solves with the
+    same function at its maneuver time. For telemetry: the ground sees the wind the guidance uses."""
 
 
 IDLE = GuidanceOutput(0.0, 0.0, None, 0.0, (0.0, 0.0), float("nan"), float("nan"), (0.0, 0.0), ())

@@ -17,6 +17,8 @@ pursuit of a look-ahead point. Runs at 2.5 Hz; the heading loop in PCON runs at 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
+
 from flightsw.config import GncConfig
 from flightsw.guidance.dubins import lengthened_path, shortest_path
 from flightsw.guidance.interface import IDLE, GuidanceInput, GuidanceOutput, wind_bias_ne_mps
@@ -58,14 +60,18 @@ class SimpleGuidance:
         self.config = config
 
     def update(self, inp: GuidanceInput) -> GuidanceOutput:
-        c, nav = self.config, inp.nav
+        nav = inp.nav
         if not nav.valid or inp.submode in (Submode.STANDBY, Submode.LANDED):
             return IDLE
-        n, e, _ = nav.pos_ned_m
         h_avail = max(nav.height_agl_m, 0.0)  # the flare glides on about as far as straight flight would
-        drift_n, drift_e = descent_drift_ne_m(inp.wind_table, h_avail, c.sink_mps, inp.landing_alt_m,
-                                              wind_bias_ne_mps(nav))
-        aim = (-drift_n, -drift_e)
+        drift = descent_drift_ne_m(inp.wind_table, h_avail, self.config.sink_mps, inp.landing_alt_m,
+                                   wind_bias_ne_mps(nav))
+        return replace(self._guide(inp, h_avail, (-drift[0], -drift[1])), drift_ne_m=drift)
+
+    def _guide(self, inp: GuidanceInput, h_avail: float, aim: tuple[float, float]) -> GuidanceOutput:
+        """The output for the aim point ``aim`` (the landing point's air position, -drift)."""
+        c, nav = self.config, inp.nav
+        n, e, _ = nav.pos_ned_m
         chi_f = inp.approach_heading_rad
         lookahead_m = c.airspeed_mps * c.lookahead_s
         along_m = (n - aim[0]) * math.cos(chi_f) + (e - aim[1]) * math.sin(chi_f)

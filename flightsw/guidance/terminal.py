@@ -169,12 +169,13 @@ class TerminalGuidance:
     def _follow(self, inp: GuidanceInput) -> GuidanceOutput:
         c, nav = self.config, inp.nav
         n, e = nav.pos_ned_m[0], nav.pos_ned_m[1]
+        drift = descent_drift_ne_m(inp.wind_table, max(nav.height_agl_m, 0.0), c.sink_mps, inp.landing_alt_m,
+                                   wind_bias_ne_mps(nav))
         if self.backup_active or self.plan is None:
             # Point-to-Target (6.1.2): straight at the landing point's air position
-            drift_n, drift_e = descent_drift_ne_m(inp.wind_table, max(nav.height_agl_m, 0.0), c.sink_mps,
-                                                  inp.landing_alt_m, wind_bias_ne_mps(nav))
-            return GuidanceOutput(float("nan"), 0.0, (-drift_n, -drift_e), nav.t_s, nav.wind_ne_mps, 0.0,
-                                  math.hypot(n, e), (-drift_n, -drift_e), ((n, e), (-drift_n, -drift_e)))
+            aim = (-drift[0], -drift[1])
+            return GuidanceOutput(float("nan"), 0.0, aim, nav.t_s, nav.wind_ne_mps, 0.0, math.hypot(n, e), aim,
+                                  ((n, e), aim), drift)
         plan = self.plan
         tau = self._progress_s(plan, np.array([n, e]))
         lookahead = tau + c.lookahead_s
@@ -191,4 +192,4 @@ class TerminalGuidance:
         idx = np.linspace(0, len(plan.t_s) - 1, PATH_SAMPLES).astype(int)
         path = tuple((float(a), float(b)) for a, b in zip(plan.north_m[idx], plan.east_m[idx]))
         return GuidanceOutput(float("nan"), 0.0, (float(target[0]), float(target[1])), nav.t_s, nav.wind_ne_mps,
-                              0.0, math.hypot(n, e), (float(plan.north_m[-1]), float(plan.east_m[-1])), path)
+                              0.0, math.hypot(n, e), (float(plan.north_m[-1]), float(plan.east_m[-1])), path, drift)

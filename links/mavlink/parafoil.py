@@ -6379,6 +6379,7 @@ MAVLINK_MSG_ID_PARAFOIL_TASK_TIMING = 52107
 MAVLINK_MSG_ID_PARAFOIL_INTEGRITY = 52108
 MAVLINK_MSG_ID_PARAFOIL_TOUCHDOWN = 52109
 MAVLINK_MSG_ID_PARAFOIL_SUBMODE_CHANGE = 52110
+MAVLINK_MSG_ID_PARAFOIL_WIND = 52111
 MAVLINK_MSG_ID_SYS_STATUS = 1
 MAVLINK_MSG_ID_SYSTEM_TIME = 2
 MAVLINK_MSG_ID_PING = 4
@@ -7105,6 +7106,58 @@ class MAVLink_parafoil_submode_change_message(MAVLink_message):
 # Define name on the class for backwards compatibility (it is now msgname).
 # Done with setattr to hide the class variable from mypy.
 setattr(MAVLink_parafoil_submode_change_message, "name", mavlink_msg_deprecated_name_property())
+
+
+class MAVLink_parafoil_wind_message(MAVLink_message):
+    """
+    Flight software to ground with the telemetry (5 Hz): the wind the
+    guidance works with. The active table's wind at the vehicle's
+    height and the onboard estimate there (their difference is the
+    knowledge error the guidance adds to the table down to the
+    ground), and the wind drift over the remaining descent the last
+    guidance cycle computed from them (the landing point's air
+    position is minus the drift).
+    """
+
+    id = MAVLINK_MSG_ID_PARAFOIL_WIND
+    msgname = "PARAFOIL_WIND"
+    fieldnames = ["time_usec", "wind_table_version", "height_agl_m", "table_wind_north_mps", "table_wind_east_mps", "estimate_wind_north_mps", "estimate_wind_east_mps", "drift_north_m", "drift_east_m"]
+    ordered_fieldnames = ["time_usec", "wind_table_version", "height_agl_m", "table_wind_north_mps", "table_wind_east_mps", "estimate_wind_north_mps", "estimate_wind_east_mps", "drift_north_m", "drift_east_m"]
+    fieldtypes = ["uint64_t", "uint32_t", "float", "float", "float", "float", "float", "float", "float"]
+    fielddisplays_by_name: Dict[str, str] = {}
+    fieldenums_by_name: Dict[str, str] = {}
+    fieldunits_by_name: Dict[str, str] = {"time_usec": "us", "height_agl_m": "m", "table_wind_north_mps": "m/s", "table_wind_east_mps": "m/s", "estimate_wind_north_mps": "m/s", "estimate_wind_east_mps": "m/s", "drift_north_m": "m", "drift_east_m": "m"}
+    native_format = bytearray(b"<QIfffffff")
+    orders = [0, 1, 2, 3, 4, 5, 6, 7, 8]
+    lengths = [1, 1, 1, 1, 1, 1, 1, 1, 1]
+    array_lengths = [0, 0, 0, 0, 0, 0, 0, 0, 0]
+    crc_extra = 208
+    unpacker = struct.Struct("<QIfffffff")
+    instance_field = None
+    instance_offset = -1
+
+    def __init__(self, time_usec: int, wind_table_version: int, height_agl_m: float, table_wind_north_mps: float, table_wind_east_mps: float, estimate_wind_north_mps: float, estimate_wind_east_mps: float, drift_north_m: float, drift_east_m: float):
+        MAVLink_message.__init__(self, MAVLink_parafoil_wind_message.id, MAVLink_parafoil_wind_message.msgname)
+        self._fieldnames = MAVLink_parafoil_wind_message.fieldnames
+        self._instance_field = MAVLink_parafoil_wind_message.instance_field
+        self._instance_offset = MAVLink_parafoil_wind_message.instance_offset
+        self.time_usec = time_usec
+        self.wind_table_version = wind_table_version
+        self.height_agl_m = height_agl_m
+        self.table_wind_north_mps = table_wind_north_mps
+        self.table_wind_east_mps = table_wind_east_mps
+        self.estimate_wind_north_mps = estimate_wind_north_mps
+        self.estimate_wind_east_mps = estimate_wind_east_mps
+        self.drift_north_m = drift_north_m
+        self.drift_east_m = drift_east_m
+
+    def pack(self, mav: "MAVLink", force_mavlink1: bool = False) -> bytes:
+        return self._pack(mav, self.crc_extra, self.unpacker.pack(self.time_usec, self.wind_table_version, self.height_agl_m, self.table_wind_north_mps, self.table_wind_east_mps, self.estimate_wind_north_mps, self.estimate_wind_east_mps, self.drift_north_m, self.drift_east_m), force_mavlink1=force_mavlink1)
+
+
+# Define name on the class for backwards compatibility (it is now msgname).
+# Done with setattr to hide the class variable from mypy.
+setattr(MAVLink_parafoil_wind_message, "name", mavlink_msg_deprecated_name_property())
 
 
 class MAVLink_sys_status_message(MAVLink_message):
@@ -17191,6 +17244,7 @@ mavlink_map: Dict[int, Type[MAVLink_message]] = {
     MAVLINK_MSG_ID_PARAFOIL_INTEGRITY: MAVLink_parafoil_integrity_message,
     MAVLINK_MSG_ID_PARAFOIL_TOUCHDOWN: MAVLink_parafoil_touchdown_message,
     MAVLINK_MSG_ID_PARAFOIL_SUBMODE_CHANGE: MAVLink_parafoil_submode_change_message,
+    MAVLINK_MSG_ID_PARAFOIL_WIND: MAVLink_parafoil_wind_message,
     MAVLINK_MSG_ID_SYS_STATUS: MAVLink_sys_status_message,
     MAVLINK_MSG_ID_SYSTEM_TIME: MAVLink_system_time_message,
     MAVLINK_MSG_ID_PING: MAVLink_ping_message,
@@ -18188,6 +18242,52 @@ class MAVLink(object):
 
         """
         self.send(self.parafoil_submode_change_encode(time_usec, submode, previous, height_agl_m), force_mavlink1=force_mavlink1)
+
+    def parafoil_wind_encode(self, time_usec: int, wind_table_version: int, height_agl_m: float, table_wind_north_mps: float, table_wind_east_mps: float, estimate_wind_north_mps: float, estimate_wind_east_mps: float, drift_north_m: float, drift_east_m: float) -> MAVLink_parafoil_wind_message:
+        """
+        Flight software to ground with the telemetry (5 Hz): the wind the
+        guidance works with. The active table's wind at the vehicle's
+        height and the onboard estimate there (their difference is the
+        knowledge error the guidance adds to the table down to the
+        ground), and the wind drift over the remaining descent the
+        last guidance cycle computed from them (the landing point's
+        air position is minus the drift).
+
+        time_usec                 : Sample time of the frame. [us] (type:uint64_t)
+        wind_table_version        : Version of the active wind table (0: none). (type:uint32_t)
+        height_agl_m              : Navigation height above the landing point's ground. [m] (type:float)
+        table_wind_north_mps        : Wind of the active table at that height, towards north (air mass over ground). [m/s] (type:float)
+        table_wind_east_mps        : Wind of the active table at that height, towards east. [m/s] (type:float)
+        estimate_wind_north_mps        : Onboard wind estimate at the vehicle, towards north. [m/s] (type:float)
+        estimate_wind_east_mps        : Onboard wind estimate at the vehicle, towards east. [m/s] (type:float)
+        drift_north_m             : Wind drift over the remaining descent, north, as the last guidance cycle computed it (0 before the first). [m] (type:float)
+        drift_east_m              : Wind drift over the remaining descent, east, as the last guidance cycle computed it. [m] (type:float)
+
+        """
+        return MAVLink_parafoil_wind_message(time_usec, wind_table_version, height_agl_m, table_wind_north_mps, table_wind_east_mps, estimate_wind_north_mps, estimate_wind_east_mps, drift_north_m, drift_east_m)
+
+    def parafoil_wind_send(self, time_usec: int, wind_table_version: int, height_agl_m: float, table_wind_north_mps: float, table_wind_east_mps: float, estimate_wind_north_mps: float, estimate_wind_east_mps: float, drift_north_m: float, drift_east_m: float, force_mavlink1: bool = False) -> None:
+        """
+        Flight software to ground with the telemetry (5 Hz): the wind the
+        guidance works with. The active table's wind at the vehicle's
+        height and the onboard estimate there (their difference is the
+        knowledge error the guidance adds to the table down to the
+        ground), and the wind drift over the remaining descent the
+        last guidance cycle computed from them (the landing point's
+        air position is minus the drift).
+
+        time_usec                 : Sample time of the frame. [us] (type:uint64_t)
+        wind_table_version        : Version of the active wind table (0: none). (type:uint32_t)
+        height_agl_m              : Navigation height above the landing point's ground. [m] (type:float)
+        table_wind_north_mps        : Wind of the active table at that height, towards north (air mass over ground). [m/s] (type:float)
+        table_wind_east_mps        : Wind of the active table at that height, towards east. [m/s] (type:float)
+        estimate_wind_north_mps        : Onboard wind estimate at the vehicle, towards north. [m/s] (type:float)
+        estimate_wind_east_mps        : Onboard wind estimate at the vehicle, towards east. [m/s] (type:float)
+        drift_north_m             : Wind drift over the remaining descent, north, as the last guidance cycle computed it (0 before the first). [m] (type:float)
+        drift_east_m              : Wind drift over the remaining descent, east, as the last guidance cycle computed it. [m] (type:float)
+
+        """
+        self.send(self.parafoil_wind_encode(time_usec, wind_table_version, height_agl_m, table_wind_north_mps, table_wind_east_mps, estimate_wind_north_mps, estimate_wind_east_mps, drift_north_m, drift_east_m), force_mavlink1=force_mavlink1)
 
     def sys_status_encode(self, onboard_control_sensors_present: int, onboard_control_sensors_enabled: int, onboard_control_sensors_health: int, load: int, voltage_battery: int, current_battery: int, battery_remaining: int, drop_rate_comm: int, errors_comm: int, errors_count1: int, errors_count2: int, errors_count3: int, errors_count4: int, onboard_control_sensors_present_extended: int = 0, onboard_control_sensors_enabled_extended: int = 0, onboard_control_sensors_health_extended: int = 0) -> MAVLink_sys_status_message:
         """

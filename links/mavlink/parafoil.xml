@@ -168,5 +168,17 @@
       <field type="uint8_t" name="previous" enum="PARAFOIL_SUBMODE">Submode before.</field>
       <field type="float" name="height_agl_m" units="m">Navigation height above the landing point's ground at the change.</field>
     </message>
+    <message id="52111" name="PARAFOIL_WIND">
+      <description>Flight software to ground with the telemetry (5 Hz): the wind the guidance works with. The active table's wind at the vehicle's height and the onboard estimate there (their difference is the knowledge error the guidance adds to the table down to the ground), and the wind drift over the remaining descent the last guidance cycle computed from them (the landing point's air position is minus the drift).</description>
+      <field type="uint64_t" name="time_usec" units="us">Sample time of the frame.</field>
+      <field type="uint32_t" name="wind_table_version">Version of the active wind table (0: none).</field>
+      <field type="float" name="height_agl_m" units="m">Navigation height above the landing point's ground.</field>
+      <field type="float" name="table_wind_north_mps" units="m/s">Wind of the active table at that height, towards north (air mass over ground).</field>
+      <field type="float" name="table_wind_east_mps" units="m/s">Wind of the active table at that height, towards east.</field>
+      <field type="float" name="estimate_wind_north_mps" units="m/s">Onboard wind estimate at the vehicle, towards north.</field>
+      <field type="float" name="estimate_wind_east_mps" units="m/s">Onboard wind estimate at the vehicle, towards east.</field>
+      <field type="float" name="drift_north_m" units="m">Wind drift over the remaining descent, north, as the last guidance cycle computed it (0 before the first).</field>
+      <field type="float" name="drift_east_m" units="m">Wind drift over the remaining descent, east, as the last guidance cycle computed it.</field>
+    </message>
   </messages>
 </mavlink>

@@ -1,18 +1,23 @@
 """A real-time flight (short scenario, 65 s of flight) with, during it: a signed wind-table
-upload that is acknowledged and used, unsigned and wrong-key uploads refused, a table the
-vehicle's own validation refuses, and MAVProxy attached as a ground station."""
+upload that is acknowledged and used (the guidance's wind, in PARAFOIL_WIND, moves to the
+uploaded table's), unsigned and wrong-key uploads refused, a table the vehicle's own validation
+refuses, and MAVProxy attached as a ground station."""
 
 import json
 import math
 import sys
+import threading
 import time
 import warnings
 
 import pytest
 
+from flightsw.config import GncConfig
+from flightsw.guidance.wind_frame import descent_drift_ne_m
 from links.mavlink.connection import COMPID_FSW, SYSID_GCS, SYSID_VEHICLE, dialect, open_link, read_key
 from links.mavlink.transfer import UploadError, WindTableKind, upload
-from links.wind_table import WindLayer
+from links.scenario import load
+from links.wind_table import WindLayer, WindTable
 from tests.e2e.helpers import free_port, gcs, project_processes, run, start, stop
 
 GOOD_CSV = "altitude_m,wind_north_mps,wind_east_mps\n0,-1.0,0.5\n500,-2.0,1.0\n1500,-3.0,1.5\n"
@@ -32,6 +37,30 @@ def wait_for_status(port: int, timeout_s: float = 30.0):
     raise AssertionError("no PARAFOIL_STATUS with the scenario's wind table")
 
 
+class WindListener(threading.Thread):
+    """A ground peer that keeps the vehicle's telemetry coming (heartbeats) and keeps every
+    PARAFOIL_WIND it receives."""
+
+    def __init__(self, port: int) -> None:
+        super().__init__(daemon=True)
+        self.conn = open_link(f"udpout:127.0.0.1:{port}", SYSID_GCS, 2)
+        self.samples: list = []
+        self.done = threading.Event()
+
+    def run(self) -> None:
+        last_heartbeat = -math.inf
+        try:
+            while not self.done.is_set():
+                if time.monotonic() - last_heartbeat > 0.5:
+                    self.conn.mav.heartbeat_send(dialect.MAV_TYPE_GCS, dialect.MAV_AUTOPILOT_INVALID, 0, 0, 0)
+                    last_heartbeat = time.monotonic()
+                msg = self.conn.recv_match(type="PARAFOIL_WIND", blocking=True, timeout=0.2)
+                if msg is not None:
+                    self.samples.append(msg)
+        finally:
+            self.conn.close()
+
+
 @pytest.fixture(scope="module")
 def realtime_flight(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("realtime")
@@ -42,8 +71,10 @@ def realtime_flight(tmp_path_factory):
     launch = start(gcs("launch", "--scenario", "short", "--realtime", "--key", str(tmp / "good.key"),
                        "--ground-port", str(port), "--summary", str(tmp / "summary.json"), "--quiet"), tmp, "launch.log")
     results = {}
+    listener = WindListener(port)
     try:
         wait_for_status(port)
+        listener.start()
         target = f"udpout:127.0.0.1:{port}"
         results["unsigned"] = run(gcs("upload-wind", str(tmp / "good.csv"), "--target", target, "--version", "5"), tmp)
         results["wrong_key"] = run(gcs("upload-wind", str(tmp / "good.csv"), "--target", target, "--version", "5",
@@ -62,6 +93,10 @@ def realtime_flight(tmp_path_factory):
         finally:
             conn.close()
         results["status_after"] = wait_for_status(port)
+        time.sleep(15)  # the guidance flies on with the new table: its wind in PARAFOIL_WIND
+        listener.done.set()
+        listener.join(timeout=5)
+        results["wind"] = listener.samples
         mavproxy = start([sys.executable, "-m", "MAVProxy.mavproxy", f"--master=udpout:127.0.0.1:{port}",
                           "--non-interactive", "--daemon", "--nowait", "--state-basedir", str(tmp)], tmp, "mavproxy.log")
         time.sleep(8)
@@ -69,6 +104,7 @@ def realtime_flight(tmp_path_factory):
         results["mavproxy"] = (tmp / "mavproxy.log").read_text()
         launch.wait(timeout=200)
     finally:
+        listener.done.set()
         stop(launch)
     results["launch_rc"] = launch.returncode
     results["summary"] = json.loads((tmp / "summary.json").read_text()) if (tmp / "summary.json").exists() else None
@@ -117,6 +153,39 @@ def test_signed_upload_is_acknowledged_and_used(realtime_flight):
     assert "wind table v2 (3 layers) accepted" in r["good"].stdout
     assert r["status_after"].wind_table_version == 2
     assert r["summary"]["wind_table"] == {"version": 2, "layers": 3}
+    # used: what the guidance is given and what it computes from it, as the vehicle reports them
+    wind = [m for m in r["wind"] if math.isfinite(m.height_agl_m) and m.height_agl_m > 20.0]
+    before, after = [m for m in wind if m.wind_table_version == 1], [m for m in wind if m.wind_table_version == 2]
+    assert before and after and max(m.time_usec for m in before) < min(m.time_usec for m in after), \
+        [m.wind_table_version for m in r["wind"]]
+    scn = load("short")
+    tables = {1: WindTable(1, scn.wind_table),
+              2: WindTable(2, tuple(WindLayer(*map(float, line.split(","))) for line in GOOD_CSV.splitlines()[1:]))}
+    sink, lp_alt = GncConfig().sink_mps, scn.landing_point.alt_m
+
+    def expected_drift(m, version):
+        """The drift over the descent from the reported height with table ``version`` and its
+        knowledge error there (the reported estimate minus that table), computed on the ground."""
+        table_wind = tables[version].wind_ne_mps(m.height_agl_m)
+        bias = (m.estimate_wind_north_mps - table_wind[0], m.estimate_wind_east_mps - table_wind[1])
+        return descent_drift_ne_m(tables[version], m.height_agl_m, sink, lp_alt, bias)
+
+    # the table's wind at the vehicle's height is the active table's: calm before, the upload's after
+    for m in wind:
+        table_wind = tables[m.wind_table_version].wind_ne_mps(m.height_agl_m)
+        assert (m.table_wind_north_mps, m.table_wind_east_mps) == pytest.approx(table_wind, abs=1e-4), m
+    assert all(abs(m.table_wind_north_mps) > 0.9 for m in after)
+    # the guidance's drift follows the table in force (from a cycle, 0.4-0.8 s, after the upload on)
+    settled = [m for m in after if m.time_usec > min(n.time_usec for n in after) + 1.5e6]
+    assert len(settled) >= 10
+    for version, samples in ((1, [m for m in before if m.time_usec > min(n.time_usec for n in before) + 1.5e6]),
+                             (2, settled)):
+        for m in samples:
+            want = expected_drift(m, version)
+            got = (m.drift_north_m, m.drift_east_m)
+            assert math.dist(got, want) < 1.5 + 0.03 * math.hypot(*want), (version, m, want)
+    first = settled[0]  # the old table would have the guidance aim tens of metres elsewhere
+    assert math.dist((first.drift_north_m, first.drift_east_m), expected_drift(first, 1)) > 10.0
 
 
 def test_unsigned_and_wrong_key_uploads_are_refused(realtime_flight):

@@ -135,6 +135,7 @@ def test_simple_approach_aims_at_minus_the_drift(estimate):
     drift = descent_drift_ne_m(WINDY, 700.0, config.sink_mps, LP_ALT_M, bias)
     out = SimpleGuidance(config).update(inp)
     assert out.aim_ne_m == pytest.approx((-drift[0], -drift[1]), abs=1e-9)
+    assert out.drift_ne_m == drift  # what telemetry reports (PARAFOIL_WIND)
 
 
 def test_point_to_target_aims_at_minus_the_drift():
@@ -146,7 +147,7 @@ def test_point_to_target_aims_at_minus_the_drift():
     drift = descent_drift_ne_m(WINDY, 500.0, config.sink_mps, LP_ALT_M, bias)
     out = terminal._follow(inp)
     assert out.target_ne_m == pytest.approx((-drift[0], -drift[1]), abs=1e-9)
-    assert out.aim_ne_m == out.target_ne_m
+    assert out.aim_ne_m == out.target_ne_m and out.drift_ne_m == drift
 
 
 def test_terguid_solves_with_the_same_drift_at_its_maneuver_time():
