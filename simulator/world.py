@@ -2,6 +2,10 @@
 winches, touchdown. The simulator process (simulator/app.py) wraps it with its links; an
 in-process flight (simulator/campaign/inprocess.py) wraps it with the flight-software cores.
 
+A campaign shot (simulator/campaign/dispersions.py) flies a dispersed world through the optional
+parameters of :class:`World`: its own vehicle parameters, sensor noise and biases, and a
+perturbation of the trimmed start state. Without them the world is the scenario's, bit for bit.
+
 Time: frame ``k`` covers ``[k dt, (k + 1) dt)`` with ``dt = links.timebase.FRAME_PERIOD_S``; :meth:`World.samples`
 draws frame ``k``'s sensor samples once (a re-send repeats them), :meth:`World.step`
 integrates the frame with the winch command, :meth:`World.touchdown` interpolates the
@@ -26,7 +30,8 @@ from simulator.actuators.winch import WinchPair
 from simulator.dynamics import make_model
 from simulator.dynamics.protocol import StartState
 from simulator.environment.wind import WindProfile, WindTruth
-from simulator.sensors.models import RADALT_MAX_RANGE_M, SensorSuite
+from simulator.sensors.models import RADALT_MAX_RANGE_M, SensorBias, SensorNoise, SensorSuite
+from simulator.vehicles.params import VehicleParams
 
 GPS_DIVIDER = 5
 """GPS fix every this many frames (5 Hz)."""
@@ -41,6 +46,39 @@ class Samples:
     imu: ImuSample
 
 
+@dataclass(frozen=True, slots=True)
+class StartPerturbation:
+    """A perturbation of the trimmed start state (thesis section 7.1: initial velocity and attitude).
+
+    Added to the model's trimmed straight glide at the start: ``roll_rad`` and ``pitch_rad`` to
+    the Euler angles (rad), ``v_body_mps`` (u, v, w) to the body-axis velocity (m/s). The 6DOF
+    model takes all of it; the 4DOF model the roll and u, w (it has no pitch or sideslip state,
+    eqs. 59-63); the 3DOF model none (its state is position and heading, eqs. 47-50). The start
+    position and heading are the scenario's own (disperse them there)."""
+
+    roll_rad: float = 0.0
+    pitch_rad: float = 0.0
+    v_body_mps: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+def perturb_start(model_name: str, x, perturbation: StartPerturbation) -> np.ndarray:
+    """The start state ``x`` of model ``model_name`` ("6dof", "4dof", "3dof") with ``perturbation``
+    added (a new array); see :class:`StartPerturbation` for what each model takes."""
+    x = np.array(x, dtype=float)
+    p = perturbation
+    if model_name == "6dof":  # [n, e, d, phi, theta, psi, u, v, w, p, q, r] (simulator/dynamics/sixdof.py)
+        x[3] += p.roll_rad
+        x[4] += p.pitch_rad
+        x[6:9] += np.asarray(p.v_body_mps, dtype=float)
+    elif model_name == "4dof":  # [n, e, d, phi, psi, psidot, u, w] (simulator/dynamics/fourdof.py)
+        x[3] += p.roll_rad
+        x[6] += p.v_body_mps[0]
+        x[7] += p.v_body_mps[2]
+    elif model_name != "3dof":
+        raise ValueError(f"start perturbation: unknown model {model_name!r} (6dof, 4dof or 3dof)")
+    return x
+
+
 def send_samples(link, samples: Samples) -> None:
     """A frame's samples on the sensor link, in one datagram: HIL_GPS (when due),
     PARAFOIL_RADALT, ATTITUDE_QUATERNION, then HIL_SENSOR, which closes the batch."""
@@ -53,25 +91,35 @@ def send_samples(link, samples: Samples) -> None:
 
 class World:
     """One flight's physics. ``stamp_offset_s`` is added to sample times (the shared monotonic
-    clock in real time; 0 in lockstep)."""
+    clock in real time; 0 in lockstep).
 
-    def __init__(self, scn: Scenario, seed: int | None = None, stamp_offset_s: float = 0.0) -> None:
+    Optional, for dispersed campaign shots (each None: the scenario's world): ``vehicle`` flies
+    these parameters instead of the scenario's vehicle file; ``sensor_noise`` and
+    ``sensor_bias`` set the sensors' noise sigmas and constant biases; ``start_perturbation``
+    is added to the trimmed start state (:class:`StartPerturbation`)."""
+
+    def __init__(self, scn: Scenario, seed: int | None = None, stamp_offset_s: float = 0.0,
+                 vehicle: VehicleParams | None = None, sensor_noise: SensorNoise | None = None,
+                 sensor_bias: SensorBias | None = None,
+                 start_perturbation: StartPerturbation | None = None) -> None:
         self.scn = scn
         self.seed = scn.seed if seed is None else seed
         self.dt_s = FRAME_PERIOD_S
         self.stamp_offset_s = stamp_offset_s
         sensor_seed, gust_seed = np.random.SeedSequence(self.seed).spawn(2)  # independent streams, one seed
-        self.model = make_model(scn.model, dof=scn.dof)
+        self.model = make_model(vehicle if vehicle is not None else scn.model, dof=scn.dof)
         profile = WindProfile(np.array(scn.truth_altitude_m), np.array(scn.truth_north_mps),
                               np.array(scn.truth_east_mps))
         self.wind = WindTruth(profile, scn.turbulence, np.random.default_rng(gust_seed), shear=scn.shear)
-        self.sensors = SensorSuite(scn.landing_point, np.random.default_rng(sensor_seed))
+        self.sensors = SensorSuite(scn.landing_point, np.random.default_rng(sensor_seed), sensor_noise, sensor_bias)
         self.winches = WinchPair()
         self.t_s = 0.0
         self.k = 0
         start = StartState(scn.start_ned_m, math.radians(scn.start_heading_deg))
         pos = np.array(scn.start_ned_m)
         self.x = self.model.initial_state(start, self.wind.wind_ned_mps(0.0, pos), self._rho(pos))
+        if start_perturbation is not None:
+            self.x = perturb_start(self.model.name, self.x, start_perturbation)
 
     def _rho(self, pos_ned_m) -> float:
         return density_kgpm3(self.scn.landing_point.alt_m - float(pos_ned_m[2]))

@@ -1,6 +1,10 @@
 """Sensor models with seeded noise: GPS (5 Hz), IMU with attitude solution, barometer,
 radar altimeter (valid from 0 to 1500 m). They turn the vehicle truth into the samples of
 links/messages.py; geodetic conversion happens here, at the boundary (links.geodesy).
+
+Each sample is the truth plus white noise (:class:`SensorNoise`, 1-sigma) plus, when a
+:class:`SensorBias` is given, a constant bias (a campaign shot draws one per flight; without
+one the samples are the unbiased ones, bit for bit).
 """
 
 from __future__ import annotations
@@ -32,6 +36,26 @@ class SensorNoise:
     radalt_sigma_fraction: float = 0.005
 
 
+@dataclass(frozen=True, slots=True)
+class SensorBias:
+    """Constant sensor biases of one flight, added to every sample (thesis section 7.1: sensor errors)."""
+
+    gps_pos_ned_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """GPS position bias, north, east, down (m)."""
+    gps_vel_ned_mps: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """GPS velocity bias, NED (m/s)."""
+    gyro_rad_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """Gyro bias about body x, y, z (rad/s)."""
+    accel_mps2: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """Accelerometer bias along body x, y, z (m/s^2)."""
+    attitude_rad: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """Attitude solution bias in roll, pitch, yaw (rad)."""
+    baro_hpa: float = 0.0
+    """Static pressure bias (hPa)."""
+    radalt_m: float = 0.0
+    """Radar altimeter height bias (m)."""
+
+
 def euler_to_quat(roll: float, pitch: float, yaw: float) -> tuple[float, float, float, float]:
     """Roll, pitch, yaw (rad, 3-2-1) to the body-to-NED quaternion (w, x, y, z)."""
     cr, sr = math.cos(roll / 2), math.sin(roll / 2)
@@ -45,16 +69,22 @@ class SensorSuite:
     """All sensors of the vehicle, drawing noise from one seeded generator."""
 
     def __init__(self, landing_point: LandingPoint, rng: np.random.Generator,
-                 noise: SensorNoise | None = None) -> None:
+                 noise: SensorNoise | None = None, bias: SensorBias | None = None) -> None:
         self.lp = landing_point
         self.rng = rng
         self.noise = noise if noise is not None else SensorNoise()
+        self.bias = bias
+        """None: unbiased samples (no addition at all, so the default flight stays bit for bit)."""
 
     def gps(self, t_s: float, truth: VehicleTruth) -> GpsSample:
         nz, r = self.noise, self.rng
-        n, e, d = truth.pos_ned_m + r.normal(0.0, [nz.gps_pos_sigma_m, nz.gps_pos_sigma_m, nz.gps_alt_sigma_m])
-        lat, lon, alt = ned_to_geodetic(n, e, d, self.lp.lat_deg, self.lp.lon_deg, self.lp.alt_m)
+        pos = truth.pos_ned_m + r.normal(0.0, [nz.gps_pos_sigma_m, nz.gps_pos_sigma_m, nz.gps_alt_sigma_m])
         v = truth.v_ned_mps + r.normal(0.0, nz.gps_vel_sigma_mps, 3)
+        if self.bias is not None:
+            pos = pos + np.asarray(self.bias.gps_pos_ned_m)
+            v = v + np.asarray(self.bias.gps_vel_ned_mps)
+        n, e, d = pos
+        lat, lon, alt = ned_to_geodetic(n, e, d, self.lp.lat_deg, self.lp.lon_deg, self.lp.alt_m)
         return GpsSample(t_s, lat, lon, alt, (float(v[0]), float(v[1]), float(v[2])), 3)
 
     def imu(self, t_s: float, truth: VehicleTruth) -> ImuSample:
@@ -64,6 +94,10 @@ class SensorSuite:
         att = truth.euler_rad + r.normal(0.0, nz.attitude_sigma_rad, 3)
         alt_amsl = self.lp.alt_m - float(truth.pos_ned_m[2])
         p_hpa = pressure_pa(alt_amsl) / 100.0 + r.normal(0.0, nz.baro_sigma_hpa)
+        if self.bias is not None:
+            b = self.bias
+            f, w, att = f + np.asarray(b.accel_mps2), w + np.asarray(b.gyro_rad_s), att + np.asarray(b.attitude_rad)
+            p_hpa = p_hpa + b.baro_hpa
         return ImuSample(t_s, (float(f[0]), float(f[1]), float(f[2])), (float(w[0]), float(w[1]), float(w[2])),
                          euler_to_quat(*(float(a) for a in att)), float(p_hpa))
 
@@ -72,4 +106,7 @@ class SensorSuite:
         if not 0.0 <= h <= RADALT_MAX_RANGE_M:
             return RadaltSample(t_s, float("nan"), False)
         sigma = self.noise.radalt_sigma_m + self.noise.radalt_sigma_fraction * h
-        return RadaltSample(t_s, max(0.0, h + float(self.rng.normal(0.0, sigma))), True)
+        measured = h + float(self.rng.normal(0.0, sigma))
+        if self.bias is not None:
+            measured += self.bias.radalt_m
+        return RadaltSample(t_s, max(0.0, measured), True)
