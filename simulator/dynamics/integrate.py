@@ -25,7 +25,13 @@ def substeps_for(dt_s: float, rate_hz: float) -> int:
     return max(1, math.ceil(dt_s * rate_hz - 1e-9))
 
 
-@njit
+#: Not cached on disk: its first argument is a compiled function, whose type numba keys by the
+#: dispatcher object of this process, so a cached entry never serves another process; each new
+#: process compiled it again and appended it to the on-disk index, and saving that index raised
+#: ``ReferenceError: underlying object has vanished`` at random (the entries of earlier
+#: processes name dispatchers that no longer exist): the first step of a fresh simulator or
+#: campaign worker failed now and then. Compiled once per process, with its callers.
+@njit(cache=False)
 def rk4(rhs, x0, dt_s, substeps, args):
     """``x0`` advanced by ``dt_s`` (s) in ``substeps`` equal classical Runge-Kutta steps with
     ``args`` held; a new array (``x0`` is left alone)."""
