@@ -44,12 +44,6 @@ from links.process import add_bus_and_recording_arguments, stop_on_signals
 from links.recording import TIMELINE, RecordingError, open_recording
 from links.wind_table import MAX_LAYERS, NO_TABLE, WindLayer, WindTableError, make_table
 
-TELEMETRY_DIVIDER = 5
-"""Position/attitude/status telemetry, and one task's timing books, every this many frames (5 Hz)."""
-INTEGRITY_DIVIDER = 25
-"""PARAFOIL_INTEGRITY every this many frames (1 Hz)."""
-HEARTBEAT_PERIOD_S = 1.0
-RERUN_DIVIDER = 5
 LOCKSTEP_IDLE_POLL_S = 0.05
 """Lockstep: after this long without a sample the flight software sends its full books."""
 FAULT_TEXT_PERIOD_S = 1.0
@@ -68,6 +62,11 @@ class FlightSoftware:
         self.period_s = self.config.frame_period_s
         sys.setswitchinterval(GIL_SWITCH_INTERVAL_S)
         self.pgnc = Pgnc(self.config, ThreadRunner("pgui"), wait_for_guidance=not args.realtime)
+        hbeat = next(t for t in self.pgnc.executive.tasks if t.name == "hbeat")
+        self.heartbeat_period_s = hbeat.divider * self.period_s
+        """Heartbeats at the task table's rate, and at most that often in wall time (lockstep is faster)."""
+        self._frame: tuple[FrameOutputs, float, int] | None = None
+        """The frame whose outputs the I/O tasks send: (outputs, sample time s, CAN tag)."""
         self.intake = SensorIntake(self.config)
         self.faults_told: dict[str, tuple[int, float]] = {}
         """Per task: the fault count last reported by STATUSTEXT, and when (wall s)."""
@@ -91,6 +90,11 @@ class FlightSoftware:
         self.signing = SignedGroundLink(self.ground, read_key(args.key)) if args.key else None
         self.bus = open_bus(CanConfig(args.can_interface, args.can_channel))
         self.rec = open_recording("fsw", args.recording_id, args.rrd, args.rerun_connect)
+        self.io = {"lines": self._io_lines, "tlm": self._io_telemetry, "integ": self._io_integrity,
+                   "hbeat": self._io_heartbeat}
+        """The I/O tasks of the task table (flightsw/pgnc.py) this process has links for."""
+        if self.rec is not None:
+            self.io["rerun"] = self._io_rerun
         self.text(f"parafoil-fsw up ({'real time' if args.realtime else 'lockstep'}), "
                   f"{'signed' if self.signing else 'UNSIGNED'} ground link")
         if args.gnc:
@@ -177,8 +181,8 @@ class FlightSoftware:
                 self.handle_ground(msg, now_s)
         self._wind_actions(self.wind_rx.tick(now_s))
         self._mission_actions(self.mission_rx.tick(now_s))
-        if now_s - self.last_heartbeat_wall >= HEARTBEAT_PERIOD_S:
-            self.send_heartbeat(now_s)
+        if now_s - self.last_heartbeat_wall >= self.heartbeat_period_s:
+            self.send_heartbeat(now_s)  # also while no frames run (before the flight, a paused simulator)
 
     def send_heartbeat(self, now_s: float) -> None:
         self.last_heartbeat_wall = now_s
@@ -196,24 +200,18 @@ class FlightSoftware:
         latest = self.intake.latest
         inputs = FrameInputs(t_s, latest.gps, latest.imu, latest.radalt, self.landing_point, self.wind_table)
         out, _ = self.pgnc.step(frame_index, inputs)
-        self.bus.send(self.lines_out.frame(out.control.lines, tag))
-        if out.faulted:
-            self.report_faults()
-        if out.submode != self.submode:
-            previous, self.submode = self.submode, out.submode
-            self.ground.mav.parafoil_submode_change_send(int(t_s * 1e6), int(out.submode), int(previous),
-                                                         out.nav.height_agl_m)
-            self.text(f"submode {out.submode.name} at h={out.nav.height_agl_m:.0f} m")
-            self.send_heartbeat(time.monotonic())
+        self._frame = (out, t_s, tag)
         self.last_outputs = out
         with one_datagram(self.ground):  # this frame's telemetry in one datagram per ground peer
-            if frame_index % TELEMETRY_DIVIDER == 0:
-                self.send_telemetry(out, t_s)
-                self.send_task_timing(t_s)
-            if frame_index % INTEGRITY_DIVIDER == 0:
-                self.send_integrity(t_s)
-        if self.rec is not None and frame_index % RERUN_DIVIDER == 0:
-            self.log_rerun(out, t_s)
+            self.pgnc.executive.run_io(frame_index, self.io)
+            if out.faulted:
+                self.report_faults()
+            if out.submode != self.submode:
+                previous, self.submode = self.submode, out.submode
+                self.ground.mav.parafoil_submode_change_send(int(t_s * 1e6), int(out.submode), int(previous),
+                                                             out.nav.height_agl_m)
+                self.text(f"submode {out.submode.name} at h={out.nav.height_agl_m:.0f} m")
+                self.send_heartbeat(time.monotonic())
         self.last_frame_t_s = t_s
         self.frames_run += 1
         elapsed_ms = (time.perf_counter() - started) * 1e3
@@ -230,6 +228,28 @@ class FlightSoftware:
                   f"{elapsed_ms:.1f} ms, {cpu_ms:.1f} ms on the CPU clock; the machine stopped {window_ms:.1f} ms "
                   f"since the frame's start time; monotonic {now:.3f} s)", flush=True)
         self.pgnc.executive.record_frame(elapsed_ms, missed, cpu_ms, stopped_ms)
+
+    # the I/O tasks of the task table, on the frame in self._frame
+    def _io_lines(self) -> None:
+        out, _, tag = self._frame
+        self.bus.send(self.lines_out.frame(out.control.lines, tag))
+
+    def _io_telemetry(self) -> None:
+        out, t_s, _ = self._frame
+        self.send_telemetry(out, t_s)
+        self.send_task_timing(t_s)
+
+    def _io_integrity(self) -> None:
+        self.send_integrity(self._frame[1])
+
+    def _io_heartbeat(self) -> None:
+        now = time.monotonic()
+        if now - self.last_heartbeat_wall >= self.heartbeat_period_s:
+            self.send_heartbeat(now)
+
+    def _io_rerun(self) -> None:
+        out, t_s, _ = self._frame
+        self.log_rerun(out, t_s)
 
     def report_faults(self) -> None:
         """STATUSTEXT for each task with a new core fault (at most one per task per second)."""

@@ -1,7 +1,8 @@
 """The executive: a fixed-rate frame scheduler with rate groups, budgets, faults and timing.
 
 Like ArduPilot's scheduler table, every task's rate divider, slot and time budget is
-declared in one place (flightsw/pgnc.py: ``task_table``). There are two kinds of task:
+declared in one place (flightsw/pgnc.py: ``task_table``), the process's I/O beside the cores.
+There are three kinds of task:
 
 - a *frame task* (PNAV, PMNG, PCON) runs inside the frame, in table order, on the frames
   where ``frame_index % divider == offset``;
@@ -11,7 +12,11 @@ declared in one place (flightsw/pgnc.py: ``task_table``). There are two kinds of
   With ``wait_for_beside`` (lockstep) the uptake waits for the result, so a flight is the
   same bit for bit however fast the worker is; in real time a result not ready at its slot
   is a *slot miss*: the output in force is kept, no new cycle starts, and the late result
-  is taken up at the first slot where it is ready.
+  is taken up at the first slot where it is ready;
+- an *I/O task* (line command, telemetry, integrity, heartbeat, rerun) belongs to the process
+  app (its links): it is declared in the table with its rate and budget, run by the app after
+  the cores with :meth:`Executive.run_io` and booked like them. A process without links (the
+  in-process flight) gives no functions for them; their books stay empty.
 
 A task that raises (or whose output its own check refuses, :class:`CoreFault`) is a *fault*:
 it is counted, the task's ``recover`` resets its core, the frame goes on with the output in
@@ -63,6 +68,8 @@ class TaskSpec:
     offset: int = 0
     beside: bool = False
     """Its own rate group: started at its slot, result taken up at its next slot (``divider`` frames on)."""
+    io: bool = False
+    """An I/O task of the process app, run by :meth:`Executive.run_io` after the cores."""
 
     def due(self, frame_index: int) -> bool:
         return frame_index % self.divider == self.offset
@@ -286,7 +293,7 @@ class Executive:
     _pending: dict[str, Handle | None] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        missing = [t.name for t in self.tasks if t.name not in self.functions]
+        missing = [t.name for t in self.tasks if not t.io and t.name not in self.functions]
         if missing:
             raise ValueError(f"task table names tasks without a function: {missing}")
         self.books = {t.name: TaskBooks(t, TimingBook(t.budget_ms)) for t in self.tasks}
@@ -308,7 +315,7 @@ class Executive:
         """Run the tasks due on ``frame_index``; returns the frame's execution time (ms)."""
         frame_start = clock()
         for task in self.tasks:
-            if not task.due(frame_index):
+            if task.io or not task.due(frame_index):
                 continue
             if task.beside:
                 self._beside_slot(task)
@@ -320,6 +327,19 @@ class Executive:
                 self._fault(task, exc)
             self.books[task.name].timing.add((clock() - start) * 1e3)
         return (clock() - frame_start) * 1e3
+
+    def run_io(self, frame_index: int, functions: dict[str, Callable[[], None]],
+               clock: Callable[[], float] = time.perf_counter) -> float:
+        """Run the I/O tasks due on ``frame_index`` that have a function in ``functions``, in
+        table order, booking each; returns their time (ms). A link error is the app's: it
+        propagates (an I/O task has no core to reset)."""
+        start_all = clock()
+        for task in self.tasks:
+            if task.io and task.name in functions and task.due(frame_index):
+                start = clock()
+                functions[task.name]()
+                self.books[task.name].timing.add((clock() - start) * 1e3)
+        return (clock() - start_all) * 1e3
 
     def _beside_slot(self, task: TaskSpec) -> None:
         """Take up the last cycle's result (if ready, or waited for), then start the next cycle."""

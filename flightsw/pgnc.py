@@ -43,16 +43,29 @@ another law near the ground."""
 
 
 def task_table(config: GncConfig) -> tuple[TaskSpec, ...]:
-    """Rates, slots and budgets of the PGNC tasks, in execution order (budget in ms).
+    """Rates, slots and budgets of the PGNC tasks and of the onboard process's I/O, in execution
+    order (budget in ms; names fit PARAFOIL_TASK_TIMING's 8 characters).
 
     PGUI is a beside task: its budget is the worker's time for one cycle (an active TERGUID
     cycle solves up to twice); its result is taken up at its next slot, ``guidance_divider``
-    frames (0.4 s) after it started."""
+    frames (0.4 s) after it started. The I/O tasks run after the cores, in the onboard process
+    only (flightsw/app.py):
+
+    - ``lines``: the left/right line command on CAN, every frame;
+    - ``tlm``: position, attitude, status and wind telemetry and one task's timing books, 5 Hz;
+    - ``integ``: the integrity counters (PARAFOIL_INTEGRITY), 1 Hz;
+    - ``hbeat``: the heartbeat, 1 Hz (and at most that often in wall time: lockstep runs faster);
+    - ``rerun``: the internal status to the rerun recording, 5 Hz."""
     return (
         TaskSpec("pnav", divider=1, budget_ms=2.0),
         TaskSpec("pmng", divider=1, budget_ms=0.5),
         TaskSpec("pgui", divider=config.guidance_divider, budget_ms=config.guidance_budget_ms, beside=True),
         TaskSpec("pcon", divider=1, budget_ms=1.0),
+        TaskSpec("lines", divider=1, budget_ms=0.5, io=True),
+        TaskSpec("tlm", divider=5, budget_ms=2.0, io=True),
+        TaskSpec("integ", divider=25, budget_ms=1.0, io=True),
+        TaskSpec("hbeat", divider=25, budget_ms=0.5, io=True),
+        TaskSpec("rerun", divider=5, budget_ms=5.0, io=True),
     )
 
 

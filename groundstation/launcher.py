@@ -326,6 +326,13 @@ class _Flight:
         while time.monotonic() < end:
             time.sleep(0.05)
             tm.drain(self.gcs, self.truth)
+        if self.fsw.poll() is None:  # stopped first, it sends its final books (exact in real time too)
+            self.fsw.send_signal(signal.SIGTERM)
+            end = time.monotonic() + STOP_GRACE_S
+            while self.fsw.poll() is None and time.monotonic() < end:
+                time.sleep(0.05)
+                tm.drain(self.gcs, self.truth)
+            tm.drain(self.gcs, self.truth)
         self.procs.stop_all()
         if self.sim.returncode != 0:
             said = _said_at_start(self.work / "sim.log", "parafoil-sim")

@@ -119,7 +119,7 @@
       <field type="uint64_t" name="time_usec" units="us">Sample time of the last frame.</field>
       <field type="uint8_t" name="task_index">Position of the task in the task table, from 0.</field>
       <field type="uint8_t" name="task_count">Tasks in the task table.</field>
-      <field type="char[8]" name="name">Task name (pnav, pmng, pgui, pcon).</field>
+      <field type="char[8]" name="name">Task name: a core (pnav, pmng, pgui, pcon) or an I/O task of the onboard process (lines, tlm, integ, hbeat, rerun), flightsw/pgnc.py task_table.</field>
       <field type="uint16_t" name="divider">Runs (or, beside the frame, starts) every this many frames.</field>
       <field type="uint8_t" name="beside">1 for a task in its own rate group, beside the frame.</field>
       <field type="float" name="budget_ms" units="ms">Execution-time budget of one run.</field>

@@ -69,8 +69,8 @@ def test_raising_cores_and_a_nan_navigation_state_do_not_end_the_flight(nominal)
         once_at(5000, lambda f: break_once(f.pgnc.modes, "update", raise_)),
     ]
     result = fly(lambda k, f: [h(k, f) for h in hooks])
-    faults = {name: t["faults"] for name, t in result.books["tasks"].items()}
-    assert faults == {"pnav": 1, "pmng": 1, "pgui": 1, "pcon": 1}
+    faults = {name: t["faults"] for name, t in result.books["tasks"].items() if t["faults"]}
+    assert faults == {"pnav": 1, "pmng": 1, "pgui": 1, "pcon": 1}   # the I/O rows have no links here
     assert result.frames >= nominal.frames - 25 * 10  # the flight went on to the ground
     assert result.touchdown is not None
     td, ref = result.touchdown, nominal.touchdown

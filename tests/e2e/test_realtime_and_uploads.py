@@ -118,7 +118,10 @@ def check_realtime_books(summary, launch_log):
     frames, tasks = summary["frames"], summary["tasks"]
     assert frames["over_budget"] == 0, launch_log
     assert tasks["pgui"]["slot_misses"] == 0 and tasks["pgui"]["runs"] >= frames["count"] // 10 - 1
-    assert set(tasks) == {"pnav", "pmng", "pgui", "pcon"}
+    assert set(tasks) == {"pnav", "pmng", "pgui", "pcon", "lines", "tlm", "integ", "hbeat", "rerun"}
+    count = frames["count"]   # the I/O tasks at their table rates (every frame, 5 Hz, 1 Hz)
+    assert tasks["lines"]["runs"] == count and abs(tasks["tlm"]["runs"] - count / 5) <= 1
+    assert abs(tasks["integ"]["runs"] - count / 25) <= 1 and tasks["hbeat"]["runs"] <= count / 25 + 1
     assert frames["overruns"] == frames["late_start"] + frames["host_paused"]
     if frames["overruns"]:
         warnings.warn(f"host: {frames['late_start']} real-time frames started late, {frames['host_paused']} ran long "

@@ -171,3 +171,19 @@ def test_the_host_watch_sees_the_machine_stop_and_only_inside_the_window():
     finally:
         watch.close()
     assert watch._proc.poll() is not None  # stopped by close()
+
+
+def test_io_tasks_are_run_by_the_app_after_the_cores_and_booked():
+    ran = []
+    core = Counter()
+    tasks = (TaskSpec("core", divider=1, budget_ms=1.0), TaskSpec("tlm", divider=5, budget_ms=1.0, io=True),
+             TaskSpec("hb", divider=25, budget_ms=1.0, io=True))
+    ex = Executive(tasks, {"core": core}, frame_budget_ms=40.0)   # no function for the I/O rows: allowed
+    for k in range(50):
+        ex.run_frame(k)
+        ran.append(("frame", core.runs))
+        ex.run_io(k, {"tlm": lambda: ran.append(("tlm", core.runs))})   # the app gives what it has links for
+    assert core.runs == 50 and [r for r in ran if r[0] == "tlm"] == [("tlm", k + 1) for k in range(0, 50, 5)]
+    assert ex.books["tlm"].timing.count == 10 and ex.books["hb"].timing.count == 0
+    with pytest.raises(ValueError, match="without a function"):
+        Executive((TaskSpec("core", divider=1, budget_ms=1.0),), {}, frame_budget_ms=40.0)
