@@ -23,7 +23,8 @@ from flightsw.config import GncConfig
 from flightsw.guidance.dubins import lengthened_path, shortest_path
 from flightsw.guidance.interface import IDLE, GuidanceInput, GuidanceOutput, wind_bias_ne_mps
 from flightsw.guidance.wind_frame import descent_drift_ne_m
-from flightsw.modes.submode import Submode, angle_diff_rad
+from flightsw.modes.submode import Submode
+from links.angles import angle_diff_rad
 from links.messages import NavState
 
 ON_FINAL_CROSS_TRACK_M = 40.0

@@ -31,10 +31,11 @@ import numpy as np
 from flightsw.guidance.cost import DEG
 from flightsw.guidance.params import GuidanceParams
 from flightsw.guidance.plan import Plan
-from flightsw.guidance.problem import (MODES, CircleZone, GuidanceProblem, PolygonZone, StartState,
-                                       TargetState, WindTable)
+from flightsw.guidance.problem import MODES, CircleZone, GuidanceProblem, PolygonZone, StartState, TargetState
 from flightsw.guidance.solver import solve
+from links.timebase import FRAME_PERIOD_S
 from links.wind_table import MAX_ALTITUDE_M as WIND_MAX_ALTITUDE_M, MAX_LAYERS, MAX_WIND_SPEED_MPS, MIN_ALTITUDE_M
+from links.wind_table import WindTable, WindTableError
 
 #: Table 7 of the thesis (percent): optimal, sub-optimal, not acceptable.
 THESIS_TABLE7 = {"spo": (43.16, 15.71, 41.13), "tpo": (85.35, 9.38, 5.27)}
@@ -61,7 +62,7 @@ MAX_ZONES = 100
 """Most no-fly zones in one problem."""
 MAX_POLYGON_VERTICES = 1000
 """Most vertices of one no-fly polygon."""
-MIN_STEP_S = 0.04
+MIN_STEP_S = FRAME_PERIOD_S
 """Finest path sample step in the output (s): one 25 Hz frame."""
 MAX_PATH_ROWS = 100_000
 """Most rows of an output path; a longer path (a backup or fallback longer than T_m) is written
@@ -199,7 +200,10 @@ def _wind(obj: dict, sink: float | None) -> WindTable:
         raise ProblemError("wind.table: altitudes must be strictly increasing")
     if sink is None:
         raise ProblemError("sink_rate_mps: missing (a wind table needs the sink rate)")
-    return WindTable(arr[:, 0], arr[:, 1], arr[:, 2])
+    try:
+        return WindTable.from_columns(arr[:, 0], arr[:, 1], arr[:, 2])
+    except WindTableError as exc:  # the uplink's rules, e.g. a horizontal speed above the limit
+        raise ProblemError(f"wind.table: {exc}") from None
 
 
 def _wind_row(i: int, row: Any) -> list[float]:
