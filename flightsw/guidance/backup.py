@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .plan import time_base
+
 
 def precheck(start_ne_m, target_ne_m, airspeed_mps: float, maneuver_time_s: float,
              margin_s: float, tr_max: float = 0.0) -> tuple[bool, float, float]:
@@ -42,10 +44,7 @@ def point_to_target(start_ne_m, target_ne_m, heading_i_rad: float, airspeed_mps:
     d = float(np.hypot(*(pf - p0)))
     bearing = float(np.arctan2(pf[1] - p0[1], pf[0] - p0[0])) if d > 0.0 else float(heading_i_rad)
     path_time = d / float(airspeed_mps)
-    step = max(1.0 / rate_hz, path_time / max_samples)
-    count = max(int(np.ceil(path_time / step - 1e-9)), 1)
-    t = np.arange(count + 1, dtype=float) * step
-    t[-1] = path_time
+    t = time_base(path_time, rate_hz, max_samples)
     frac = t / path_time if path_time > 0.0 else np.zeros_like(t)
     north = p0[0] + frac * (pf[0] - p0[0])
     east = p0[1] + frac * (pf[1] - p0[1])

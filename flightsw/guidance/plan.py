@@ -83,3 +83,14 @@ class Plan:
         else:
             raise ValueError("frame must be 'wf' or 'ground'")
         return np.stack([t, np.interp(t, self.t_s, n), np.interp(t, self.t_s, e)], -1)
+
+
+def time_base(duration_s: float, rate_hz: float, max_samples: int = 100_000) -> np.ndarray:
+    """Sample times of a plan (s): 0, 1/rate, ..., ``duration_s`` (the last step shorter); the
+    step grows beyond 1/rate only when more than ``max_samples`` samples would be needed
+    (absurdly long backup lines)."""
+    step = max(1.0 / rate_hz, duration_s / max_samples)
+    count = max(int(np.ceil(duration_s / step - 1e-9)), 1)
+    t = np.arange(count + 1, dtype=float) * step
+    t[-1] = duration_s
+    return t

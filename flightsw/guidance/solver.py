@@ -57,7 +57,7 @@ from .backup import point_to_target, precheck
 from .cost import CLASSES, DEG, classify, cost_terms, inside_any_zone
 from .dubins import lengthened_paths
 from .params import GuidanceParams
-from .plan import Plan
+from .plan import Plan, time_base
 from .problem import GuidanceProblem
 from .roots import refine_brackets
 from .wind_frame import drift_ne_m, ground_track_ne_m
@@ -327,16 +327,6 @@ def _merge(a: _Candidates, b: _Candidates) -> _Candidates:
 # plans
 
 
-def _time_base(path_time_s: float, rate_hz: float, max_samples: int = 100_000) -> np.ndarray:
-    """Times 0, 1/rate, ..., path_time (the last step shorter); the step grows beyond 1/rate
-    only when more than ``max_samples`` samples would be needed (absurdly long backup lines)."""
-    step = max(1.0 / rate_hz, path_time_s / max_samples)
-    count = max(int(np.ceil(path_time_s / step - 1e-9)), 1)
-    t = np.arange(count + 1, dtype=float) * step
-    t[-1] = path_time_s
-    return t
-
-
 def _rates(t: np.ndarray, hdg: np.ndarray) -> np.ndarray:
     with np.errstate(divide="ignore", invalid="ignore"):
         r = np.diff(hdg) / np.diff(t)
@@ -352,14 +342,14 @@ def _unwrap(hdg: np.ndarray) -> np.ndarray:
 
 def _eval_times(path_time: float, params: GuidanceParams) -> np.ndarray:
     """Times at which the analytic path is evaluated before resampling to the control rate."""
-    return _time_base(path_time, min(params.plan_eval_hz, params.control_rate_hz), params.max_plan_samples)
+    return time_base(path_time, min(params.plan_eval_hz, params.control_rate_hz), params.max_plan_samples)
 
 
 def _finish(ctx: _Context, method: str, t_eval: np.ndarray, n_eval: np.ndarray, e_eval: np.ndarray,
             hdg_eval: np.ndarray, path_time: float, params_out: dict, cost: float, fallback: bool,
             started: float, mode: str, flags: dict, nodes=None, status: str | None = None) -> Plan:
     """Resample an evaluated path to the control rate, classify it on that sequence, wrap it up."""
-    t = _time_base(path_time, ctx.params.control_rate_hz, ctx.params.max_plan_samples)
+    t = time_base(path_time, ctx.params.control_rate_hz, ctx.params.max_plan_samples)
     if t_eval.size == t.size and np.array_equal(t_eval, t):
         n_wf, e_wf, hdg = n_eval, e_eval, _unwrap(hdg_eval)
     else:
