@@ -42,6 +42,11 @@ truth and table follow the uplink's rules (links/wind_table.py: at most 60 m/s, 
 -500 to 20000 m); the seed is from 0 to ``SEED_MAX``, the table version from 1 to
 ``links.wind_table.VERSION_MAX``.
 
+:func:`to_toml` writes a Scenario back as the text of a scenario file that :func:`load` reads
+to an equal Scenario (but for ``path``, the file it was read from): floats are written with
+``repr``, the shortest text that parses back to the same double, so the round trip is exact
+(a campaign shot's dispersed scenario flies through the three processes as drawn in memory).
+
 The ``[gnc]`` table is kept as plain numbers: links cannot know the flight software's keys, so
 the flight software validates it (``parafoil-gcs launch`` writes it to a file with
 :func:`gnc_toml` and passes ``--gnc FILE``; a refused key stops the flight software at start
@@ -151,6 +156,68 @@ def gnc_toml(scn: "Scenario") -> str:
     top level). Valid TOML by construction: the names are plain, the values finite numbers."""
     lines = ["# a scenario's [gnc] table, written by parafoil-gcs launch"]
     lines += [f"{key} = {value!r}" for key, value in scn.gnc]
+    return "\n".join(lines) + "\n"
+
+
+def _toml_string(text: str) -> str:
+    """``text`` as a TOML basic string: quotes, backslashes and control characters escaped."""
+    out = []
+    for ch in text:
+        if ch in '"\\':
+            out.append("\\" + ch)
+        elif ord(ch) < 0x20 or ord(ch) == 0x7F:
+            out.append(f"\\u{ord(ch):04X}")
+        else:
+            out.append(ch)
+    return '"' + "".join(out) + '"'
+
+
+def _toml_float(value: float) -> str:
+    """A float as TOML: ``repr`` (exact round trip; ``1e+16`` and ``-0.0`` are TOML floats too)."""
+    return repr(float(value))
+
+
+def _toml_floats(values) -> str:
+    return "[" + ", ".join(_toml_float(v) for v in values) + "]"
+
+
+def to_toml(scn: "Scenario") -> str:
+    """The text of a scenario file that :func:`load` reads back to ``scn`` (all but ``path``).
+
+    Every field is written: ``[vehicle]`` with ``dof``, ``[wind_truth]`` with ``turbulence`` and
+    ``shear``, ``[gnc]`` when the scenario has one (ints stay ints), ``description`` when not
+    empty, ``realtime_duration_s`` when set. Floats are written with ``repr`` (the exact double);
+    the start altitude is ``-start_ned_m[2]`` (m above the landing point) and the ground wind
+    direction the landing point's approach heading (deg), as :func:`load` reads them. A scenario
+    :func:`load` could not return (a value out of its physical range, an approach heading
+    outside [0, 360) deg) is written as it is; loading the text then refuses it or normalises it."""
+    n, e, d = scn.start_ned_m
+    lp = scn.landing_point
+    lines = ["# written by links.scenario.to_toml", f"name = {_toml_string(scn.name)}", f"seed = {int(scn.seed)}"]
+    if scn.description:
+        lines.append(f"description = {_toml_string(scn.description)}")
+    if scn.realtime_duration_s is not None:
+        lines.append(f"realtime_duration_s = {_toml_float(scn.realtime_duration_s)}")
+    lines += ["", "[vehicle]", f"model = {_toml_string(scn.model)}", f"dof = {int(scn.dof)}",
+              "", "[start]", f"north_m = {_toml_float(n)}", f"east_m = {_toml_float(e)}",
+              f"altitude_m = {_toml_float(-d)}", f"heading_deg = {_toml_float(scn.start_heading_deg)}",
+              "", "[landing_point]", f"lat_deg = {_toml_float(lp.lat_deg)}", f"lon_deg = {_toml_float(lp.lon_deg)}",
+              f"alt_m = {_toml_float(lp.alt_m)}", f"ground_wind_from_deg = {_toml_float(lp.approach_heading_deg)}",
+              "", "[wind_truth]", f"altitude_m = {_toml_floats(scn.truth_altitude_m)}",
+              f"north_mps = {_toml_floats(scn.truth_north_mps)}", f"east_mps = {_toml_floats(scn.truth_east_mps)}",
+              f"turbulence = {_toml_string(scn.turbulence)}", f"shear = {'true' if scn.shear else 'false'}",
+              "", "[wind_table]", f"version = {int(scn.wind_table_version)}",
+              f"altitude_m = {_toml_floats(l.altitude_m for l in scn.wind_table)}",
+              f"north_mps = {_toml_floats(l.wind_north_mps for l in scn.wind_table)}",
+              f"east_mps = {_toml_floats(l.wind_east_mps for l in scn.wind_table)}"]
+    if scn.gnc:
+        lines += ["", "[gnc]"]
+        for key, value in scn.gnc:
+            if not _NAME.match(key):
+                raise ScenarioError(f"scenario {scn.name!r}: gnc key {key!r} is not a parameter name "
+                                    "(letters, digits and underscores)")
+            text = str(int(value)) if isinstance(value, int) and not isinstance(value, bool) else _toml_float(value)
+            lines.append(f"{key} = {text}")
     return "\n".join(lines) + "\n"
 
 
