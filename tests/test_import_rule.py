@@ -18,8 +18,8 @@ nor project is third-party):
                    generated dialect's optional CRC)
     flightsw       numpy; rerun only in app.py (the process writes the recording). No
                    plotting, no optimiser search tools: flightsw holds only what would fly
-    simulator      numpy, numba, scipy.linalg, scipy.optimize, matplotlib, rerun; dask and
-                   pyarrow only in campaign/ (Monte Carlo workers, the report's Parquet)
+    simulator      numpy, numba, scipy.linalg, scipy.optimize, matplotlib, rerun; dask,
+                   pyarrow and tqdm only in campaign/ (Monte Carlo workers, the Parquet table, the progress bar)
     groundstation  numpy, matplotlib; scipy.optimize only in guidance_tool/ (the thesis'
                    Nelder-Mead reference)
     tests          anything
@@ -69,7 +69,8 @@ THIRD_PARTY: dict[str, dict[str, tuple[str, ...] | None]] = {
     "flightsw": {"numpy": EVERYWHERE, "rerun": ("flightsw/app.py",)},
     "simulator": {"numpy": EVERYWHERE, "numba": EVERYWHERE, "scipy.linalg": EVERYWHERE,
                   "scipy.optimize": EVERYWHERE, "matplotlib": EVERYWHERE, "rerun": EVERYWHERE,
-                  "dask": ("simulator/campaign/",), "pyarrow": ("simulator/campaign/",)},
+                  "dask": ("simulator/campaign/",), "pyarrow": ("simulator/campaign/",),
+                  "tqdm": ("simulator/campaign/",)},
     "groundstation": {"numpy": EVERYWHERE, "matplotlib": EVERYWHERE, "scipy.optimize": (GUIDANCE_TOOL,)},
 }
 """Third-party module (top-level name; scipy by subpackage) -> the path prefixes that may import it."""

@@ -24,7 +24,7 @@ below ``1 / TRUNCATION_SIGMAS`` for a mass or a coefficient to keep its sign.
     h_final_m = 350.0                   # scenario's own [gnc] table
 
     [start]                             # all optional; the start is the scenario's plus a draw
-    altitude_m = 700.0                  # overrides of the scenario's start (m, m, m, deg)
+    altitude_m = 600.0                  # overrides of the scenario's start (m, m, m, deg)
     north_sigma_m = 150.0               # 1-sigma of the start position about it (m)
     east_sigma_m = 150.0
     altitude_sigma_m = 30.0

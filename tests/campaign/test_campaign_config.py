@@ -24,7 +24,7 @@ def test_the_shipped_configs_load_with_what_they_say():
     assert windy.wind.speed_max_mps == 12.0 and windy.knowledge.max_mps == 5.0  # the thesis' wind case
     assert -windy.scenario.start_ned_m[2] == 1500.0  # a terminal-phase start
     assert smoke.shots == 20 and 600.0 <= -smoke.scenario.start_ned_m[2] <= 800.0
-    assert smoke.scenario.start_ned_m[0] == -700.0  # the [start] override of the default scenario's -1000 m
+    assert smoke.scenario.start_ned_m[0] == -600.0  # the [start] override of the default scenario's -1000 m
     assert load(CONFIG_DIR / "smoke.toml").sha256 == smoke.sha256  # by stem or by path, the same file
 
 

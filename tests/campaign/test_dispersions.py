@@ -114,7 +114,7 @@ def test_vehicle_and_start_draws_reach_the_world():
 
 
 def test_a_sensor_bias_is_added_to_every_sample_and_changes_no_noise_draw():
-    shot = draw_shot(load("smoke"), 4, 2)  # 700 m up: within the radar's range
+    shot = draw_shot(load("smoke"), 4, 2)  # 600 m up: within the radar's range
     world = World(shot.scenario)
     truth = world.truth()
     bias = shot.sensor_bias

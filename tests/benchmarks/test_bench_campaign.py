@@ -1,0 +1,33 @@
+"""Campaign throughput: shots per minute of terminal-phase shots (the windy config: start 1500 m
+above the landing point) on this machine's CPUs, local process pool. Prints; run with
+``python -m pytest tests/benchmarks/test_bench_campaign.py -m benchmark -s``.
+Goal (issue 9): a 1000-shot campaign in at most 15 minutes, 66.7 shots per minute."""
+
+import os
+
+import pytest
+
+from simulator.campaign.config import load
+from simulator.campaign.runner import read_table, run_campaign
+
+GOAL_SHOTS_PER_MIN = 1000 / 15
+SHOTS = 24
+
+
+@pytest.mark.benchmark
+@pytest.mark.timeout(1200)
+def test_campaign_throughput_terminal_phase(tmp_path):
+    config = load("windy")
+    assert -config.scenario.start_ned_m[2] == 1500.0
+    workers = os.cpu_count() or 1
+    summary = run_campaign(config, 0, tmp_path / "bench", shots=SHOTS, workers=workers, progress=False)
+    rows = read_table(tmp_path / "bench")
+    assert summary["complete"] and summary["errors"] == 0
+    flight_s = sum(r["flight_s"] for r in rows if r["flight_s"] is not None)
+    wall_per_shot = sorted(r["wall_s"] for r in rows)
+    rate = summary["shots_per_min"]
+    print(f"\ncampaign throughput, windy config (1500 m start), {SHOTS} shots on {workers} workers: "
+          f"{rate:.1f} shots/min (goal {GOAL_SHOTS_PER_MIN:.1f}: 1000 shots in "
+          f"{1000 / rate:.1f} min), wall {summary['wall_s']:.1f} s incl. worker start-up; "
+          f"per shot p50 {wall_per_shot[len(rows) // 2]:.2f} s for {flight_s / len(rows):.0f} s of flight "
+          f"({flight_s / sum(wall_per_shot):.0f} sim s per wall s per worker)")
