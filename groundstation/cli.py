@@ -1,6 +1,7 @@
 """parafoil-gcs: the operator's command line.
 
     parafoil-gcs launch [--scenario NAME|FILE] [--realtime] [--rrd FILE] [--summary FILE]
+                        [--sim-campaign DIR --sim-shot K]
     parafoil-gcs upload-wind FILE --target URL --key FILE [--version N]
     parafoil-gcs upload-landing --target URL --key FILE (--scenario NAME | --lat --lon --alt --approach)
     parafoil-gcs monitor --target URL [--duration S]
@@ -34,6 +35,17 @@ def _version_arg(text: str) -> int:
         return check_version(int(text))
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r}: must be an integer from 1 to {VERSION_MAX}") from None
+
+
+def _shot_arg(text: str) -> int:
+    """argparse type of ``--sim-shot``: a non-negative integer (the simulator checks it against the campaign)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {value}")
+    return value
 
 
 def _seed_arg(text: str) -> int:
@@ -234,6 +246,11 @@ def build_parser() -> argparse.ArgumentParser:
     lp.add_argument("--quiet", action="store_true", help="no progress lines")
     lp.add_argument("--keep-logs", metavar="DIR", help="copy the processes' logs into this folder at the end, "
                     "whatever happens (created if missing)")
+    lp.add_argument("--sim-campaign", metavar="DIR", help="the simulator flies a shot of the Monte Carlo campaign in "
+                    "this folder (passed on as parafoil-sim --campaign DIR; --scenario must then be that shot's "
+                    "scenario file); with --sim-shot")
+    lp.add_argument("--sim-shot", type=_shot_arg, metavar="K", help="the shot index within --sim-campaign "
+                    "(passed on as parafoil-sim --shot K)")
     lp.set_defaults(func=cmd_launch)
 
     up = sub.add_parser("upload-wind", help="upload a wind-table CSV to the flight software (signed)")

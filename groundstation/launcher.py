@@ -9,6 +9,13 @@ existing folder; ``--keep-logs DIR`` is created). The scenario's ``[gnc]`` table
 flight software as a ``--gnc`` file in the work folder; only the flight software knows its
 keys, so a refused table stops it at start and the launcher reports its message, naming the
 scenario file and the key (exit code 2). The logs are kept (``--keep-logs``) whatever happens.
+
+``--sim-campaign DIR --sim-shot K`` are passed on to the simulator as ``--campaign DIR --shot K``
+(it flies shot K of that Monte Carlo campaign: simulator/campaign/hil.py) without being
+interpreted here: the launcher checks only that DIR is a folder, that both are given, and that
+``--seed`` is not (the shot has its own world seed); ``--scenario`` must be the shot's scenario
+file, which the simulator checks. A simulator that refuses its input at start (exit code 2) is
+reported as bad input (exit code 2), with its message.
 """
 
 from __future__ import annotations
@@ -48,7 +55,8 @@ class LaunchError(RuntimeError):
 
 
 class LaunchInputError(LaunchError):
-    """Bad input found once processes run (the flight software refused the scenario's [gnc])."""
+    """Bad input found once processes run (the flight software refused the scenario's [gnc], the
+    simulator refused its input, e.g. a campaign shot out of range)."""
 
 
 def free_port(kind: int = socket.SOCK_DGRAM) -> int:
@@ -138,6 +146,13 @@ def check_inputs(args: argparse.Namespace) -> None:
     the option and the value); creates the ``--keep-logs`` folder."""
     if args.seed is not None:
         scenario_mod.check_seed(args.seed, "--seed")
+    if (args.sim_campaign is None) != (args.sim_shot is None):
+        raise LaunchError("--sim-campaign DIR and --sim-shot K go together (shot K of the campaign in folder DIR)")
+    if args.sim_campaign is not None:
+        if not Path(args.sim_campaign).is_dir():
+            raise LaunchError(f"--sim-campaign {args.sim_campaign}: no such folder")
+        if args.seed is not None:
+            raise LaunchError("--seed and --sim-campaign: a campaign shot flies its own world seed; leave --seed out")
     if args.key:
         read_key(Path(args.key))
     if args.rerun_connect:
@@ -292,6 +307,8 @@ class _Flight:
                 "--can-channel", self.channel, *self.clock, *self._rerun_args("sim.rrd")]
         if self.args.seed is not None:
             argv += ["--seed", str(self.args.seed)]
+        if self.args.sim_campaign is not None:
+            argv += ["--campaign", str(self.args.sim_campaign), "--shot", str(self.args.sim_shot)]
         self.started = time.monotonic()
         self.sim = self.procs.start("sim", argv, self.work)
         self.say(f"flying scenario {self.scn.name} ({'real time' if self.args.realtime else 'lockstep'}); ports: "
@@ -336,6 +353,8 @@ class _Flight:
         self.procs.stop_all()
         if self.sim.returncode != 0:
             said = _said_at_start(self.work / "sim.log", "parafoil-sim")
+            if self.sim.returncode == 2 and tm.state is None:  # refused its input before the first frame
+                raise LaunchInputError("the simulator refused its input" + (f": {said}" if said else ""))
             raise LaunchError(f"the simulator failed (code {self.sim.returncode})" + (f": {said}" if said else ""))
 
     def summary(self) -> dict[str, Any]:

@@ -13,6 +13,16 @@ one frame; it gives up after ``FSW_SILENT_LIMIT_S`` without an answer. Real time
 monotonic deadlines, the newest valid command applies, and with no valid command for
 ``COMMAND_TIMEOUT_S`` the winches go to neutral.
 
+A campaign shot (``--campaign DIR --shot K``, simulator/campaign/hil.py): the simulator
+re-draws shot K of the campaign in folder DIR from its stored config and seed and flies it:
+the shot's scenario (dispersed start, wind truth, world seed) and what a scenario file cannot
+carry (the dispersed vehicle parameters, sensor noise and biases, the start perturbation).
+``--scenario`` may then be omitted; given, it must be the shot's own scenario (the file the
+launcher uploads from, written by ``links.scenario.to_toml``) or the simulator refuses it,
+naming the fields that differ. ``--seed`` is refused (the shot has its own world seed). A
+missing folder, a folder without a campaign, or a shot index out of range is refused at start
+(exit code 2).
+
 Subcommands: ``parafoil-sim envelope`` draws the command domain of a vehicle (thesis Fig.
 3-2); ``parafoil-sim linearize`` prints the analytical and numerical linear models (Table 5).
 """
@@ -43,14 +53,44 @@ FSW_SILENT_LIMIT_S = 30.0
 """Lockstep: give up when the flight software has not answered for this long (wall)."""
 TRUTH_DIVIDER = 5
 TOUCHDOWN_REPEATS = 5
+DEFAULT_SCENARIO = "default"
+"""The scenario flown without --scenario (and without --campaign)."""
+
+
+def campaign_shot(args: argparse.Namespace):
+    """The campaign shot of ``--campaign DIR --shot K`` (simulator/campaign/hil.py:
+    ``CampaignShot``), None without them. ValueError (the campaign's own errors, all
+    ValueErrors) for one without the other, ``--seed`` with them, a missing folder, a shot out
+    of range, or a ``--scenario`` that is not the shot's."""
+    if args.campaign is None and args.shot is None:
+        return None
+    if args.campaign is None or args.shot is None:
+        raise ValueError("--campaign DIR and --shot K go together (shot K of the campaign in folder DIR)")
+    if args.seed is not None:
+        raise ValueError("--seed: a campaign shot flies its own world seed (drawn from the campaign's seed and the "
+                         "shot index); leave --seed out")
+    from simulator.campaign.hil import check_scenario, load_shot
+
+    shot = load_shot(args.campaign, args.shot)
+    if args.scenario is not None:
+        check_scenario(scenario_mod.load(args.scenario), shot)
+    return shot
 
 
 class Simulator:
     def __init__(self, args: argparse.Namespace) -> None:
         self.args = args
-        self.scn = scenario_mod.load(args.scenario)
+        shot = campaign_shot(args)
         # sample times: simulation time in lockstep; the shared monotonic clock in real time
-        self.world = World(self.scn, args.seed, time.monotonic() if args.realtime else 0.0)
+        stamp_offset_s = time.monotonic() if args.realtime else 0.0
+        if shot is None:
+            self.scn = scenario_mod.load(args.scenario or DEFAULT_SCENARIO)
+            self.world = World(self.scn, args.seed, stamp_offset_s)
+        else:
+            self.scn = shot.scenario
+            self.world = World(self.scn, None, stamp_offset_s, vehicle=shot.shot.vehicle,
+                               sensor_noise=shot.shot.sensor_noise, sensor_bias=shot.shot.sensor_bias,
+                               start_perturbation=shot.shot.start_perturbation)
         self.rx = can_codec.LineCommandReceiver()
         self.command = NEUTRAL
         self.last_valid_t_s = 0.0
@@ -60,6 +100,11 @@ class Simulator:
         self.bus = open_bus(CanConfig(args.can_interface, args.can_channel))
         self.rec = open_recording("truth", args.recording_id, args.rrd, args.rerun_connect)
         self.running = True
+        if shot is not None:
+            self.say(f"campaign {shot.campaign.config_name} seed {shot.campaign.seed} shot {shot.shot.index} "
+                     f"({shot.campaign_dir})")
+            for name in shot.changed_inputs():
+                self.say(f"warning: the {name} file changed since the campaign ran; the shot may differ from its row")
         self.say(f"scenario {self.scn.name}: {self.world.model.name} model, "
                  f"{'real time' if args.realtime else 'lockstep'}, seed {self.world.seed}, "
                  f"turbulence {self.scn.turbulence}")
@@ -194,11 +239,26 @@ class Simulator:
             self.rec.flush()
 
 
+def _shot_index(text: str) -> int:
+    """argparse type of ``--shot``: a non-negative integer (its upper bound is the campaign's)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {value}")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="parafoil-sim", description="Parafoil simulator process (vehicle, wind, sensors, winches). "
                                 "Also: 'parafoil-sim envelope --help', 'parafoil-sim linearize --help'.")
-    p.add_argument("--scenario", default="default", help="shipped scenario name or .toml path (default %(default)s)")
+    p.add_argument("--scenario", help=f"shipped scenario name or .toml path (default {DEFAULT_SCENARIO}; with "
+                   "--campaign the shot's own, and a file given must be that one)")
     p.add_argument("--seed", type=int, help="override the scenario's seed")
+    p.add_argument("--campaign", metavar="DIR", help="fly a shot of the Monte Carlo campaign in this folder "
+                   "(parafoil-mc run --out DIR): its dispersed scenario, vehicle, sensors and start; with --shot")
+    p.add_argument("--shot", type=_shot_index, metavar="K", help="the shot index within --campaign (0 to shots - 1)")
     p.add_argument("--sensors", default="udpout:127.0.0.1:14600", help="sensor link URL to the flight software")
     p.add_argument("--truth", help="truth link URL to the ground station, e.g. udpout:127.0.0.1:14650")
     p.add_argument("--realtime", action="store_true", help="run on the monotonic clock instead of lockstep")
