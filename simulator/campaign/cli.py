@@ -4,7 +4,8 @@
     parafoil-mc replay runs/windy --shot 17 [--rrd shot17.rrd]
     parafoil-mc report runs/windy [--against runs/calm ...] [--out DIR]
 
-Exit codes: 0 done; 1 a replay that does not reproduce its row; 2 bad input (a config refused
+Exit codes: 0 done; 1 a replay that does not reproduce its row, or a worker (process or Dask
+worker) that died (the folder holds the finished shots: rerun to resume); 2 bad input (a config refused
 with the key named, a missing or foreign campaign folder, a bad option); 130 interrupted by
 Ctrl-C or SIGTERM (the folder holds a valid partial result: rerun the same command to resume).
 """
@@ -23,6 +24,7 @@ from simulator.campaign.config import CampaignConfigError, load
 from simulator.campaign.runner import (
     CampaignError,
     CampaignInterrupted,
+    WorkerError,
     read_campaign,
     read_rows,
     run_campaign,
@@ -111,6 +113,10 @@ def _run(args: argparse.Namespace) -> int:
         print(f"parafoil-mc: interrupted after {exc.summary['done']} of {exc.summary['shots']} shots; "
               f"{args.out} holds them: rerun the same command to resume", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except WorkerError as exc:
+        print(f"parafoil-mc: {exc}; {args.out} holds the finished shots: rerun the same command to resume",
+              file=sys.stderr)
+        return EXIT_MISMATCH
     print(json.dumps(summary, indent=2))
     return 0
 
@@ -123,7 +129,7 @@ def _campaign_dir(text: str) -> Path:
 
 
 def _replay(args: argparse.Namespace) -> int:
-    from simulator.campaign.shot import TIMING_COLUMNS, deterministic, fly_shot
+    from simulator.campaign.shot import TIMING_COLUMNS, differences, fly_shot
 
     out_dir = _campaign_dir(args.dir)
     campaign = read_campaign(out_dir)
@@ -152,7 +158,7 @@ def _replay(args: argparse.Namespace) -> int:
     if stored is None:
         print(f"parafoil-mc: shot {args.shot} is not in {out_dir} yet: nothing to compare with", file=sys.stderr)
         return 0
-    differ = sorted(k for k in set(deterministic(row)) | set(deterministic(stored)) if row.get(k) != stored.get(k))
+    differ = differences(row, stored)
     if differ:
         print(f"parafoil-mc: replay of shot {args.shot} differs from the stored row in: "
               + ", ".join(f"{k} ({stored.get(k)!r} stored, {row.get(k)!r} now)" for k in differ), file=sys.stderr)

@@ -56,6 +56,11 @@ class CampaignError(ValueError):
     """A campaign folder cannot be used (another campaign, unreadable files); names the file."""
 
 
+class WorkerError(RuntimeError):
+    """A worker failed under a shot (a pool process died, a Dask worker was lost): not the
+    shot's own failure, which is a row (``fly_shot`` catches it). The folder keeps what is done."""
+
+
 class CampaignInterrupted(KeyboardInterrupt):
     """The campaign stopped on Ctrl-C; the folder holds a valid partial result (``summary``)."""
 
@@ -167,6 +172,14 @@ def _prepare(config: CampaignConfig, seed: int, shots: int, out_dir: Path) -> di
 # ---------------------------------------------------------------------------------------------- workers
 
 
+def _result(future, index: int) -> dict[str, Any]:
+    """The row of a finished future; WorkerError if the worker, not the shot, failed."""
+    try:
+        return future.result()
+    except Exception as exc:  # noqa: BLE001 - fly_shot catches the shot's own errors: this is the worker
+        raise WorkerError(f"shot {index}: the worker failed ({type(exc).__name__}: {exc})") from exc
+
+
 def _ignore_sigint() -> None:
     """Pool workers leave Ctrl-C to the campaign process, which cancels and writes what is done."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -181,11 +194,12 @@ class _LocalPool:
         self.futures: set = set()
 
     def run(self, config: CampaignConfig, seed: int, indices: list[int]) -> Iterator[dict[str, Any]]:
-        self.futures = {self.executor.submit(fly_shot, config, seed, i) for i in indices}
+        index = {self.executor.submit(fly_shot, config, seed, i): i for i in indices}
+        self.futures = set(index)
         while self.futures:
             done, self.futures = wait(self.futures, return_when=FIRST_COMPLETED)
             for future in done:
-                yield future.result()
+                yield _result(future, index[future])
 
     def cancel(self) -> None:
         for future in self.futures:
@@ -211,10 +225,11 @@ class _DaskCluster:
         from dask.distributed import as_completed
 
         shared = self.client.scatter(config, broadcast=True)
-        self.futures = [self.client.submit(fly_shot, shared, seed, i, key=f"shot-{config.sha256[:16]}-{seed}-{i}",
-                                           pure=False) for i in indices]
+        index = {self.client.submit(fly_shot, shared, seed, i, key=f"shot-{config.sha256[:16]}-{seed}-{i}",
+                                    pure=False): i for i in indices}
+        self.futures = list(index)
         for future in as_completed(self.futures):
-            yield future.result()
+            yield _result(future, index[future])
 
     def cancel(self) -> None:
         if self.futures:
@@ -290,9 +305,9 @@ def run_campaign(config: CampaignConfig, seed: int, out_dir: Path, shots: int | 
 
     ``workers``: local worker processes (default ``os.cpu_count()``); ``scheduler``: a Dask
     scheduler address instead. ``progress``: a tqdm bar on stderr. ``on_row(row)`` is called
-    after each row is written (a test uses it to stop a campaign part-way, as Ctrl-C would).
-    Raises CampaignError (bad folder, seed, counts) before any shot flies, and
-    CampaignInterrupted on Ctrl-C after writing the partial table and summary."""
+    after each row is written (raising KeyboardInterrupt there stops the campaign as Ctrl-C does).
+    Raises CampaignError (bad folder, seed, counts) before any shot flies; CampaignInterrupted
+    on Ctrl-C and WorkerError when a worker dies, both after writing the partial table and summary."""
     from tqdm import tqdm
 
     shots = config.shots if shots is None else shots

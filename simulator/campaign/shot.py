@@ -150,3 +150,11 @@ def fly_shot(config: CampaignConfig, seed: int, index: int,
 def deterministic(row: dict[str, Any]) -> dict[str, Any]:
     """``row`` without the :data:`TIMING_COLUMNS` (what a replay must reproduce exactly)."""
     return {k: v for k, v in row.items() if k not in TIMING_COLUMNS}
+
+
+def differences(row: dict[str, Any], stored: dict[str, Any]) -> list[str]:
+    """The columns (timing ones aside) whose values differ between two rows of the same shot,
+    a column missing from one of them included, sorted; empty when the rows are the same."""
+    a, b = deterministic(row), deterministic(stored)
+    return sorted(k for k in set(a) | set(b) if k not in a or k not in b or a[k] != b[k]
+                  or type(a[k]) is not type(b[k]))

@@ -4,16 +4,14 @@ with the file and the key named, before any shot flies."""
 from __future__ import annotations
 
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
 from flightsw.config import GncConfig
 from links.scenario import SCENARIO_DIR
+from simulator.campaign import cli
 from simulator.campaign.config import CONFIG_DIR, CampaignConfigError, load
-from tests.e2e.helpers import ENV
 
 SMOKE = (CONFIG_DIR / "smoke.toml").read_text()
 
@@ -101,11 +99,9 @@ def test_a_missing_scenario_and_bad_toml_are_refused(tmp_path):
         load("gusty")
 
 
-def test_the_cli_refuses_a_bad_config_before_any_shot_flies(tmp_path):
+def test_the_cli_refuses_a_bad_config_before_any_shot_flies(tmp_path, capsys):
     path = write(tmp_path, SMOKE.replace("[aerodynamics]\nsigma_rel = 0.05", "[aerodynamics]\nsigma_rel = -0.05"))
     out = tmp_path / "campaign"
-    result = subprocess.run([sys.executable, "-m", "simulator.campaign.cli", "run", "--config", str(path),
-                             "--out", str(out)], capture_output=True, text=True, timeout=120, env=ENV)
-    assert result.returncode == 2, result.stderr
-    assert f"{path}: aerodynamics.sigma_rel = -0.05" in result.stderr
+    assert cli.main(["run", "--config", str(path), "--out", str(out)]) == 2
+    assert f"parafoil-mc: {path}: aerodynamics.sigma_rel = -0.05" in capsys.readouterr().err
     assert not out.exists()  # refused before the folder (or any shot) was made

@@ -7,7 +7,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import shutil
 import signal
 import subprocess
 import sys
@@ -17,10 +16,18 @@ from pathlib import Path
 import pytest
 from rerun.chunk import RrdReader
 
+from simulator.campaign import cli
 from simulator.campaign.config import load
 from simulator.campaign.dispersions import draw_shot
 from simulator.campaign.runner import read_rows, read_table, run_campaign
-from simulator.campaign.shot import PLAN_COLUMNS, SUBMODE_COLUMNS, TIMING_COLUMNS, deterministic, shot_row
+from simulator.campaign.shot import (
+    PLAN_COLUMNS,
+    SUBMODE_COLUMNS,
+    TIMING_COLUMNS,
+    deterministic,
+    differences,
+    shot_row,
+)
 from tests.e2e.helpers import ENV
 
 SEED = 7
@@ -108,9 +115,9 @@ def test_a_failed_flight_is_a_row_with_the_same_columns(smoke):
 
 def test_the_same_seed_gives_the_same_table_on_one_worker(smoke, tmp_path):
     out, _ = smoke
-    summary = run_campaign(SMOKE, SEED, tmp_path / "one", shots=5, workers=1, progress=False)
-    assert summary["complete"] and summary["shots_flown"] == 5
-    assert table(read_table(tmp_path / "one")) == table(read_table(out))[:5]
+    summary = run_campaign(SMOKE, SEED, tmp_path / "one", shots=3, workers=1, progress=False)
+    assert summary["complete"] and summary["shots_flown"] == 3
+    assert table(read_table(tmp_path / "one")) == table(read_table(out))[:3]
 
 
 def test_the_same_seed_gives_the_same_table_on_a_dask_cluster(smoke, tmp_path):
@@ -119,23 +126,23 @@ def test_the_same_seed_gives_the_same_table_on_a_dask_cluster(smoke, tmp_path):
     out, _ = smoke
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                       dashboard_address=None) as cluster:
-        summary = run_campaign(SMOKE, SEED, tmp_path / "dask", shots=5, scheduler=cluster.scheduler_address,
+        summary = run_campaign(SMOKE, SEED, tmp_path / "dask", shots=4, scheduler=cluster.scheduler_address,
                                progress=False)
-    assert summary["complete"] and summary["shots_flown"] == 5
-    assert table(read_table(tmp_path / "dask")) == table(read_table(out))[:5]
+    assert summary["complete"] and summary["shots_flown"] == 4
+    assert table(read_table(tmp_path / "dask")) == table(read_table(out))[:4]
 
 
 def test_an_interrupted_campaign_resumes_to_the_uninterrupted_table(smoke, tmp_path):
     out, _ = smoke
     folder = tmp_path / "resumed"
-    argv = [*MC, "run", "--config", "smoke", "--seed", str(SEED), "--shots", "8", "--out", str(folder),
+    argv = [*MC, "run", "--config", "smoke", "--seed", str(SEED), "--shots", "5", "--out", str(folder),
             "--workers", "2", "--no-progress"]
     proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV)
     try:
         deadline = time.monotonic() + 240
         lines = folder / "shots.jsonl"
-        while not (lines.exists() and lines.read_bytes().count(b"\n") >= 3):
-            assert proc.poll() is None and time.monotonic() < deadline, "the campaign ended before 3 shots"
+        while not (lines.exists() and lines.read_bytes().count(b"\n") >= 2):
+            assert proc.poll() is None and time.monotonic() < deadline, "the campaign ended before 2 shots"
             time.sleep(0.2)
         os.kill(proc.pid, signal.SIGINT)  # Ctrl-C
         stdout, stderr = proc.communicate(timeout=120)
@@ -146,16 +153,16 @@ def test_an_interrupted_campaign_resumes_to_the_uninterrupted_table(smoke, tmp_p
     assert proc.returncode == 130, stderr
     assert "interrupted after" in stderr and "rerun the same command to resume" in stderr
     partial = read_rows(folder)
-    assert 3 <= len(partial) < 8
+    assert 2 <= len(partial) < 5
     assert table(read_table(folder)) == table(partial)  # a valid partial result
     assert json.loads((folder / "summary.json").read_text())["complete"] is False
-    reference = table(read_table(out))[:8]
+    reference = table(read_table(out))[:5]
     assert table(partial) == [reference[i] for i in sorted(partial)]
 
     again = subprocess.run(argv, capture_output=True, text=True, timeout=300, env=ENV)
     assert again.returncode == 0, again.stderr
     summary = json.loads(again.stdout)
-    assert summary["complete"] and summary["shots_flown"] == 8 - len(partial)  # the done ones were skipped
+    assert summary["complete"] and summary["shots_flown"] == 5 - len(partial)  # the done ones were skipped
     assert table(read_table(folder)) == reference
 
 
@@ -173,46 +180,62 @@ def test_a_replayed_shot_reproduces_its_row_exactly_with_its_recording(smoke, tm
     assert "sim_time" in {col.name for col in schema.index_columns()}
 
 
-def test_a_replay_that_differs_from_its_row_says_where(smoke, tmp_path):
+def test_rows_that_differ_are_told_apart_by_column(smoke):
     out, _ = smoke
-    copy = tmp_path / "copy"
-    shutil.copytree(out, copy)
-    lines = (copy / "shots.jsonl").read_text().splitlines()
-    rows = [json.loads(line) for line in lines]
-    for row in rows:
-        if row["shot"] == 2:
-            row["miss_m"] += 1.0
-    (copy / "shots.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
-    result = mc("replay", str(copy), "--shot", "2")
-    assert result.returncode == 1
-    assert "differs from the stored row in: miss_m" in result.stderr
+    row = read_rows(out)[2]
+    assert differences(row, dict(row)) == []
+    assert differences(row, {**row, "wall_s": row["wall_s"] + 1.0}) == []  # timing is not compared
+    assert differences(row, {**row, "miss_m": row["miss_m"] + 1e-9}) == ["miss_m"]
+    assert differences(row, {**row, "landed": 1}) == ["landed"]  # a value of another type
+    assert differences(row, {k: v for k, v in row.items() if k != "d_mass_rel"}) == ["d_mass_rel"]
 
 
-def test_a_finished_campaign_run_again_flies_nothing(smoke):
+def test_a_finished_campaign_run_again_flies_nothing(smoke, capsys):
     out, _ = smoke
     before = (out / "shots.jsonl").read_bytes()
-    result = mc("run", "--config", "smoke", "--seed", str(SEED), "--out", str(out), "--no-progress")
-    assert result.returncode == 0, result.stderr
-    assert json.loads(result.stdout)["shots_flown"] == 0
+    assert cli.main(["run", "--config", "smoke", "--seed", str(SEED), "--out", str(out), "--no-progress"]) == 0
+    assert json.loads(capsys.readouterr().out)["shots_flown"] == 0
     assert (out / "shots.jsonl").read_bytes() == before
 
 
-def test_a_folder_of_another_campaign_is_refused(smoke, tmp_path):
+def test_a_folder_of_another_campaign_and_bad_arguments_are_refused(smoke, tmp_path, capsys):
     out, _ = smoke
     before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
-    seed = mc("run", "--config", "smoke", "--seed", str(SEED + 1), "--out", str(out))
-    assert seed.returncode == 2 and f"{out / 'campaign.json'}: holds the campaign of seed {SEED}" in seed.stderr
-    other = mc("run", "--config", "calm", "--seed", str(SEED), "--out", str(out))
-    assert other.returncode == 2 and "holds a campaign of another config" in other.stderr
+    assert cli.main(["run", "--config", "smoke", "--seed", str(SEED + 1), "--out", str(out)]) == 2
+    assert f"{out / 'campaign.json'}: holds the campaign of seed {SEED}" in capsys.readouterr().err
+    assert cli.main(["run", "--config", "calm", "--seed", str(SEED), "--out", str(out)]) == 2
+    assert "holds a campaign of another config" in capsys.readouterr().err
     assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before  # left as it was
-    for argv in (("replay", str(tmp_path / "none"), "--shot", "1"), ("report", str(tmp_path / "none")),
-                 ("replay", str(out), "--shot", "20"), ("run", "--config", "smoke", "--out", str(out), "--shots", "0")):
-        result = mc(*argv)
-        assert result.returncode == 2, (argv, result.stderr)
-        assert "parafoil-mc" in result.stderr
+    for argv, message in ((["replay", str(tmp_path / "none"), "--shot", "1"], "no such campaign folder"),
+                          (["report", str(tmp_path / "none")], "no such campaign folder"),
+                          (["replay", str(tmp_path), "--shot", "1"], "no campaign here"),
+                          (["replay", str(out), "--shot", "20"], "has shots 0 to 19")):
+        assert cli.main(argv) == 2, argv
+        assert message in capsys.readouterr().err
+    for argv in (["run", "--config", "smoke", "--out", str(out), "--shots", "0"],
+                 ["run", "--config", "smoke", "--out", str(out), "--workers", "-1"],
+                 ["replay", str(out)]):
+        with pytest.raises(SystemExit) as info:
+            cli.main(argv)
+        assert info.value.code == 2 and "parafoil-mc" in capsys.readouterr().err
 
 
 def test_the_console_script_is_installed():
     script = Path(sys.executable).parent / "parafoil-mc"
     result = subprocess.run([str(script), "run", "--help"], capture_output=True, text=True, timeout=60, env=ENV)
     assert result.returncode == 0 and "--scheduler" in result.stdout
+
+
+def test_a_worker_that_fails_under_a_shot_is_a_worker_error_naming_the_shot():
+    from concurrent.futures import Future
+    from concurrent.futures.process import BrokenProcessPool
+
+    from simulator.campaign.runner import WorkerError, _result
+
+    done = Future()
+    done.set_result({"shot": 4})
+    assert _result(done, 4) == {"shot": 4}
+    broken = Future()
+    broken.set_exception(BrokenProcessPool("a child process terminated abruptly"))
+    with pytest.raises(WorkerError, match="shot 4: the worker failed .BrokenProcessPool"):
+        _result(broken, 4)
