@@ -178,15 +178,19 @@ def test_signed_upload_is_acknowledged_and_used(realtime_flight):
         table_wind = tables[m.wind_table_version].wind_ne_mps(m.height_agl_m)
         assert (m.table_wind_north_mps, m.table_wind_east_mps) == pytest.approx(table_wind, abs=1e-4), m
     assert all(abs(m.table_wind_north_mps) > 0.9 for m in after)
-    # the guidance's drift follows the table in force (from a cycle, 0.4-0.8 s, after the upload on)
+    # the guidance's drift follows the table in force (from a cycle, 0.4-0.8 s, after the upload on).
+    # A reported drift is the last cycle's: computed from the height and wind estimate of a frame
+    # up to two cycles back (more under load: a slot miss keeps the output in force), so it is
+    # compared with the drift the ground computes from the samples of the last 2 s before it
     settled = [m for m in after if m.time_usec > min(n.time_usec for n in after) + 1.5e6]
     assert len(settled) >= 10
     for version, samples in ((1, [m for m in before if m.time_usec > min(n.time_usec for n in before) + 1.5e6]),
                              (2, settled)):
         for m in samples:
-            want = expected_drift(m, version)
+            inputs = [n for n in wind if n.wind_table_version == version and 0 <= m.time_usec - n.time_usec <= 2e6]
             got = (m.drift_north_m, m.drift_east_m)
-            assert math.dist(got, want) < 1.5 + 0.03 * math.hypot(*want), (version, m, want)
+            error, want = min((math.dist(got, w), w) for w in map(lambda n: expected_drift(n, version), inputs))
+            assert error < 1.5 + 0.03 * math.hypot(*want), (version, m, want)
     first = settled[0]  # the old table would have the guidance aim tens of metres elsewhere
     assert math.dist((first.drift_north_m, first.drift_east_m), expected_drift(first, 1)) > 10.0
 
