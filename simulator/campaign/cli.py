@@ -1,7 +1,7 @@
 """``parafoil-mc``: Monte Carlo campaigns of in-process flights (run, replay, report).
 
     parafoil-mc run --config windy --shots 1000 --seed 0 --out runs/windy [--workers K] [--scheduler ADDRESS]
-    parafoil-mc replay runs/windy --shot 17 [--rrd shot17.rrd]
+    parafoil-mc replay runs/windy --shot 17 [--rrd shot17.rrd] [--hil [--work DIR]]
     parafoil-mc report runs/windy [--against runs/calm ...] [--out DIR]
 
 Exit codes: 0 done; 1 a replay that does not reproduce its row, or a worker (process or Dask
@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import signal
 import sys
 from pathlib import Path
@@ -85,6 +86,11 @@ def build_parser() -> argparse.ArgumentParser:
     replay.add_argument("dir", help="campaign folder")
     replay.add_argument("--shot", type=_non_negative_int, required=True, help="shot index")
     replay.add_argument("--rrd", help="write the flight's rerun recording to this file")
+    replay.add_argument("--hil", action="store_true",
+                        help="fly the shot through the three processes (parafoil-gcs launch, lockstep) instead, and "
+                             "compare its touchdown with the stored row's (the codecs' quantisation apart)")
+    replay.add_argument("--work", help="with --hil: folder for the shot's scenario, summary and process logs "
+                                       "(default: DIR/hil)")
 
     report = sub.add_parser("report", help="figures and the Table 8 style table of one or more campaigns",
                             description="Write the landing-dispersion report of DIR (simulator/campaign/report.py), "
@@ -146,6 +152,8 @@ def _replay(args: argparse.Namespace) -> int:
             print(f"parafoil-mc: warning: the {name} file changed since the campaign ran; the shot may differ",
                   file=sys.stderr)
     stored = read_rows(out_dir).get(args.shot)
+    if args.hil:
+        return _replay_hil(args, out_dir, stored)
     recorder = None
     if args.rrd:
         from simulator.campaign.record import FlightRecorder
@@ -168,6 +176,38 @@ def _replay(args: argparse.Namespace) -> int:
     return 0
 
 
+HIL_AGREEMENT_M = 3.0
+"""A shot flown through the three processes agrees with its in-process row within this (m)."""
+
+
+def _replay_hil(args: argparse.Namespace, out_dir: Path, stored: dict | None) -> int:
+    """``replay --hil``: the shot through the three processes; its touchdown beside the row's."""
+    from simulator.campaign.hil import HilError, ShotInputError, fly_hil
+
+    work = Path(args.work) if args.work else out_dir / "hil"
+    if work.exists() and not work.is_dir():
+        raise InputError(f"--work {work}: is a file, expected a folder")
+    work.mkdir(parents=True, exist_ok=True)
+    try:
+        summary = fly_hil(out_dir, args.shot, work, rrd=args.rrd)
+    except ShotInputError as exc:
+        raise InputError(str(exc)) from None
+    except HilError as exc:
+        print(f"parafoil-mc: replay --hil of shot {args.shot}: {exc}", file=sys.stderr)
+        return EXIT_MISMATCH
+    td = summary.get("touchdown")
+    print(json.dumps(summary, indent=2))
+    if td is None or stored is None or not stored.get("landed"):
+        print(f"parafoil-mc: shot {args.shot} through the three processes: "
+              f"{'no touchdown' if td is None else 'landed'}; {'no stored row' if stored is None else 'stored row did not land'}"
+              " to compare with", file=sys.stderr)
+        return 0 if (td is None) == (stored is None or not stored.get("landed")) else EXIT_MISMATCH
+    diff = math.hypot(td["north_m"] - stored["north_ned_m"], td["east_m"] - stored["east_ned_m"])
+    print(f"parafoil-mc: shot {args.shot} through the three processes lands {diff:.3f} m from its in-process "
+          f"touchdown (agreement bound {HIL_AGREEMENT_M} m; logs in {work})", file=sys.stderr)
+    return 0 if diff <= HIL_AGREEMENT_M else EXIT_MISMATCH
+
+
 def _report(args: argparse.Namespace) -> int:
     out_dir = _campaign_dir(args.dir)
     against = [_campaign_dir(d) for d in args.against]
@@ -178,6 +218,9 @@ def _report(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else out_dir / "report"
     if out.exists() and not out.is_dir():
         raise InputError(f"--out {out}: is a file, expected a folder")
+    if any(out.resolve() == folder.resolve() for folder in (out_dir, *against)):
+        raise InputError(f"--out {out}: is a campaign folder; the report's summary.json would replace the "
+                         "campaign's (give another folder)")
     try:
         write_report([out_dir, *against], out)
     except ReportError as exc:

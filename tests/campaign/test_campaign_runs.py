@@ -209,7 +209,10 @@ def test_a_folder_of_another_campaign_and_bad_arguments_are_refused(smoke, tmp_p
     for argv, message in ((["replay", str(tmp_path / "none"), "--shot", "1"], "no such campaign folder"),
                           (["report", str(tmp_path / "none")], "no such campaign folder"),
                           (["replay", str(tmp_path), "--shot", "1"], "no campaign here"),
-                          (["replay", str(out), "--shot", "20"], "has shots 0 to 19")):
+                          (["replay", str(out), "--shot", "20"], "has shots 0 to 19"),
+                          (["report", str(out), "--out", str(out)], "is a campaign folder"),
+                          (["replay", str(out), "--shot", "1", "--hil", "--work", str(out / "shots.jsonl")],
+                           "is a file, expected a folder")):
         assert cli.main(argv) == 2, argv
         assert message in capsys.readouterr().err
     for argv in (["run", "--config", "smoke", "--out", str(out), "--shots", "0"],

@@ -8,6 +8,7 @@ starts is gone when it ends."""
 
 from __future__ import annotations
 
+import json
 import math
 import sys
 
@@ -40,9 +41,14 @@ def campaign(tmp_path_factory):
 
 
 def test_a_shot_through_the_three_processes_lands_where_the_in_process_shot_did(campaign, tmp_path):
+    """Through ``parafoil-mc replay DIR --shot K --hil`` (which calls ``fly_hil``)."""
     out, row = campaign
     assert row["landed"], row
-    summary = fly_hil(out, SHOT, tmp_path)
+    result = run([sys.executable, "-m", "simulator.campaign.cli", "replay", str(out), "--shot", str(SHOT), "--hil",
+                  "--work", str(tmp_path)], tmp_path, 300)
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert "m from its in-process touchdown" in result.stderr
+    summary = json.loads(result.stdout)
     assert summary["landed"] and summary["mode"] == "lockstep", summary
     td = summary["touchdown"]
     dn, de = td["north_m"] - row["north_ned_m"], td["east_m"] - row["east_ned_m"]
