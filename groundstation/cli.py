@@ -23,6 +23,7 @@ from links.mavlink.connection import (COMPID_GCS_MONITOR, COMPID_GCS_UPLOADER, C
 from links import scenario as scenario_mod
 from links.mavlink.transfer import MissionKind, UploadError, WindTableKind, upload
 from links.messages import LandingPoint
+from links.process import int_at_least
 from links.wind_table import VERSION_MAX, WindTableError, check_version, parse_csv
 
 STATUS_WAIT_S = 5.0
@@ -35,17 +36,6 @@ def _version_arg(text: str) -> int:
         return check_version(int(text))
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r}: must be an integer from 1 to {VERSION_MAX}") from None
-
-
-def _shot_arg(text: str) -> int:
-    """argparse type of ``--sim-shot``: a non-negative integer (the simulator checks it against the campaign)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {value}")
-    return value
 
 
 def _seed_arg(text: str) -> int:
@@ -249,7 +239,7 @@ def build_parser() -> argparse.ArgumentParser:
     lp.add_argument("--sim-campaign", metavar="DIR", help="the simulator flies a shot of the Monte Carlo campaign in "
                     "this folder (passed on as parafoil-sim --campaign DIR; --scenario must then be that shot's "
                     "scenario file); with --sim-shot")
-    lp.add_argument("--sim-shot", type=_shot_arg, metavar="K", help="the shot index within --sim-campaign "
+    lp.add_argument("--sim-shot", type=int_at_least(0), metavar="K", help="the shot index within --sim-campaign "
                     "(passed on as parafoil-sim --shot K)")
     lp.set_defaults(func=cmd_launch)
 

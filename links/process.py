@@ -10,6 +10,23 @@ from typing import Callable
 from links.can.bus import DEFAULT_HUB_PORT, hub_channel
 
 
+def int_at_least(minimum: int) -> Callable[[str], int]:
+    """An argparse ``type``: an integer of at least ``minimum`` (0: "non-negative", 1: "positive"),
+    refused with the text given."""
+    what = {0: "a non-negative integer", 1: "a positive integer"}.get(minimum, f"an integer >= {minimum}")
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"expected {what}, got {value}")
+        return value
+
+    return parse
+
+
 def add_bus_and_recording_arguments(parser: argparse.ArgumentParser, peer: str) -> None:
     """--can-interface/--can-channel (python-can configuration) and the rerun options."""
     parser.add_argument("--can-interface", default="remote", help="python-can interface (default %(default)s)")

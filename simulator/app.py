@@ -39,7 +39,7 @@ from links.can import codec as can_codec
 from links.can.bus import CanBusError, CanConfig, open_bus
 from links.deflection import NEUTRAL
 from links.mavlink.connection import COMPID_SIMULATOR, SYSID_SIMULATOR, LinkError, dialect, open_link
-from links.process import add_bus_and_recording_arguments, stop_on_signals
+from links.process import add_bus_and_recording_arguments, int_at_least, stop_on_signals
 from links.recording import TIMELINE, open_recording
 from links import scenario as scenario_mod
 from simulator.vehicles.loader import VehicleFileError
@@ -239,17 +239,6 @@ class Simulator:
             self.rec.flush()
 
 
-def _shot_index(text: str) -> int:
-    """argparse type of ``--shot``: a non-negative integer (its upper bound is the campaign's)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {value}")
-    return value
-
-
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="parafoil-sim", description="Parafoil simulator process (vehicle, wind, sensors, winches). "
                                 "Also: 'parafoil-sim envelope --help', 'parafoil-sim linearize --help'.")
@@ -258,7 +247,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, help="override the scenario's seed")
     p.add_argument("--campaign", metavar="DIR", help="fly a shot of the Monte Carlo campaign in this folder "
                    "(parafoil-mc run --out DIR): its dispersed scenario, vehicle, sensors and start; with --shot")
-    p.add_argument("--shot", type=_shot_index, metavar="K", help="the shot index within --campaign (0 to shots - 1)")
+    p.add_argument("--shot", type=int_at_least(0), metavar="K", help="the shot index within --campaign (0 to shots - 1)")
     p.add_argument("--sensors", default="udpout:127.0.0.1:14600", help="sensor link URL to the flight software")
     p.add_argument("--truth", help="truth link URL to the ground station, e.g. udpout:127.0.0.1:14650")
     p.add_argument("--realtime", action="store_true", help="run on the monotonic clock instead of lockstep")

@@ -20,6 +20,7 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
+from links.process import int_at_least
 from links.recording import RecordingError, check_output_file
 from simulator.campaign.config import CampaignConfigError, load
 from simulator.campaign.runner import (
@@ -41,26 +42,6 @@ class InputError(ValueError):
     """Bad input to a subcommand (the message names the file, folder or option)."""
 
 
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
-    return value
-
-
-def _non_negative_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {value}")
-    return value
-
-
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="parafoil-mc", description="Monte Carlo campaigns: dispersed shots of the real flight-software cores "
@@ -71,11 +52,11 @@ def build_parser() -> argparse.ArgumentParser:
                          description="Fly shots 0..N-1 of (config, seed) into DIR: shots.jsonl as they finish, "
                          "shots.parquet and summary.json at the end. Shots already in DIR are skipped.")
     run.add_argument("--config", required=True, help="campaign config: a shipped name (calm, windy, smoke) or a .toml path")
-    run.add_argument("--shots", type=_positive_int, help="number of shots (default: the config's shots)")
-    run.add_argument("--seed", type=_non_negative_int, default=0, help="campaign seed (default 0); shot k is "
+    run.add_argument("--shots", type=int_at_least(1), help="number of shots (default: the config's shots)")
+    run.add_argument("--seed", type=int_at_least(0), default=0, help="campaign seed (default 0); shot k is "
                      "drawn from (seed, k) alone")
     run.add_argument("--out", required=True, help="campaign folder (created if missing)")
-    run.add_argument("--workers", type=_positive_int, help="local worker processes (default: the CPU count)")
+    run.add_argument("--workers", type=int_at_least(1), help="local worker processes (default: the CPU count)")
     run.add_argument("--scheduler", help="a Dask scheduler address (tcp://HOST:PORT): fly the shots on that "
                      "cluster instead of local workers")
     run.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
@@ -84,7 +65,7 @@ def build_parser() -> argparse.ArgumentParser:
                             description="Fly shot K again in-process from the folder's config and seed, print "
                             "its row and whether it equals the stored one (timing columns aside).")
     replay.add_argument("dir", help="campaign folder")
-    replay.add_argument("--shot", type=_non_negative_int, required=True, help="shot index")
+    replay.add_argument("--shot", type=int_at_least(0), required=True, help="shot index")
     replay.add_argument("--rrd", help="write the flight's rerun recording to this file")
     replay.add_argument("--hil", action="store_true",
                         help="fly the shot through the three processes (parafoil-gcs launch, lockstep) instead, and "
