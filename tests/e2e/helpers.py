@@ -20,18 +20,28 @@ ENV = dict(os.environ, CI="1", RERUN_ANALYTICS="false", PYTHONUNBUFFERED="1",
 
 
 def start(argv: list[str], cwd: Path, log_name: str) -> subprocess.Popen:
+    """Start a process in its own session, so :func:`stop` stops it with every child it started
+    (``python -m rerun`` runs the rerun binary as its child)."""
     log = open(cwd / log_name, "w")
-    return subprocess.Popen(argv, cwd=cwd, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=ENV)
+    return subprocess.Popen(argv, cwd=cwd, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=ENV,
+                            start_new_session=True)
 
 
 def stop(proc: subprocess.Popen) -> None:
-    if proc.poll() is None:
-        os.kill(proc.pid, signal.SIGTERM)
-        try:
-            proc.wait(timeout=5)
-        except subprocess.TimeoutExpired:
-            os.kill(proc.pid, signal.SIGKILL)
-            proc.wait()
+    """SIGTERM to the process's group (it and its children), SIGKILL after 5 s."""
+    try:
+        os.killpg(proc.pid, signal.SIGTERM)
+    except ProcessLookupError:
+        return
+    try:
+        proc.wait(timeout=5)
+    except subprocess.TimeoutExpired:
+        pass
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)  # whatever of the group is left
+    except ProcessLookupError:
+        pass
+    proc.wait()
 
 
 def run(argv: list[str], cwd: Path, timeout: float = 600) -> subprocess.CompletedProcess:
