@@ -41,7 +41,7 @@ from links.mavlink.connection import (COMPID_FSW, SYSID_VEHICLE, LinkError, Sign
 from links.mavlink.transfer import Complete, Failed, ListReceiver, Request
 from links.messages import REFUSAL_REASONS, LandingPoint
 from links.process import add_bus_and_recording_arguments, stop_on_signals
-from links.recording import TIMELINE, RecordingError, open_recording
+from links.recording import TIMELINE, FswFrameLog, RecordingError, open_recording
 from links.wind_table import MAX_LAYERS, NO_TABLE, WindLayer, WindTableError, make_table
 
 LOCKSTEP_IDLE_POLL_S = 0.05
@@ -95,6 +95,7 @@ class FlightSoftware:
         """The I/O tasks of the task table (flightsw/pgnc.py) this process has links for."""
         if self.rec is not None:
             self.io["rerun"] = self._io_rerun
+            self.rec_frames = FswFrameLog(self.rec)
         self.text(f"parafoil-fsw up ({'real time' if args.realtime else 'lockstep'}), "
                   f"{'signed' if self.signing else 'UNSIGNED'} ground link")
         if args.gnc:
@@ -329,25 +330,9 @@ class FlightSoftware:
     def log_rerun(self, out: FrameOutputs, t_s: float) -> None:
         import rerun as rr
 
-        rec = self.rec
-        rr.set_time(TIMELINE, duration=t_s, recording=rec)
-        nav = out.nav
-        if nav.valid:
-            n, e, d = nav.pos_ned_m
-            rec.log("/fsw/nav/position", rr.Points3D([[n, e, d]], radii=3.0, colors=[[40, 120, 255]]))
-            rec.log("/fsw/nav/height_agl_m", rr.Scalars(nav.height_agl_m))
-        path = out.guidance.planned_path_ne_m
-        if path:
-            # the plan descends from the present height to the ground at its end (constant sink)
-            h = max(nav.height_agl_m, 0.0)
-            last = max(len(path) - 1, 1)
-            strip = [[pn, pe, -h * (1.0 - k / last)] for k, (pn, pe) in enumerate(path)]
-            rec.log("/fsw/guidance/planned_path", rr.LineStrips3D([strip], colors=[[255, 170, 0]]))
-        rec.log("/fsw/control/line_left", rr.Scalars(out.control.lines.left))
-        rec.log("/fsw/control/line_right", rr.Scalars(out.control.lines.right))
-        rec.log("/fsw/control/hdr_cmd_deg_s", rr.Scalars(math.degrees(out.control.hdr_cmd_rad_s)))
-        rec.log("/fsw/modes/submode", rr.Scalars(int(out.submode)))
-        rec.log("/fsw/executive/frame_p99_ms", rr.Scalars(self.pgnc.executive.stats().p99_ms))
+        rr.set_time(TIMELINE, duration=t_s, recording=self.rec)
+        self.rec_frames.log(out)
+        self.rec.log("/fsw/executive/frame_p99_ms", rr.Scalars(self.pgnc.executive.stats().p99_ms))
 
     # ------------------------------------------------------------------ loops
 

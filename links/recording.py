@@ -10,6 +10,7 @@ own part file; ``parafoil-gcs launch --rrd FILE`` merges the parts into FILE wit
 
 from __future__ import annotations
 
+import math
 import os
 from urllib.parse import urlparse
 
@@ -109,3 +110,48 @@ def write_blueprint_part(recording_id: str, rrd_path: str) -> None:
     rec.save(rrd_path, default_blueprint=default_blueprint())
     rec.log("/", rr.ViewCoordinates.FRD, static=True)  # x north, y east, z down
     rec.flush()
+
+
+def log_truth_frame(rec, truth, winches) -> None:
+    """The simulator's frame under the ``/truth/...`` paths of :func:`default_blueprint`: position
+    (NED m), altitude above the landing point (m), airspeed (m/s) and the winch positions
+    (``truth`` a VehicleTruth, ``winches`` a LineDeflection). Set the timeline before calling."""
+    import rerun as rr
+
+    rec.log("/truth/position", rr.Points3D([truth.pos_ned_m.tolist()], radii=3.0, colors=[[255, 60, 60]]))
+    rec.log("/truth/altitude_m", rr.Scalars(-float(truth.pos_ned_m[2])))
+    rec.log("/truth/airspeed_mps", rr.Scalars(float(truth.airspeed_mps)))
+    rec.log("/truth/winch_left", rr.Scalars(winches.left))
+    rec.log("/truth/winch_right", rr.Scalars(winches.right))
+
+
+class FswFrameLog:
+    """The flight software's frame under the ``/fsw/...`` paths of :func:`default_blueprint`, for
+    the onboard process and the in-process replay alike (``out`` is a ``flightsw.pgnc.FrameOutputs``):
+    navigated position and height, the planned path (logged when the guidance output changes,
+    descending from the height of that moment to the ground at its end), line commands, heading
+    rate command and submode. Set the timeline before calling."""
+
+    def __init__(self, rec) -> None:
+        import rerun as rr
+
+        self._rr, self.rec = rr, rec
+        self._last_guidance = None
+
+    def log(self, out) -> None:
+        rr, rec, nav = self._rr, self.rec, out.nav
+        if nav.valid:
+            rec.log("/fsw/nav/position", rr.Points3D([list(nav.pos_ned_m)], radii=3.0, colors=[[40, 120, 255]]))
+            rec.log("/fsw/nav/height_agl_m", rr.Scalars(nav.height_agl_m))
+        if out.guidance is not self._last_guidance:
+            self._last_guidance = out.guidance
+            path = out.guidance.planned_path_ne_m
+            if path:
+                h = max(nav.height_agl_m, 0.0) if nav.valid else 0.0
+                last = max(len(path) - 1, 1)
+                strip = [[pn, pe, -h * (1.0 - i / last)] for i, (pn, pe) in enumerate(path)]
+                rec.log("/fsw/guidance/planned_path", rr.LineStrips3D([strip], colors=[[255, 170, 0]]))
+        rec.log("/fsw/control/line_left", rr.Scalars(out.control.lines.left))
+        rec.log("/fsw/control/line_right", rr.Scalars(out.control.lines.right))
+        rec.log("/fsw/control/hdr_cmd_deg_s", rr.Scalars(math.degrees(out.control.hdr_cmd_rad_s)))
+        rec.log("/fsw/modes/submode", rr.Scalars(int(out.submode)))

@@ -63,7 +63,7 @@ from pathlib import Path
 from typing import Any
 
 from links.messages import LandingPoint
-from links.textfile import TextFileError, read_toml
+from links.textfile import TextFileError, read_toml, shipped_or_path
 from links.wind_table import WindLayer, WindTableError, check_version, validate_layers
 
 SCENARIO_DIR = Path(__file__).resolve().parents[1] / "groundstation" / "scenarios"
@@ -223,14 +223,10 @@ def to_toml(scn: "Scenario") -> str:
 
 def resolve(name_or_path: str) -> Path:
     """A shipped scenario name (file stem) or a path to a TOML file."""
-    path = Path(name_or_path)
-    if path.suffix == ".toml" or path.exists():
-        return path
-    candidate = SCENARIO_DIR / f"{name_or_path}.toml"
-    if candidate.exists():
-        return candidate
-    known = ", ".join(sorted(p.stem for p in SCENARIO_DIR.glob("*.toml")))
-    raise ScenarioError(f"unknown scenario {name_or_path!r} (shipped: {known}; or give a .toml path)")
+    try:
+        return shipped_or_path(name_or_path, SCENARIO_DIR, "scenario")
+    except TextFileError as exc:
+        raise ScenarioError(str(exc)) from None
 
 
 def _number(path: Path, key: str, value: Any, kind: type) -> Any:

@@ -48,3 +48,17 @@ def read_toml(path: Path, what: str) -> dict[str, Any]:
         return tomllib.loads(text)
     except ValueError as exc:  # TOMLDecodeError, or an integer too long to convert
         raise TextFileError(f"{path}: not valid TOML: {exc}") from None
+
+
+def shipped_or_path(name_or_path: str | Path, folder: Path, what: str) -> Path:
+    """A shipped file named by its stem in ``folder`` (``default`` for ``folder/default.toml``), or
+    a path to a .toml file; TextFileError listing the shipped names otherwise (``what``: e.g.
+    "scenario")."""
+    path = Path(name_or_path)
+    if path.suffix == ".toml" or path.exists():
+        return path
+    candidate = folder / f"{name_or_path}.toml"
+    if candidate.exists():
+        return candidate
+    known = ", ".join(sorted(p.stem for p in folder.glob("*.toml")))
+    raise TextFileError(f"unknown {what} {str(name_or_path)!r} (shipped: {known}; or give a .toml path)")

@@ -40,7 +40,7 @@ from links.can.bus import CanBusError, CanConfig, open_bus
 from links.deflection import NEUTRAL
 from links.mavlink.connection import COMPID_SIMULATOR, SYSID_SIMULATOR, LinkError, dialect, open_link
 from links.process import add_bus_and_recording_arguments, int_at_least, stop_on_signals
-from links.recording import TIMELINE, open_recording
+from links.recording import TIMELINE, log_truth_frame, open_recording
 from links import scenario as scenario_mod
 from simulator.vehicles.loader import VehicleFileError
 from simulator.world import Samples, World, send_samples
@@ -160,11 +160,7 @@ class Simulator:
 
         # the samples' time base, as the flight software logs it: one timeline in both modes
         rr.set_time(TIMELINE, duration=self.t_s + self.world.stamp_offset_s, recording=self.rec)
-        self.rec.log("/truth/position", rr.Points3D([truth.pos_ned_m.tolist()], radii=3.0, colors=[[255, 60, 60]]))
-        self.rec.log("/truth/altitude_m", rr.Scalars(-float(truth.pos_ned_m[2])))
-        self.rec.log("/truth/airspeed_mps", rr.Scalars(float(truth.airspeed_mps)))
-        self.rec.log("/truth/winch_left", rr.Scalars(self.world.winches.position.left))
-        self.rec.log("/truth/winch_right", rr.Scalars(self.world.winches.position.right))
+        log_truth_frame(self.rec, truth, self.world.winches.position)
 
     # ------------------------------------------------------------------ physics
 

@@ -96,7 +96,7 @@ from links.scenario import (
     ScenarioError,
 )
 from links.scenario import load as load_scenario
-from links.textfile import TextFileError, read_text
+from links.textfile import TextFileError, read_text, shipped_or_path
 from links.wind_table import MAX_LAYERS, MAX_WIND_SPEED_MPS
 from simulator.vehicles.loader import VehicleFileError, load_vehicle
 from simulator.vehicles.params import VehicleParams
@@ -267,14 +267,10 @@ _TABLES: dict[str, dict[str, str]] = {
 
 def resolve(name_or_path: str | Path) -> Path:
     """A shipped config name (file stem of ``CONFIG_DIR``) or a path to a TOML file."""
-    path = Path(name_or_path)
-    if path.suffix == ".toml" or path.exists():
-        return path
-    candidate = CONFIG_DIR / f"{name_or_path}.toml"
-    if candidate.exists():
-        return candidate
-    known = ", ".join(sorted(p.stem for p in CONFIG_DIR.glob("*.toml")))
-    raise CampaignConfigError(f"unknown campaign config {str(name_or_path)!r} (shipped: {known}; or give a .toml path)")
+    try:
+        return shipped_or_path(name_or_path, CONFIG_DIR, "campaign config")
+    except TextFileError as exc:
+        raise CampaignConfigError(str(exc)) from None
 
 
 def load(name_or_path: str | Path) -> CampaignConfig:
