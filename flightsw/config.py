@@ -54,17 +54,17 @@ class GncConfig:
     # --- vehicle knowledge used by guidance and control ---
     # defaults: the Space-Rider-class canopy at delta_s = 0, sea level, still air
     # (simulator/vehicles/space_rider_class.toml trims to V 16.97 m/s along the path, 16.40 m/s
-    # horizontal, sink 4.37 m/s, 6.81 deg/s and 4.78 m/s sink at full asymmetric deflection;
+    # horizontal, sink 4.37 m/s, 6.81 deg/s and 4.79 m/s sink at full asymmetric deflection;
     # tests/test_gnc_config.py holds these defaults to that trim)
     airspeed_mps: float = 16.4
     """Planning horizontal airspeed (m/s)."""
     sink_mps: float = 4.37
     """Planning vertical airspeed, positive down (m/s)."""
-    sink_per_hdr_m: float = 3.37
+    sink_per_hdr_m: float = 3.49
     """Extra sink per heading rate in a turn (m/s per rad/s), K_psidot of thesis eq. 50: (sink in
     the full turn - sink in the glide) / heading rate of the full turn, the vehicle file's
-    ``[reduced] k_psidot`` (3.37 m). The extra sink grows about as the square of the rate, so
-    this secant of the full turn overestimates it in gentle turns (1.63 m at half the rate)."""
+    ``[reduced] k_psidot`` (3.49 m). The extra sink grows about as the square of the rate, so
+    this secant of the full turn overestimates it in gentle turns (1.76 m at half the rate)."""
     hdr_per_delta_a_deg_s: float = 6.8
     """Steady heading rate at full asymmetric deflection (deg/s): the inverse control gain."""
     t_hdr_s: float = 0.08

@@ -65,7 +65,7 @@ def test_turn_rate_at_full_deflection_is_the_turn_trim(trim):
 def test_turn_sink_factor_is_the_extra_sink_of_the_full_turn(trim):
     glide, full_turn = trim
     k_psidot_m = (full_turn.sink_mps - glide.sink_mps) / full_turn.heading_rate_rad_s  # thesis eq. 50
-    assert k_psidot_m == pytest.approx(3.37, abs=0.005)
+    assert k_psidot_m == pytest.approx(3.494, abs=0.005)  # the vehicle file's [reduced] k_psidot
     assert GncConfig().sink_per_hdr_m == pytest.approx(k_psidot_m, rel=TURN_SINK_REL)
 
 

@@ -95,6 +95,21 @@ def test_space_rider_mass_section_is_the_documented_mass_model():
     assert params.mass_kg == pytest.approx(props.mass_kg)
     np.testing.assert_allclose(params.inertia_kgm2, props.inertia_kgm2, rtol=1e-4)
     np.testing.assert_allclose(params.r_bm_m, props.r_bm_m, atol=0.01)
+    assert params.enclosed_air_volume_m3 == SPACE_RIDER_CLASS.enclosed_air_volume_m3  # its inertia is in I_t
+
+
+# The canopy's share of the Space-Rider-class cd_0 (the file's cd_0 source: canopy + lines + module)
+SR_LINES_CD = 0.03
+SR_MODULE_CD = 0.015
+CN_R_STRIP_DIVISOR = 3.0
+"""Strip theory, rectangular wing in yaw: dD = q c c_d (1 - 2 r y / V) dy, N = -rho V c c_d r b^3 / 12,
+hence Cn_r = N / (q S b (r b / 2V)) = -c_d / 3."""
+
+
+def test_space_rider_yaw_damping_is_the_strip_theory_value_of_its_canopy():
+    params = load_vehicle("space_rider_class")
+    cd_canopy = params.cd_0 - SR_LINES_CD - SR_MODULE_CD + params.cd_alpha2 * params.alpha_trim_rad**2
+    assert params.cn_r == pytest.approx(-cd_canopy / CN_R_STRIP_DIVISOR, abs=5e-5)
 
 
 def test_space_rider_geometry_matches_the_public_figures():
