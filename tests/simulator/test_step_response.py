@@ -22,8 +22,12 @@ SMALL_STEP = 0.05
 NINE_STATE_AGREEMENT = 1e-3
 """9-state linear vs 6DOF heading rate after a small step, relative to the steady turn rate."""
 REDUCED_AGREEMENT = 0.2
-"""Reduced (phi, psi, p, r) vs 6DOF, relative to the steady turn rate: it drops the sideslip (v), so it
-only approximates the 6DOF (snowflake about 8.5 %, heavy 3 %, space_rider_class 15 % of the steady rate)."""
+"""Reduced (phi, psi, p, r) vs 6DOF, relative to the steady turn rate, where it holds: it drops the
+sideslip (v), so it only approximates the 6DOF (snowflake about 8.5 %, heavy 3 %)."""
+REDUCED_MISS_SPACE_RIDER = 0.5
+"""Space-Rider-class: with its strip-theory yaw damping the sideslip carries most of the yaw
+damping, and the reduced model, without v, overshoots the heading rate by more than this (it
+reaches 10.6 deg/s for a 6.8 deg/s turn); the 9-state model holds."""
 
 
 def test_rise_time_and_fit_recover_a_known_first_order_lag():
@@ -70,8 +74,29 @@ def test_small_step_linear_models_follow_the_6dof(vehicle):
     reduced = np.max(np.abs(resp.hdr_reduced_deg_s - resp.hdr_6dof_deg_s)) / scale
     print(f"\n{vehicle}: max heading-rate difference / steady rate: 9-state {nine:.2e}, reduced {reduced:.3f}")
     assert nine < NINE_STATE_AGREEMENT
-    assert reduced < REDUCED_AGREEMENT
+    if vehicle == "space_rider_class":
+        assert reduced > REDUCED_MISS_SPACE_RIDER
+    else:
+        assert reduced < REDUCED_AGREEMENT
     assert np.all(np.isfinite(resp.reduced_poles_1_s))
+
+
+BIG_CANOPY_MIN_RISE_S = 0.5
+"""A 3000 kg system under a 27 m canopy does not reach 63 % of its turn rate faster than this (s):
+its yaw inertia (with the enclosed air) over the strip-theory yaw damping makes it about 0.7 s."""
+BIG_CANOPY_MIN_SETTLE_S = 5.0
+"""...and its turn is not established (within 5 %) before the bank has built up (s)."""
+TURN_RATE_RANGE_DEG_S = (5.0, 10.0)
+"""The thesis' maximum turn rate of the Space Rider class (REFERENCES.md)."""
+
+
+def test_space_rider_class_turns_its_heading_rate_in_about_a_second():
+    resp = heading_rate_step(make_model("space_rider_class"), 1.0, SHORT_S)
+    print(f"\nspace_rider_class: 63 % rise {resp.t63_6dof_s:.2f} s, settled {resp.t_settle_6dof_s:.2f} s, "
+          f"LSQ first order {resp.t_first_order_fit_s:.2f} s")
+    assert resp.t63_6dof_s > BIG_CANOPY_MIN_RISE_S and resp.t_first_order_fit_s > BIG_CANOPY_MIN_RISE_S
+    assert resp.t_settle_6dof_s > BIG_CANOPY_MIN_SETTLE_S
+    assert TURN_RATE_RANGE_DEG_S[0] <= resp.steady_hdr_6dof_deg_s <= TURN_RATE_RANGE_DEG_S[1]
 
 
 def test_bad_step_is_refused():
