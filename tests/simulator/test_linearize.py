@@ -38,16 +38,20 @@ def test_eq116_matches_the_large_vehicle_but_the_yaw_from_roll_rate_term():
     result = table5_comparison("space_rider_class", form="eq116")
     err = result["a_error_percent"]
     assert np.all(err[0:2] < 1e-6)
-    assert err[2, 2] < 5.0 and err[2, 3] < 1.0 and err[3, 3] < 1.0
+    # A34 1.6 % since the strip-theory Cn_r (issue 10 item 10; 0.5 % with the old Cn_r -0.27)
+    assert err[2, 2] < 5.0 and err[2, 3] < 2.0 and err[3, 3] < 1.0
     assert 5.0 < err[3, 2] < 20.0
     assert np.all(result["b_error_percent"] < 1.0)
 
 
 def test_printed_eq117_drops_the_cross_rate_terms_of_the_large_vehicle():
-    """Eq. (117) as printed keeps Clp in the p column and Cnr in the r column only: the damping
-    diagonal stays within 10 %, the cross terms A34 and A43 are far off (Clr, Cnp dropped)."""
+    """Eq. (117) as printed keeps Clp in the p column and Cnr in the r column only: the roll damping
+    stays within 10 %, the yaw damping within 25 % (17.5 %: with the strip-theory Cn_r -0.038 of
+    issue 10 item 10, the yaw acceleration from Cl_r through J31i is no longer small beside
+    J33i K Cn_r; it was within 10 % with Cn_r -0.27), the cross terms A34 and A43 are far off
+    (Clr, Cnp dropped)."""
     err = table5_comparison("space_rider_class", form="eq117")["a_error_percent"]
-    assert err[2, 2] < 10.0 and err[3, 3] < 10.0
+    assert err[2, 2] < 10.0 and err[3, 3] < 25.0
     assert err[2, 3] > 20.0 and err[3, 2] > 100.0
 
 
