@@ -67,10 +67,12 @@ class GncConfig:
     this secant of the full turn overestimates it in gentle turns (1.76 m at half the rate)."""
     hdr_per_delta_a_deg_s: float = 6.8
     """Steady heading rate at full asymmetric deflection (deg/s): the inverse control gain."""
-    t_hdr_s: float = 0.08
+    t_hdr_s: float = 0.68
     """Time constant of the heading rate's response to asymmetric deflection (s): Jann's
     first-order turn-rate model (thesis eq. 48), with ``hdr_per_delta_a_deg_s`` its gain; the
-    model the PID, LQR and MPC trackers stand on (the vehicle file's ``[reduced] t_psi``)."""
+    model the PID, LQR and MPC trackers stand on (the vehicle file's ``[reduced] t_psi``, 0.68 s
+    since the big-canopy yaw damping and inertia of issue 10 item 10; a least-squares first-order
+    fit of the same step gives 0.77 s, and the turn settles within 5 % only after 14 s)."""
 
     # --- guidance (simple homing / energy management / final approach) ---
     hdr_plan_deg_s: float = 5.0
