@@ -33,7 +33,8 @@ class ConfigError(ValueError):
 
 
 _MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "terminal_guidance", "terminal_time_margin", "fault_hold_s",
-                          "radalt_gps_tolerance_fraction", "tracker", "tracker_hdr", "guidance_fallback", "final_corrections"})
+                          "radalt_gps_tolerance_fraction", "tracker", "tracker_hdr", "guidance_fallback", "final_corrections",
+                          "tracker_model"})
 
 TRACKER_CODES = {0: "pursuit", 1: "pid", 2: "lqr", 3: "mpc"}
 """``GncConfig.tracker`` codes (a number, as every GNC parameter: the parameter protocol carries numbers)."""
@@ -126,6 +127,13 @@ class GncConfig:
     heading model one step ahead from the current state (the thesis' choice), 1 the look-up
     table of the vehicle's steady turns (Fig. 3-3; flightsw/control/hdr_lut_data.py, built by
     ``parafoil-sim hdr-lut``)."""
+    tracker_model: int = 1
+    """The heading model the PID, LQR and MPC trackers stand on: 0 Jann's first-order turn-rate
+    model (thesis eq. 48: gain ``hdr_per_delta_a_deg_s``, time constant ``t_hdr_s``), 1 the
+    (phi, psi, p, r) model of the vehicle that flies, fitted to its 9-state linearisation
+    (flightsw/control/heading_model_data.py, built by ``parafoil-sim tracker-model``): it keeps
+    the roll-yaw oscillation a big canopy's turn goes through (the dip of the heading-rate
+    step), which the first-order model has not."""
     k_heading_per_s: float = 0.25
     """Heading-loop gain (1/s): heading-rate command per sin(heading error); 2 / lookahead_s
     makes the pure-pursuit loop fly circles of the planned radius."""
@@ -181,7 +189,7 @@ class GncConfig:
                     raise ConfigError(f"gnc.{f.name}: must be within [0, 1], got {value!r}")
             elif value < 0 or (value == 0 and f.name not in _MAY_BE_ZERO):
                 raise ConfigError(f"gnc.{f.name}: must be positive, got {value!r}")
-        for name in ("terminal_guidance", "guidance_fallback", "final_corrections", "tracker_hdr"):
+        for name in ("terminal_guidance", "guidance_fallback", "final_corrections", "tracker_hdr", "tracker_model"):
             if getattr(self, name) not in (0, 1):
                 raise ConfigError(f"gnc.{name}: must be 0 or 1, got {getattr(self, name)!r}")
         if self.tracker not in TRACKER_CODES:
@@ -189,7 +197,7 @@ class GncConfig:
                               f"got {self.tracker!r}")
         for name in ("guidance_divider", "opt_sol_cycles", "backup_trg_thrs", "terminal_guidance",
                      "transition_confirm_frames", "gps_jump_reanchor", "tracker", "guidance_fallback",
-                     "final_corrections", "tracker_hdr"):
+                     "final_corrections", "tracker_hdr", "tracker_model"):
             if not isinstance(getattr(self, name), int):
                 raise ConfigError(f"gnc.{name}: expected an integer, got {getattr(self, name)!r}")
 

@@ -240,7 +240,8 @@ class Simulator:
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="parafoil-sim", description="Parafoil simulator process (vehicle, wind, sensors, winches). "
                                 "Also: 'parafoil-sim envelope --help', 'parafoil-sim linearize --help', "
-                                "'parafoil-sim step-response --help', 'parafoil-sim hdr-lut --help'.")
+                                "'parafoil-sim step-response --help', 'parafoil-sim hdr-lut --help', "
+                                "'parafoil-sim tracker-model --help'.")
     p.add_argument("--scenario", help=f"shipped scenario name or .toml path (default {DEFAULT_SCENARIO}; with "
                    "--campaign the shot's own, and a file given must be that one)")
     p.add_argument("--seed", type=int, help="override the scenario's seed")
@@ -272,6 +273,10 @@ def main(argv: list[str] | None = None) -> int:
         from simulator.hdr_lut import main as hdr_lut_main
 
         return hdr_lut_main(argv[1:])
+    if argv[:1] == ["tracker-model"]:
+        from simulator.tracker_model import main as tracker_model_main
+
+        return tracker_model_main(argv[1:])
     args = build_parser().parse_args(argv)
     try:
         sim = Simulator(args)

@@ -14,6 +14,14 @@ PCON's original rate loop. Two conversions, selectable by name (:func:`make_hdr_
   (Fig. 5-4: it jumps at once to the steady rate of delta_a).
 
 Both take ``x`` relative to the current heading (heading state 0), as the trackers hold it.
+
+PCON turns the (saturated) heading-rate target back into a deflection with the *same*
+conversion, inverted (:meth:`HdrConversion.delta_a_for`): the thesis' "original PCON" maps HDR
+to delta_a through the model it was given, and only the inverse of the conversion the tracker
+used hands the tracker's delta_a through unchanged while the target is inside ``hdr_max``. A
+static inverse (``hdr / K``) after the one-step-ahead conversion would fly the *current* turn
+rate plus one frame of the model's response: on a big canopy (heading rate 63 % in 0.7 s) that
+is 2 % of the tracker's correction per frame, and the vehicle falls behind every planned turn.
 """
 
 from __future__ import annotations
@@ -32,6 +40,11 @@ class HdrConversion(Protocol):
         """Heading-rate target (rad/s) for ``delta_a`` (1) at model state ``x``."""
         ...
 
+    def delta_a_for(self, hdr_rad_s: float, delta_a: float, hdr_of_delta_a_rad_s: float) -> float:
+        """The deflection (1, not clipped) this conversion maps to ``hdr_rad_s`` at the state where
+        ``delta_a`` gave ``hdr_of_delta_a_rad_s``: PCON's inverse of the target."""
+        ...
+
 
 class ModelHdr:
     """``c_rate @ (Ad x + Bd delta_a)``: the model's heading rate one step ahead (rad/s)."""
@@ -44,6 +57,10 @@ class ModelHdr:
 
     def __call__(self, delta_a: float, x: np.ndarray) -> float:
         return float(self._rate_ad @ x) + self._rate_bd * delta_a
+
+    def delta_a_for(self, hdr_rad_s: float, delta_a: float, hdr_of_delta_a_rad_s: float) -> float:
+        """Affine in delta_a at a given state: ``delta_a + (hdr - hdr(delta_a)) / (c_rate Bd)``."""
+        return delta_a + (hdr_rad_s - hdr_of_delta_a_rad_s) / self._rate_bd
 
 
 class LookupHdr:
@@ -60,6 +77,8 @@ class LookupHdr:
             raise ValueError("the look-up table must be finite")
         if np.any(np.diff(da) <= 0.0):
             raise ValueError("the look-up table's delta_a must increase strictly")
+        if np.any(np.diff(hdr) <= 0.0):
+            raise ValueError("the look-up table's heading rates must increase strictly with delta_a (PCON reads it backwards)")
         self.delta_a, self.hdr_rad_s = da, hdr
         for arr in (da, hdr):
             arr.setflags(write=False)
@@ -71,6 +90,10 @@ class LookupHdr:
 
     def __call__(self, delta_a: float, x: np.ndarray) -> float:
         return float(np.interp(delta_a, self.delta_a, self.hdr_rad_s))
+
+    def delta_a_for(self, hdr_rad_s: float, delta_a: float, hdr_of_delta_a_rad_s: float) -> float:
+        """The table read backwards (its rates increase with delta_a), clipped at its ends."""
+        return float(np.interp(hdr_rad_s, self.hdr_rad_s, self.delta_a))
 
 
 def make_hdr_conversion(name: str, model: DiscreteHeadingModel, lut: LookupHdr | None = None) -> HdrConversion:

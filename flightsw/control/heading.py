@@ -4,7 +4,9 @@ With ``GncConfig.tracker`` 1-3 a TERGUID or FINAL plan is tracked by the PID, LQ
 thesis chapter 5 (flightsw/control/tracker.py: the plan's heading window from the vehicle's
 place on it, flightsw/control/reference.py) and the Point-to-Target backup by the PID on the
 constant heading to the target (6.1.3); the tracker's heading-rate target then goes through
-the original conversion below (Fig. 5-3). Otherwise, and in the other submodes, the heading
+PCON's saturation at ``hdr_max`` and back to a deflection through the inverse of the tracker's
+own conversion (Fig. 5-3; flightsw/control/hdr_conversion.py), which hands the tracker's
+delta_a through unchanged inside the rate limit. Otherwise, and in the other submodes, the heading
 loop (25 Hz) is either
 - pursuit of the guidance's target point: ``hdr = 2 V sin(eta) / L`` (the L1 law: the rate
   of the circle through the vehicle, tangent to its air velocity, and the target point;
@@ -25,9 +27,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from flightsw.config import TRACKER_CODES, GncConfig
-from flightsw.control import hdr_lut_data
+from flightsw.control import hdr_lut_data, heading_model_data
 from flightsw.control.factory import make_tracker
 from flightsw.control.hdr_conversion import LookupHdr
+from flightsw.control.linear_model import HeadingModel
 from flightsw.control.params import TrackerParams
 from flightsw.control.reference import plan_tau_now_s, plan_window, window_offsets_s
 from flightsw.control.tracker import Tracker, TrackerInput, TrackerOutput
@@ -60,6 +63,20 @@ def _target_from_air_position_m(nav: NavState, g: GuidanceOutput) -> tuple[float
     air_n = nav.pos_ned_m[0] - g.wind_ne_mps[0] * dt_s
     air_e = nav.pos_ned_m[1] - g.wind_ne_mps[1] * dt_s
     return g.target_ne_m[0] - air_n, g.target_ne_m[1] - air_e
+
+
+def shipped_heading_model() -> HeadingModel:
+    """The fitted (phi, psi, p, r) heading model of the vehicle that flies
+    (flightsw/control/heading_model_data.py)."""
+    return HeadingModel.reduced(heading_model_data.A, heading_model_data.B, heading_model_data.STATE_NAMES)
+
+
+def tracker_model(config: GncConfig) -> HeadingModel:
+    """The heading model ``config.tracker_model`` names: the first-order model of the config's
+    gain and time constant (0) or the shipped fitted model (1)."""
+    if config.tracker_model:
+        return shipped_heading_model()
+    return HeadingModel.first_order(config.hdr_per_delta_a_deg_s, config.t_hdr_s)
 
 
 def shipped_hdr_lut() -> LookupHdr:
@@ -96,8 +113,9 @@ class HeadingControl:
         if config.tracker:
             params = tracker_params(config)
             lut = shipped_hdr_lut() if config.tracker_hdr else None
-            self.tracker = make_tracker(TRACKER_CODES[config.tracker], params, hdr_lut=lut)
-            self.backup_tracker = make_tracker("pid", params, hdr_lut=lut)
+            model = tracker_model(config)
+            self.tracker = make_tracker(TRACKER_CODES[config.tracker], params, model, hdr_lut=lut)
+            self.backup_tracker = make_tracker("pid", params, model, hdr_lut=lut)
             self._offsets_s = window_offsets_s(params.horizon_steps + 1, params.control_rate_hz)
             self._zero_rates = np.zeros(self._offsets_s.size)  # the backup's constant-heading window
             self._zero_rates.setflags(write=False)
@@ -154,6 +172,10 @@ class HeadingControl:
             # (steering would take stroke from the symmetric pull through the mixer's priority)
             command = SymAsym(delta_s=c.delta_s_flare, delta_a=0.0)
             return ControlOutput(0.0, command, to_lines(command))
-        delta_a = hdr / math.radians(c.hdr_per_delta_a_deg_s)
+        if tracked is not None:  # the inverse of the tracker's own conversion (hdr_conversion.py)
+            out = self.last_tracker_output
+            delta_a = self._active.hdr.delta_a_for(hdr, out.delta_a, out.hdr_cmd_rad_s)
+        else:
+            delta_a = hdr / math.radians(c.hdr_per_delta_a_deg_s)
         command = SymAsym(delta_s=c.delta_s_cruise, delta_a=max(-1.0, min(1.0, delta_a)))
         return ControlOutput(hdr, command, to_lines(command))

@@ -4,10 +4,13 @@ One frozen dataclass, :class:`TrackerParams`, in the style of ``flightsw/guidanc
 build it from a mapping with :meth:`TrackerParams.from_mapping` (unknown keys rejected, named);
 each field carries ``unit`` and ``doc`` in its metadata (``fields_table()`` lists them).
 
-The defaults fly the Space-Rider-class first-order model of
-``simulator/vehicles/space_rider_class.toml`` ``[reduced]`` (K 6.806 deg/s, T 0.08 s) and are
-tuned so that every tracker also behaves for a slow, big-canopy response (T of a few seconds):
-tests/flightsw/control/test_trackers_step.py steps both ends.
+The defaults are tuned for the vehicle that flies, with the trackers standing on its fitted
+(phi, psi, p, r) model (GncConfig.tracker_model 1, flightsw/control/heading_model_data.py): in
+closed loop on the 6DOF, on a tuning plan other than the benchmark's
+(tests/benchmarks/test_bench_tracking_6dof.py; README, trajectory tracking). The first-order
+fields ``k_psi_deg_s``/``t_psi_s`` are the model when none is given (GncConfig.tracker_model 0
+passes the config's gain and time constant). tests/flightsw/control/test_trackers_step.py steps
+fast and slow first-order plants and the fitted model.
 """
 
 from __future__ import annotations
@@ -40,14 +43,14 @@ class TrackerParams(ParamTable):
 
     # --- LQR / MPC cost (eqs. 207, 221) ---
     q_hdg_per_rad2: float = _p(1.0, "1/rad^2", "Q: weight of each squared heading error over the horizon (Q = q I, eq. 207)", low=0.0, low_open=True)
-    r_delta_a: float = _p(0.01, "1", "R: weight of each squared delta_a over the horizon (R = r I, eq. 207)", low=0.0, low_open=True)
+    r_delta_a: float = _p(0.1, "1", "R: weight of each squared delta_a over the horizon (R = r I, eq. 207)", low=0.0, low_open=True)
     r_reference_ff: float = _p(1.0, "1", "R weighs (U - f U_turn) instead of U (eq. 207): U_turn the steady-turn deflection of the reference heading rate, f this fraction. 0 is eq. 207 as printed (the tracker then lags a steady turn: 1-2 deg at 5 deg/s); 1 weighs only the deflection beyond what the planned turn needs", low=0.0, high=1.0)
-    terminal_weight: float = _p(1.0, "1", "scale of the terminal cost (x_N - x_ref)^T P (x_N - x_ref), P from the discrete Riccati equation with the same Q (on the heading) and R: the infinite-horizon cost-to-go beyond H_p; 0 gives eq. (224) exactly. Needed when H_p (1.2 s) is shorter than the turn-rate response (a big canopy)", low=0.0)
+    terminal_weight: float = _p(3.0, "1", "scale of the terminal cost (x_N - x_ref)^T P (x_N - x_ref), P from the discrete Riccati equation with the same Q (on the heading) and R: the infinite-horizon cost-to-go beyond H_p; 0 gives eq. (224) exactly. Needed when H_p (1.2 s) is shorter than the turn-rate response (a big canopy)", low=0.0)
 
     # --- PID (section 5.1, Fig. 5-2) ---
-    pid_kp_per_rad: float = _p(6.0, "1/rad", "PID proportional gain on the heading error", low=0.0)
+    pid_kp_per_rad: float = _p(12.0, "1/rad", "PID proportional gain on the heading error", low=0.0)
     pid_ki_per_rad_s: float = _p(0.05, "1/(rad s)", "PID integral gain on the heading error", low=0.0)
-    pid_kd_s_per_rad: float = _p(12.0, "s/rad", "PID derivative gain on the heading-rate error (finite-difference reference rate, eq. 189, minus the measured rate)", low=0.0)
+    pid_kd_s_per_rad: float = _p(6.0, "s/rad", "PID derivative gain on the heading-rate error (finite-difference reference rate, eq. 189, minus the measured rate)", low=0.0)
     pid_k_ff: float = _p(1.0, "1", "PID feed-forward: fraction of the steady-turn deflection of the reference heading rate (delta_a = hdr_ref / K)", low=0.0)
     pid_integral_max: float = _p(0.3, "1", "anti-windup: bound on |ki * integral| (a share of delta_a); the integrator is also frozen while the output saturates in the same direction (clamping)", low=0.0)
     pid_dt_max_s: float = _p(0.2, "s", "largest time step the PID integrates in one frame (a gap in the frames is not integrated beyond it); a repeated or backwards time integrates nothing", low=0.0, low_open=True)

@@ -29,6 +29,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from flightsw.control.hdr_conversion import HdrConversion
 from links.messages import NavState
 
 TWO_PI = 2.0 * math.pi
@@ -62,6 +63,8 @@ class Tracker(Protocol):
     """A trajectory tracker: ``update`` once per frame, ``reset`` at a new flight or phase."""
 
     name: str
+    hdr: "HdrConversion"
+    """The delta_a -> heading-rate conversion of its output (PCON inverts the same one)."""
 
     def update(self, inp: TrackerInput) -> TrackerOutput: ...
 
