@@ -34,7 +34,7 @@ class ConfigError(ValueError):
 
 _MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "terminal_guidance", "terminal_time_margin", "fault_hold_s",
                           "radalt_gps_tolerance_fraction", "tracker", "tracker_hdr", "guidance_fallback", "final_corrections",
-                          "tracker_model"})
+                          "tracker_model", "h_preflare_m", "preflare_delta_a_max"})
 
 TRACKER_CODES = {0: "pursuit", 1: "pid", 2: "lqr", 3: "mpc"}
 """``GncConfig.tracker`` codes (a number, as every GNC parameter: the parameter protocol carries numbers)."""
@@ -140,9 +140,21 @@ class GncConfig:
     hdr_max_deg_s: float = 6.8
     """Heading-rate command saturation (deg/s)."""
     delta_s_cruise: float = 0.0
-    """Symmetric deflection in gliding flight, fraction of stroke."""
+    """Symmetric deflection in gliding flight before the terminal phase, fraction of stroke."""
+    delta_s_terminal: float = 0.0
+    """Symmetric deflection held through TERGUID and Final Corrections, fraction of stroke: the
+    terminal phase flies one constant symmetric command, i.e. one flight-path angle (thesis 3.2,
+    5: "a fixed value of FPA is considered"). ``sink_mps``, ``airspeed_mps`` and the trackers'
+    model (``parafoil-sim tracker-model``) are those of this deflection: change them together."""
     delta_s_flare: float = 1.0
-    """Symmetric deflection in the flare, fraction of stroke."""
+    """Symmetric deflection in the flare, fraction of stroke (thesis 2.1: the maximum, at once)."""
+    h_preflare_m: float = 0.0
+    """Pre-flare (thesis 2.1: "the parafoil is stabilized to prepare it for the flare"): below
+    this height (m) and above ``h_flare_m`` the asymmetric deflection is limited to
+    ``preflare_delta_a_max``, so the canopy comes level into the flare instead of in a turn.
+    0 turns it off (the default: the thesis' campaigns steer to the flare)."""
+    preflare_delta_a_max: float = 0.3
+    """Largest |delta_a| in the pre-flare (fraction of the full asymmetric stroke)."""
 
     # --- landing detection ---
     h_landed_m: float = 0.5
@@ -192,6 +204,11 @@ class GncConfig:
         for name in ("terminal_guidance", "guidance_fallback", "final_corrections", "tracker_hdr", "tracker_model"):
             if getattr(self, name) not in (0, 1):
                 raise ConfigError(f"gnc.{name}: must be 0 or 1, got {getattr(self, name)!r}")
+        if self.preflare_delta_a_max > 1.0:
+            raise ConfigError(f"gnc.preflare_delta_a_max: must be within [0, 1], got {self.preflare_delta_a_max!r}")
+        if 0.0 < self.h_preflare_m <= self.h_flare_m:
+            raise ConfigError(f"gnc.h_preflare_m: must be 0 (off) or above h_flare_m ({self.h_flare_m!r}), "
+                              f"got {self.h_preflare_m!r}")
         if self.tracker not in TRACKER_CODES:
             raise ConfigError(f"gnc.tracker: must be one of {', '.join(f'{k} ({v})' for k, v in TRACKER_CODES.items())}, "
                               f"got {self.tracker!r}")

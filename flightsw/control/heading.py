@@ -14,9 +14,14 @@ loop (25 Hz) is either
   position, i.e. the position minus the wind drift since the plan was made), or
 - heading hold: ``hdr = hdr_ff + k * sin(hdg_cmd - hdg)``,
 saturated at ``hdr_max``. The inverse of the steady turn gain maps the rate to asymmetric deflection,
-``delta_a = hdr / hdr_per_delta_a`` (the steady state of thesis eq. 48). The symmetric
-deflection is the cruise value; in the flare both lines are pulled fully (no steering). links.deflection mixes the two into
-left/right lines with saturation.
+``delta_a = hdr / hdr_per_delta_a`` (the steady state of thesis eq. 48).
+
+The symmetric deflection follows the submode (:func:`symmetric_deflection`): the cruise value
+before the terminal phase, one constant value through TERGUID and Final Corrections (the fixed
+flight-path angle of thesis chapter 5), and the full pull of the flare (no steering). In the
+pre-flare (:func:`in_preflare`, off by default) the asymmetric deflection is limited so that the
+canopy comes level into the flare. links.deflection mixes the two into left/right lines within
+the stroke, steering first.
 """
 
 from __future__ import annotations
@@ -43,8 +48,26 @@ from links.deflection import NEUTRAL, LineDeflection, SymAsym, to_lines
 
 MIN_PURSUIT_DISTANCE_M = 20.0
 """Pursuit distance floor (m): keeps the L1 rate bounded when the target point is close."""
-TRACKED_SUBMODES = (Submode.TERGUID, Submode.FINAL)
-"""Submodes whose plan (or Point-to-Target backup) a configured tracker flies."""
+
+
+TERMINAL_SUBMODES = (Submode.TERGUID, Submode.FINAL)
+"""The terminal phase: its submodes fly one constant symmetric deflection, and their plan (or
+Point-to-Target backup) is what a configured tracker flies."""
+
+
+def symmetric_deflection(config: GncConfig, submode: Submode) -> float:
+    """The symmetric deflection of ``submode`` (fraction of stroke): ``delta_s_flare`` in the
+    flare, ``delta_s_terminal`` through TERGUID and Final Corrections, else ``delta_s_cruise``."""
+    if submode == Submode.FLARE:
+        return config.delta_s_flare
+    if submode in TERMINAL_SUBMODES:
+        return config.delta_s_terminal
+    return config.delta_s_cruise
+
+
+def in_preflare(config: GncConfig, submode: Submode, height_agl_m: float) -> bool:
+    """True in the pre-flare: a terminal submode below ``h_preflare_m`` (not 0) above the ground."""
+    return config.h_preflare_m > 0.0 and submode in TERMINAL_SUBMODES and height_agl_m <= config.h_preflare_m
 
 
 def tracker_params(config: GncConfig) -> TrackerParams:
@@ -130,7 +153,7 @@ class HeadingControl:
         """The configured tracker's heading-rate target (rad/s), or None where no tracker flies
         (called only when a tracker is configured)."""
         g, nav = inp.guidance, inp.nav
-        if inp.submode not in TRACKED_SUBMODES:
+        if inp.submode not in TERMINAL_SUBMODES:
             self._active = None
             return None
         if g.plan is not None:
@@ -170,12 +193,13 @@ class HeadingControl:
         if inp.submode == Submode.FLARE:
             # thesis 2.1: the flare is full symmetric deflection at once; wings level, no steering
             # (steering would take stroke from the symmetric pull through the mixer's priority)
-            command = SymAsym(delta_s=c.delta_s_flare, delta_a=0.0)
+            command = SymAsym(delta_s=symmetric_deflection(c, inp.submode), delta_a=0.0)
             return ControlOutput(0.0, command, to_lines(command))
         if tracked is not None:  # the inverse of the tracker's own conversion (hdr_conversion.py)
             out = self.last_tracker_output
             delta_a = self._active.hdr.delta_a_for(hdr, out.delta_a, out.hdr_cmd_rad_s)
         else:
             delta_a = hdr / math.radians(c.hdr_per_delta_a_deg_s)
-        command = SymAsym(delta_s=c.delta_s_cruise, delta_a=max(-1.0, min(1.0, delta_a)))
+        limit = c.preflare_delta_a_max if in_preflare(c, inp.submode, nav.height_agl_m) else 1.0
+        command = SymAsym(delta_s=symmetric_deflection(c, inp.submode), delta_a=max(-limit, min(limit, delta_a)))
         return ControlOutput(hdr, command, to_lines(command))

@@ -2,19 +2,18 @@
 (issue 10): each tracker (PID, LQR, MPC) flies the plan through PCON with perfect navigation and
 the winch model, the vehicle's place on the plan re-found every guidance cycle (10 frames), no
 re-planning. Prints the cross-track error to the plan's ground track (p50 / p95 / max), the
-heading error at the plan's end and the distance from its end point. Run on demand:
-``python -m pytest tests/benchmarks/test_bench_tracking_6dof.py -m benchmark -s``.
+heading error at the plan's end and the distance from its end point
+(``python -m pytest tests/simulator/test_tracking_6dof.py -s`` prints them).
 
-Issue 10 asks for LQR and MPC to beat PID here; they do not yet (README, trajectory tracking):
-the figures are printed, and only what must hold whatever the tuning is asserted (the flight
-stays finite and within a kilometre of the plan)."""
+Issue 10: LQR and MPC beat PID here. The gains (flightsw/control/params.py) were tuned on another
+plan (:data:`TUNING_START`: another start, heading and height), not on this one, which is the
+report. A tracker "beats" another when both its cross-track p95 and max are smaller."""
 
 from __future__ import annotations
 
 import math
 
 import numpy as np
-import pytest
 
 from flightsw.config import GncConfig
 from flightsw.control.heading import ControlInput, HeadingControl
@@ -32,6 +31,8 @@ from simulator.dynamics.protocol import StartState
 
 RHO_KGPM3 = 1.225
 START_NE_M, START_H_M, START_HDG_DEG = (-700.0, 400.0), 900.0, 40.0
+TUNING_START = ((600.0, -500.0), 800.0, 200.0)
+"""(north, east) m, height m, heading deg of the plan the trackers' gains were tuned on."""
 GUIDANCE_DIVIDER = 10
 PROGRESS_BACK_FRAMES, PROGRESS_AHEAD_FRAMES = 250, 500
 
@@ -71,15 +72,19 @@ def fly(plan, code: int) -> dict:
             "end_miss_m": math.hypot(n - plan.north_m[-1], e - plan.east_m[-1])}
 
 
-@pytest.mark.benchmark
-def test_tracking_a_generated_plan_on_the_6dof():
+def test_lqr_and_mpc_track_a_generated_plan_on_the_6dof_better_than_the_pid():
     problem = GuidanceProblem(GuidanceStart(*START_NE_M, math.radians(START_HDG_DEG), 0.0), TargetState(0.0, 0.0, 0.0),
                               GncConfig().airspeed_mps, altitude_m=START_H_M, sink_rate_mps=GncConfig().sink_mps)
     plan = solve(problem, GuidanceParams())
     assert plan.status == "optimal"
     print(f"\nplan: {plan.method}, {plan.path_time_s:.0f} s, max heading rate {plan.max_hdr_deg_s:.1f} deg/s")
+    figures = {}
     for code, name in ((1, "PID"), (2, "LQR"), (3, "MPC")):
-        r = fly(plan, code)
+        r = figures[name] = fly(plan, code)
         print(f"{name}: cross-track p50 {r['cross_p50_m']:.1f} / p95 {r['cross_p95_m']:.1f} / max {r['cross_max_m']:.1f} m, "
               f"heading error at the end {r['final_heading_err_deg']:+.1f} deg, {r['end_miss_m']:.1f} m from the plan's end")
-        assert all(math.isfinite(v) for v in r.values()) and r["cross_max_m"] < 1000.0
+        assert all(math.isfinite(v) for v in r.values())
+        assert r["cross_max_m"] < 50.0 and abs(r["final_heading_err_deg"]) < 10.0
+    for name in ("LQR", "MPC"):
+        assert figures[name]["cross_p95_m"] < figures["PID"]["cross_p95_m"]
+        assert figures[name]["cross_max_m"] < figures["PID"]["cross_max_m"]
