@@ -34,7 +34,8 @@ class ConfigError(ValueError):
 
 _MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "terminal_guidance", "terminal_time_margin", "fault_hold_s",
                           "radalt_gps_tolerance_fraction", "tracker", "tracker_hdr", "guidance_fallback", "final_corrections",
-                          "tracker_model", "h_preflare_m", "preflare_delta_a_max"})
+                          "tracker_model", "h_preflare_m", "preflare_delta_a_max",
+                          "k_hdr_rate"})
 
 TRACKER_CODES = {0: "pursuit", 1: "pid", 2: "lqr", 3: "mpc"}
 """``GncConfig.tracker`` codes (a number, as every GNC parameter: the parameter protocol carries numbers)."""
@@ -137,6 +138,10 @@ class GncConfig:
     k_heading_per_s: float = 0.25
     """Heading-loop gain (1/s): heading-rate command per sin(heading error); 2 / lookahead_s
     makes the pure-pursuit loop fly circles of the planned radius."""
+    k_hdr_rate: float = 0.0
+    """Gain of PCON's heading-rate loop (1) for the pursuit and heading-hold laws: ``delta_a =
+    (hdr_cmd + k (hdr_cmd - hdr)) / K``, ``hdr`` the measured heading rate (body rates through
+    the Euler kinematics); 0 is the open-loop inverse of the steady turn."""
     hdr_max_deg_s: float = 6.8
     """Heading-rate command saturation (deg/s)."""
     delta_s_cruise: float = 0.0

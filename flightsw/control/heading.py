@@ -35,7 +35,7 @@ from flightsw.config import TRACKER_CODES, GncConfig
 from flightsw.control import hdr_lut_data, heading_model_data
 from flightsw.control.factory import make_tracker
 from flightsw.control.hdr_conversion import LookupHdr
-from flightsw.control.linear_model import HeadingModel
+from flightsw.control.linear_model import HeadingModel, euler_heading_rate_rad_s
 from flightsw.control.params import TrackerParams
 from flightsw.control.reference import plan_tau_now_s, plan_window, window_offsets_s
 from flightsw.control.tracker import Tracker, TrackerInput, TrackerOutput
@@ -199,7 +199,8 @@ class HeadingControl:
             out = self.last_tracker_output
             delta_a = self._active.hdr.delta_a_for(hdr, out.delta_a, out.hdr_cmd_rad_s)
         else:
-            delta_a = hdr / math.radians(c.hdr_per_delta_a_deg_s)
+            rate_error = hdr - euler_heading_rate_rad_s(nav) if c.k_hdr_rate else 0.0
+            delta_a = (hdr + c.k_hdr_rate * rate_error) / math.radians(c.hdr_per_delta_a_deg_s)
         limit = c.preflare_delta_a_max if in_preflare(c, inp.submode, nav.height_agl_m) else 1.0
         command = SymAsym(delta_s=symmetric_deflection(c, inp.submode), delta_a=max(-limit, min(limit, delta_a)))
         return ControlOutput(hdr, command, to_lines(command))

@@ -139,7 +139,7 @@ def _gnc_scenario(tmp_path: Path, gnc: str) -> Path:
 def test_launch_flies_the_scenario_gnc_table(tmp_path):
     from simulator.campaign.inprocess import InProcessFlight
 
-    path = _gnc_scenario(tmp_path, "h_final_m = 350.0\n")
+    path = _gnc_scenario(tmp_path, "delta_s_terminal = 0.1\n")
     summary = tmp_path / "s.json"
     result = run(gcs("launch", "--scenario", str(path), "--quiet", "--summary", str(summary), "--keep-logs",
                      str(tmp_path / "logs")), tmp_path, 300)
