@@ -1,4 +1,5 @@
-"""The thesis' three Table 8 cases as shipped campaign configs (issue 10): each holds the
+"""The thesis' three Table 8 cases, and its wind case with the MPC, as shipped campaign configs
+(issue 10): each holds the
 dispersions of its base config (same seeds, same shots) and flies the thesis' GNC (its tracker,
 SPO then TPO, Final Corrections off); each runs at smoke size here, the 1000-shot campaigns on
 demand (README)."""
@@ -14,7 +15,8 @@ from simulator.campaign.config import load
 from simulator.campaign.dispersions import draw_shot
 from simulator.campaign.runner import read_table, run_campaign
 
-CASES = {"thesis_pid_calm": ("calm", "pid"), "thesis_lqr_calm": ("calm", "lqr"), "thesis_lqr_windy": ("windy", "lqr")}
+CASES = {"thesis_pid_calm": ("calm", "pid"), "thesis_lqr_calm": ("calm", "lqr"), "thesis_lqr_windy": ("windy", "lqr"),
+         "thesis_mpc_windy": ("windy", "mpc")}
 SHOTS = 1
 
 
