@@ -117,12 +117,15 @@ class GncConfig:
     """Pure-pursuit look-ahead along the planned path (s of flight)."""
 
     # --- control (PCON) ---
-    tracker: int = 0
+    tracker: int = 2
     """How PCON tracks a TERGUID plan (thesis chapter 5): 0 pursuit of a look-ahead point on the
     plan (beyond the thesis), 1 PID on the heading with the finite-difference rate (5.1), 2 LQR
     over the prediction horizon (5.3, eqs. 217-224), 3 constrained MPC (5.2, eqs. 206-211). With
     1-3 the Point-to-Target backup is tracked by the PID on the constant heading to the target
-    (6.1.3); the other submodes keep their laws. The trackers' own gains: flightsw/control/params.py."""
+    (6.1.3); the other submodes keep their laws. The trackers' own gains: flightsw/control/params.py.
+    The LQR is the default since the big-canopy vehicle (issue 10): on the tuning seeds (windy,
+    seed 1, 100 shots) it cut the miss p90 from 876 to 421 m against pursuit, mostly through the
+    backup's PID on the constant heading to the target."""
     tracker_hdr: int = 0
     """How a tracker's delta_a becomes PCON's heading-rate target (thesis 5.3, Fig. 5-3): 0 the
     heading model one step ahead from the current state (the thesis' choice), 1 the look-up
@@ -138,10 +141,12 @@ class GncConfig:
     k_heading_per_s: float = 0.25
     """Heading-loop gain (1/s): heading-rate command per sin(heading error); 2 / lookahead_s
     makes the pure-pursuit loop fly circles of the planned radius."""
-    k_hdr_rate: float = 0.0
+    k_hdr_rate: float = 1.0
     """Gain of PCON's heading-rate loop (1) for the pursuit and heading-hold laws: ``delta_a =
     (hdr_cmd + k (hdr_cmd - hdr)) / K``, ``hdr`` the measured heading rate (body rates through
-    the Euler kinematics); 0 is the open-loop inverse of the steady turn."""
+    the Euler kinematics); 0 is the open-loop inverse of the steady turn. 1 on the tuning seeds
+    (calm, seed 1, 100 shots, pursuit): miss p50 46.5 -> 36.3 m, the big canopy's slow rate
+    response otherwise lags every heading correction."""
     hdr_max_deg_s: float = 6.8
     """Heading-rate command saturation (deg/s)."""
     delta_s_cruise: float = 0.0
