@@ -95,7 +95,7 @@ def test_a_missing_scenario_and_bad_toml_are_refused(tmp_path):
         load(write(tmp_path, 'shots = 3\n'))
     with pytest.raises(CampaignConfigError, match="not valid TOML"):
         load(write(tmp_path, 'shots = = 3\n', "broken.toml"))
-    with pytest.raises(CampaignConfigError, match="unknown campaign config 'gusty'.*calm, smoke, thesis_lqr_calm, thesis_lqr_windy, thesis_pid_calm, windy"):
+    with pytest.raises(CampaignConfigError, match="unknown campaign config 'gusty'.*calm, smoke, thesis_lqr_calm, thesis_lqr_windy, thesis_mpc_windy, thesis_pid_calm, windy"):
         load("gusty")
 
 

@@ -34,7 +34,8 @@ def hold(hdg_deg, hdr_ff=0.0):
 
 @pytest.fixture
 def pcon():
-    return HeadingControl(GncConfig())
+    """PCON with the pursuit law in TERGUID (gnc.tracker 0; the default is the LQR)."""
+    return HeadingControl(GncConfig(tracker=0))
 
 
 def test_pcon_turns_towards_a_target_on_the_right_with_the_right_line(pcon):

@@ -25,7 +25,7 @@ HOLD_10_DEG_RIGHT = GuidanceOutput(math.radians(10.0), 0.0, None, 100.0, (0.0, 0
 @pytest.mark.parametrize("k", [0.5, 1.0, 3.0])
 def test_the_rate_loop_adds_k_times_the_rate_error(k):
     c = GncConfig(k_hdr_rate=k)
-    open_loop = HeadingControl(GncConfig()).update(ControlInput(nav(0.3), Submode.ENEMNG, HOLD_10_DEG_RIGHT))
+    open_loop = HeadingControl(GncConfig(k_hdr_rate=0.0)).update(ControlInput(nav(0.3), Submode.ENEMNG, HOLD_10_DEG_RIGHT))
     out = HeadingControl(c).update(ControlInput(nav(0.3), Submode.ENEMNG, HOLD_10_DEG_RIGHT))
     hdr_cmd = out.hdr_cmd_rad_s
     assert hdr_cmd == pytest.approx(open_loop.hdr_cmd_rad_s)  # the loop acts after the law, not on it

@@ -82,8 +82,9 @@ def test_a_configured_tracker_flies_the_plan_and_the_pid_flies_the_backup(code):
     assert pcon._active is None
 
 
-def test_pursuit_stays_the_default_and_unknown_tracker_codes_are_refused():
-    assert HeadingControl(GncConfig()).tracker is None
+def test_the_lqr_is_the_default_pursuit_is_0_and_unknown_tracker_codes_are_refused():
+    assert HeadingControl(GncConfig()).tracker.name == "lqr"
+    assert HeadingControl(GncConfig(tracker=0)).tracker is None
     with pytest.raises(ConfigError, match="gnc.tracker"):
         GncConfig(tracker=4)
     with pytest.raises(ConfigError, match="gnc.tracker"):
