@@ -25,11 +25,12 @@ import time
 import numpy as np
 import pytest
 
+from tests.flightsw.control.closed_loop import nav_of
 from flightsw.control.factory import TRACKERS, make_tracker
+from flightsw.control.heading import shipped_heading_model
 from flightsw.control.linear_model import HeadingModel
 from flightsw.control.params import TrackerParams
 from flightsw.control.tracker import TrackerInput
-from links.messages import NavState
 from links.timebase import FRAME_PERIOD_S
 
 REPEATS = 5
@@ -46,13 +47,21 @@ def _plan_heading_rad(t_s: np.ndarray) -> np.ndarray:
     return np.where(t_s < 40.0, s_turn, s_turn + math.radians(30.0))
 
 
-def _inputs(t_psi_s: float) -> list[TrackerInput]:
-    params = TrackerParams(t_psi_s=t_psi_s)
-    model = HeadingModel.first_order(params.k_psi_deg_s, t_psi_s)
+PLANTS = {
+    "first-order T 0.08 s": lambda p: HeadingModel.first_order(p.k_psi_deg_s, 0.08),
+    "first-order T 3 s": lambda p: HeadingModel.first_order(p.k_psi_deg_s, 3.0),
+    "fitted Space-Rider-class (flies)": lambda p: shipped_heading_model(),
+}
+"""The models the trackers are built on and fly against here (the last is the in-flight default)."""
+
+
+def _inputs(params: TrackerParams, model: HeadingModel) -> list[TrackerInput]:
     plant = model.discretise(params.dt_s)
     flyer = make_tracker("lqr", params, model)
     h = params.horizon_steps
-    x = np.array([math.radians(145.0), 0.0])
+    names = model.state_names
+    x = np.zeros(len(names))
+    x[names.index("psi")] = math.radians(145.0)
     frames = []
     for k in range(int(round(DURATION_S / params.dt_s))):
         t = k * params.dt_s
@@ -60,10 +69,7 @@ def _inputs(t_psi_s: float) -> list[TrackerInput]:
         hdg_all = _plan_heading_rad(grid)
         hdg = np.remainder(hdg_all[:-1] + math.pi, 2 * math.pi) - math.pi
         hdr = np.diff(hdg_all) / params.dt_s  # finite differences (eq. 189)
-        psi = math.remainder(x[0], 2 * math.pi)
-        nav = NavState(t, True, (0.0, 0.0, -400.0), (12.0 * math.cos(psi), 12.0 * math.sin(psi), 4.0),
-                       (0.0, 0.0, psi), (0.0, 0.0, float(x[1])), 400.0, "radalt", (0.0, 0.0), psi)
-        inp = TrackerInput(t, nav, hdg, hdr)
+        inp = TrackerInput(t, nav_of(x, names, t), hdg, hdr)
         frames.append(inp)
         x = plant.ad @ x + plant.bd * flyer.update(inp).delta_a
     return frames
@@ -82,15 +88,16 @@ def _replay(tracker, frames) -> np.ndarray:
 
 
 @pytest.mark.benchmark
-@pytest.mark.parametrize("t_psi_s", [0.08, 3.0])
-def test_bench_tracker_frame_cost(t_psi_s):
-    frames = _inputs(t_psi_s)
-    params = TrackerParams(t_psi_s=t_psi_s)
-    print(f"\ntracker per-frame cost, T = {t_psi_s} s, {len(frames)} frames, best of {REPEATS} "
+@pytest.mark.parametrize("plant", sorted(PLANTS))
+def test_bench_tracker_frame_cost(plant):
+    params = TrackerParams()
+    model = PLANTS[plant](params)
+    frames = _inputs(params, model)
+    print(f"\ntracker per-frame cost, {plant}, {len(frames)} frames, best of {REPEATS} "
           f"(H_p {params.horizon_steps}, MPC time limit {params.mpc_time_limit_s * 1e3:.1f} ms)")
     for name in TRACKERS:
         t0 = time.perf_counter()
-        tracker = make_tracker(name, params)
+        tracker = make_tracker(name, params, model)
         build_ms = (time.perf_counter() - t0) * 1e3
         _replay(tracker, frames[:50])  # warm-up
         gc.collect()
