@@ -36,9 +36,8 @@ from scipy.optimize import minimize_scalar
 
 from links.deflection import SymAsym
 from links.timebase import FRAME_PERIOD_S, frames_in
-from simulator.dynamics.protocol import StartState
 from simulator.linearize import numerical_9state, numerical_reduced, zoh
-from simulator.trim import FIRST_ORDER_RISE, SEA_LEVEL_RHO_KGPM3, SETTLE_ALTITUDE_M, turn_trim
+from simulator.trim import FIRST_ORDER_RISE, SEA_LEVEL_RHO_KGPM3, glide_start_state, turn_trim
 
 DEFAULT_DELTA_A = 1.0
 """Step size of the asymmetric deflection (the ``[reduced]`` fit uses the full deflection)."""
@@ -128,7 +127,7 @@ def first_order_fit_s(t_s: np.ndarray, y: np.ndarray, gain: float) -> float:
     return float(minimize_scalar(cost, bounds=(lo, hi), method="bounded", options={"xatol": 1e-4}).x)
 
 
-def _linear_step(a: np.ndarray, b: np.ndarray, u: float, n_frames: int, rows: tuple[int, ...]) -> np.ndarray:
+def linear_step_rates(a: np.ndarray, b: np.ndarray, u: float, n_frames: int, rows: tuple[int, ...]) -> np.ndarray:
     """Rates ``(A x + B u)[rows]`` after each of ``n_frames`` ZOH frames from ``x = 0``; shape (n_frames, len(rows))."""
     ad, bd = zoh(a, b, FRAME_PERIOD_S)
     x = np.zeros(a.shape[0])
@@ -148,7 +147,7 @@ def heading_rate_step(model, delta_a: float = DEFAULT_DELTA_A, duration_s: float
         raise ValueError(f"duration must exceed one frame ({FRAME_PERIOD_S} s), got {duration_s}")
     p = model.params
     still = np.zeros(3)
-    x = model.initial_state(StartState((0.0, 0.0, -SETTLE_ALTITUDE_M), 0.0, 0.0), still, rho_kgpm3)
+    x = glide_start_state(model, rho_kgpm3)
     nine = numerical_9state(model, x, (0.0, 0.0), rho_kgpm3)
     reduced = numerical_reduced(nine)
     n = frames_in(duration_s)
@@ -162,7 +161,7 @@ def heading_rate_step(model, delta_a: float = DEFAULT_DELTA_A, duration_s: float
         q, r = x[10], x[11]
         hdr[i] = (math.sin(roll) * q + math.cos(roll) * r) / math.cos(pitch)
         phi[i] = roll
-    red = _linear_step(reduced.a, reduced.b, delta_a, n, (PSI_ROW_REDUCED,))[:, 0]
+    red = linear_step_rates(reduced.a, reduced.b, delta_a, n, (PSI_ROW_REDUCED,))[:, 0]
     red_phi = np.empty(n)
     ad, bd = zoh(reduced.a, reduced.b, FRAME_PERIOD_S)
     xr = np.zeros(4)
@@ -170,7 +169,7 @@ def heading_rate_step(model, delta_a: float = DEFAULT_DELTA_A, duration_s: float
         xr = ad @ xr + bd[:, 0] * delta_a
         red_phi[i] = xr[PHI_ROW]
     b9 = nine.b[:, DELTA_A_INPUT:DELTA_A_INPUT + 1]
-    nine_hdr = _linear_step(nine.a, b9, delta_a, n, (PSI_ROW_NINE,))[:, 0]
+    nine_hdr = linear_step_rates(nine.a, b9, delta_a, n, (PSI_ROW_NINE,))[:, 0]
     steady = turn_trim(model, 0.0, delta_a, rho_kgpm3).heading_rate_rad_s
     hdr_deg, red_deg, nine_deg = np.degrees(hdr), np.degrees(red), np.degrees(nine_hdr)
     steady_deg = math.degrees(steady)

@@ -29,7 +29,6 @@ tests/simulator/test_tracker_model.py refits it from the vehicle file and compar
 from __future__ import annotations
 
 import argparse
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -37,11 +36,10 @@ import numpy as np
 from scipy.linalg import logm
 
 from links.timebase import FRAME_PERIOD_S, frames_in
-from simulator.dynamics.protocol import StartState
 from simulator.dynamics.sixdof import SixDofModel
 from simulator.linearize import NINE_STATE_NAMES, numerical_9state, zoh
 from simulator import step_response
-from simulator.trim import SEA_LEVEL_RHO_KGPM3, SETTLE_ALTITUDE_M
+from simulator.trim import SEA_LEVEL_RHO_KGPM3, glide_start_state
 from simulator.vehicle_tool import run_on_vehicle
 
 MODEL_STATES = ("phi", "psi", "p", "r")
@@ -69,14 +67,10 @@ class FittedHeadingModel:
     rho_kgpm3: float
 
 
-def _trim_state(model: SixDofModel, rho_kgpm3: float) -> np.ndarray:
-    return model.initial_state(StartState((0.0, 0.0, -SETTLE_ALTITUDE_M), 0.0, 0.0), np.zeros(3), rho_kgpm3)
-
-
 def fit_heading_model(model: SixDofModel, rho_kgpm3: float = SEA_LEVEL_RHO_KGPM3) -> FittedHeadingModel:
     """The (phi, psi, p, r) model fitted to the 9-state lateral response about the straight glide
     at ``delta_s = 0`` (the terminal phase's cruise, GncConfig.delta_s_cruise) and ``rho_kgpm3``."""
-    nine = numerical_9state(model, _trim_state(model, rho_kgpm3), (0.0, 0.0), rho_kgpm3)
+    nine = numerical_9state(model, glide_start_state(model, rho_kgpm3), (0.0, 0.0), rho_kgpm3)
     ad9, bd9 = zoh(nine.a, nine.b[:, DELTA_A_INPUT:DELTA_A_INPUT + 1], FRAME_PERIOD_S)
     rng = np.random.default_rng(FIT_SEED)
     n = frames_in(FIT_DURATION_S)
@@ -114,14 +108,8 @@ def fit_heading_model(model: SixDofModel, rho_kgpm3: float = SEA_LEVEL_RHO_KGPM3
 
 def heading_rate_step(fitted: FittedHeadingModel, delta_a: float, duration_s: float) -> np.ndarray:
     """Heading rate (rad/s) of the fitted model after a ``delta_a`` step, one sample per frame."""
-    ad, bd = zoh(fitted.a, fitted.b[:, None], FRAME_PERIOD_S)
-    rate_row = fitted.a[MODEL_STATES.index("psi")]
-    x = np.zeros(4)
-    out = np.empty(frames_in(duration_s))
-    for i in range(out.size):
-        x = ad @ x + bd[:, 0] * delta_a
-        out[i] = rate_row @ x
-    return out
+    rows = (MODEL_STATES.index("psi"),)
+    return step_response.linear_step_rates(fitted.a, fitted.b[:, None], delta_a, frames_in(duration_s), rows)[:, 0]
 
 
 def step_error_deg_s(model: SixDofModel, fitted: FittedHeadingModel, delta_a: float = 1.0,

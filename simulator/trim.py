@@ -164,12 +164,18 @@ STEP_RESPONSE_S = 60.0
 """Length of the simulated step response used for the time constants (s)."""
 
 
+def glide_start_state(model: SixDofModel, rho_kgpm3: float = SEA_LEVEL_RHO_KGPM3) -> np.ndarray:
+    """The 6DOF state of the straight glide in still air at ``SETTLE_ALTITUDE_M``, heading north:
+    where the step responses and the linearisations start."""
+    return model.initial_state(StartState((0.0, 0.0, -SETTLE_ALTITUDE_M), 0.0, 0.0), np.zeros(3), rho_kgpm3)
+
+
 def fit_reduced_models(model: SixDofModel, rho_kgpm3: float = SEA_LEVEL_RHO_KGPM3) -> ReducedFit:
     """Fit eqs. (48), (50), (63) to the 6DOF model: gains from trims, time constants from a step."""
     glide = model.glide_trim(0.0, rho_kgpm3)
     turn = turn_trim(model, 0.0, 1.0, rho_kgpm3)
     still = np.zeros(3)
-    x = model.initial_state(StartState((0.0, 0.0, -SETTLE_ALTITUDE_M), 0.0, 0.0), still, rho_kgpm3)
+    x = glide_start_state(model, rho_kgpm3)
     command = SymAsym(0.0, 1.0)
     t_psi = t_phi = math.nan
     n_frames = frames_in(STEP_RESPONSE_S)

@@ -63,7 +63,7 @@ class Tracker(Protocol):
     """A trajectory tracker: ``update`` once per frame, ``reset`` at a new flight or phase."""
 
     name: str
-    hdr: "HdrConversion"
+    hdr: HdrConversion
     """The delta_a -> heading-rate conversion of its output (PCON inverts the same one)."""
 
     def update(self, inp: TrackerInput) -> TrackerOutput: ...
