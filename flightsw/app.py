@@ -277,10 +277,13 @@ class FlightSoftware:
         self.send_wind(out, t_s)
 
     def send_wind(self, out: FrameOutputs, t_s: float) -> None:
-        """PARAFOIL_WIND: the active table at the vehicle's height, the estimate, the guidance's drift."""
+        """PARAFOIL_WIND: the active table at the vehicle's height, the estimate and its sigma, the
+        guidance's drift, the estimated air data and the position's sigma."""
         nav, drift = out.nav, out.guidance.drift_ne_m
         self.ground.mav.parafoil_wind_send(int(t_s * 1e6), self.wind_table.version, nav.height_agl_m,
-                                           *nav.wind_table_ne_mps, *nav.wind_ne_mps, *drift)
+                                           *nav.wind_table_ne_mps, *nav.wind_ne_mps, *drift,
+                                           max(nav.wind_sigma_ne_mps), nav.airspeed_sl_mps, nav.sink_sl_mps,
+                                           max(nav.pos_sigma_ned_m[:2]))
 
     def send_status(self, out: FrameOutputs | None, t_s: float) -> None:
         """PARAFOIL_STATUS: with the frame's outputs, or (before the first frame) the bare state."""

@@ -35,7 +35,7 @@ class ConfigError(ValueError):
 _MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "terminal_guidance", "terminal_time_margin", "fault_hold_s",
                           "radalt_gps_tolerance_fraction", "tracker", "tracker_hdr", "guidance_fallback", "final_corrections",
                           "tracker_model", "h_preflare_m", "preflare_delta_a_max",
-                          "k_hdr_rate"})
+                          "k_hdr_rate", "nav_filter", "nav_air_data"})
 
 TRACKER_CODES = {0: "pursuit", 1: "pid", 2: "lqr", 3: "mpc"}
 """``GncConfig.tracker`` codes (a number, as every GNC parameter: the parameter protocol carries numbers)."""
@@ -75,6 +75,24 @@ class GncConfig:
     model the PID, LQR and MPC trackers stand on (the vehicle file's ``[reduced] t_psi``, 0.68 s
     since the big-canopy yaw damping and inertia of issue 10 item 10; a least-squares first-order
     fit of the same step gives 0.77 s, and the turn settles within 5 % only after 14 s)."""
+
+    # --- navigation (PNAV) ---
+    nav_filter: int = 0
+    """1: the navigation filter (flightsw/nav/estimator.py: a strapdown Kalman filter on the IMU
+    corrected by GPS, baro and radar, and the wind and air-data filter); 0: the pass-through
+    navigation (flightsw/nav/passthrough.py: the last fix, the IMU, a low-passed wind). The
+    filter's tuning: flightsw/nav/params.py. Not yet the default: on the tuning seeds (windy,
+    seed 1, first 56 shots) it flew the miss p50/p90 from 85.8/428.9 m to 104.2/604.0 m. Its
+    estimates are better (the airspeed within 0.5 m/s, the sink of a canopy 27 % off the
+    planning one found in 20 s), but TERGUID carries the wind knowledge error at the vehicle
+    unchanged down to the ground (eq. 200 with a constant bias), so a small change of the
+    estimate moves the whole remaining drift by the bias times the fall time, and the plans
+    of both navigations fly kilometres away on such shots (issue 11's work list)."""
+    nav_air_data: int = 1
+    """1: TERGUID plans with the navigation's estimated sea-level airspeed and sink (thesis Fig.
+    7-3: a canopy heavier or draggier than the planning one sinks faster, so the plan's time to
+    the ground is wrong by as much); 0, or while the navigation has no estimate (the
+    pass-through navigation has none): the configured ``airspeed_mps`` and ``sink_mps``."""
 
     # --- guidance (simple homing / energy management / final approach) ---
     hdr_plan_deg_s: float = 5.0
@@ -211,7 +229,8 @@ class GncConfig:
                     raise ConfigError(f"gnc.{f.name}: must be within [0, 1], got {value!r}")
             elif value < 0 or (value == 0 and f.name not in _MAY_BE_ZERO):
                 raise ConfigError(f"gnc.{f.name}: must be positive, got {value!r}")
-        for name in ("terminal_guidance", "guidance_fallback", "final_corrections", "tracker_hdr", "tracker_model"):
+        for name in ("terminal_guidance", "guidance_fallback", "final_corrections", "tracker_hdr", "tracker_model",
+                     "nav_filter", "nav_air_data"):
             if getattr(self, name) not in (0, 1):
                 raise ConfigError(f"gnc.{name}: must be 0 or 1, got {getattr(self, name)!r}")
         if self.preflare_delta_a_max > 1.0:
@@ -224,7 +243,7 @@ class GncConfig:
                               f"got {self.tracker!r}")
         for name in ("guidance_divider", "opt_sol_cycles", "backup_trg_thrs", "terminal_guidance",
                      "transition_confirm_frames", "gps_jump_reanchor", "tracker", "guidance_fallback",
-                     "final_corrections", "tracker_hdr", "tracker_model"):
+                     "final_corrections", "tracker_hdr", "tracker_model", "nav_filter", "nav_air_data"):
             if not isinstance(getattr(self, name), int):
                 raise ConfigError(f"gnc.{name}: expected an integer, got {getattr(self, name)!r}")
 

@@ -30,6 +30,7 @@ from flightsw.guidance.interface import IDLE, GuidanceInput, GuidanceOutput
 from flightsw.guidance.simple import SimpleGuidance
 from flightsw.guidance.terminal import NO_STATUS, TerminalGuidance, TerminalStatus
 from flightsw.modes.submode import ModeInput, Submode, SubmodeManager
+from flightsw.nav.estimator import FilterNav
 from flightsw.nav.passthrough import NavInput, PassThroughNav
 from links.messages import INVALID, NavState
 from links.messages import GpsSample, ImuSample, LandingPoint, RadaltSample
@@ -136,7 +137,7 @@ class Pgnc:
     def __init__(self, config: GncConfig | None = None, runner: Runner | None = None,
                  wait_for_guidance: bool = True) -> None:
         self.config = config if config is not None else GncConfig()
-        self.nav = PassThroughNav(self.config)
+        self.nav = FilterNav(self.config) if self.config.nav_filter else PassThroughNav(self.config)
         self.modes = SubmodeManager(self.config)
         self.guidance = SimpleGuidance(self.config)
         self.control = HeadingControl(self.config)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+_NAN = float("nan")
 
 REFUSAL_REASONS = ("non_finite", "out_of_range", "bad_quaternion", "gps_jump", "time_order", "time_future",
                    "radalt_inconsistent")
@@ -101,6 +102,17 @@ class NavState:
     """Heading of the air velocity (rad from north); equals yaw with no sideslip."""
     wind_table_ne_mps: tuple[float, float] = (0.0, 0.0)
     """Wind of the uplinked table at the current height (m/s)."""
+    pos_sigma_ned_m: tuple[float, float, float] = (_NAN, _NAN, _NAN)
+    """1-sigma of ``pos_ned_m`` (m); NaN from a navigation that keeps no covariance."""
+    vel_sigma_ned_mps: tuple[float, float, float] = (_NAN, _NAN, _NAN)
+    """1-sigma of ``v_ned_mps`` (m/s)."""
+    wind_sigma_ne_mps: tuple[float, float] = (_NAN, _NAN)
+    """1-sigma of ``wind_ne_mps`` (m/s)."""
+    airspeed_sl_mps: float = _NAN
+    """Estimated horizontal airspeed in straight flight, sea-level equivalent (true airspeed
+    times sqrt(sigma), ISA; m/s); NaN when not estimated (guidance then plans with its configured one)."""
+    sink_sl_mps: float = _NAN
+    """Estimated still-air sink in straight flight, sea-level equivalent (m/s, positive down); NaN when not estimated."""
 
 
 INVALID = NavState(0.0, False, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0),

@@ -78,7 +78,8 @@ def open_recording(role: str, recording_id: str, rrd_path: str | None, connect_u
 
 
 def default_blueprint():
-    """The default view of a flight: 3D flown and planned path, altitude, line commands, submode."""
+    """The default view of a flight: 3D flown and planned path, altitude, line commands, submode,
+    the navigation's wind estimate and its sigma."""
     import rerun.blueprint as rrb
 
     whole_flight = rrb.VisibleTimeRange(TIMELINE, start=rrb.TimeRangeBoundary.infinite(),
@@ -94,6 +95,9 @@ def default_blueprint():
                                    contents=["/fsw/control/line_left", "/fsw/control/line_right",
                                              "/truth/winch_left", "/truth/winch_right"]),
                 rrb.TimeSeriesView(name="submode", contents=["/fsw/modes/submode"]),
+                rrb.TimeSeriesView(name="wind estimate and its sigma (m/s)",
+                                   contents=["/fsw/nav/wind_north_mps", "/fsw/nav/wind_east_mps",
+                                             "/fsw/nav/wind_sigma_mps"]),
             ),
             column_shares=[3, 2],
         ),
@@ -143,6 +147,14 @@ class FswFrameLog:
         if nav.valid:
             rec.log("/fsw/nav/position", rr.Points3D([list(nav.pos_ned_m)], radii=3.0, colors=[[40, 120, 255]]))
             rec.log("/fsw/nav/height_agl_m", rr.Scalars(nav.height_agl_m))
+            rec.log("/fsw/nav/wind_north_mps", rr.Scalars(nav.wind_ne_mps[0]))
+            rec.log("/fsw/nav/wind_east_mps", rr.Scalars(nav.wind_ne_mps[1]))
+            if math.isfinite(nav.wind_sigma_ne_mps[0]):
+                rec.log("/fsw/nav/wind_sigma_mps", rr.Scalars(max(nav.wind_sigma_ne_mps)))
+                rec.log("/fsw/nav/pos_sigma_m", rr.Scalars(max(nav.pos_sigma_ned_m[:2])))
+            if math.isfinite(nav.airspeed_sl_mps):
+                rec.log("/fsw/nav/airspeed_sl_mps", rr.Scalars(nav.airspeed_sl_mps))
+                rec.log("/fsw/nav/sink_sl_mps", rr.Scalars(nav.sink_sl_mps))
         if out.guidance is not self._last_guidance:
             self._last_guidance = out.guidance
             path = out.guidance.planned_path_ne_m

@@ -6,6 +6,7 @@ The simple approach (flightsw/guidance/simple.py) and the direct-method TERGUID 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from flightsw.guidance.plan import Plan
@@ -63,3 +64,13 @@ def wind_bias_ne_mps(nav: NavState) -> tuple[float, float]:
     assumed to hold over the rest of the descent."""
     return (nav.wind_ne_mps[0] - nav.wind_table_ne_mps[0], nav.wind_ne_mps[1] - nav.wind_table_ne_mps[1])
 
+
+
+def planning_air_data(config, nav: NavState) -> tuple[float, float]:
+    """Sea-level (airspeed_mps, sink_mps) TERGUID plans with: the navigation's estimate when
+    ``config.nav_air_data`` is on and the navigation has one (finite), else the configured
+    ``airspeed_mps`` and ``sink_mps`` (``config`` a flightsw.config.GncConfig)."""
+    if config.nav_air_data and math.isfinite(nav.airspeed_sl_mps) and math.isfinite(nav.sink_sl_mps) \
+            and nav.airspeed_sl_mps > 0.0 and nav.sink_sl_mps > 0.0:
+        return nav.airspeed_sl_mps, nav.sink_sl_mps
+    return config.airspeed_mps, config.sink_mps

@@ -20,7 +20,7 @@ from flightsw.config import GncConfig
 from flightsw.guidance.params import GuidanceParams
 from flightsw.guidance.plan import Plan
 from flightsw.guidance.problem import GuidanceProblem, StartState, TargetState
-from flightsw.guidance.interface import GuidanceInput, GuidanceOutput, wind_bias_ne_mps
+from flightsw.guidance.interface import GuidanceInput, GuidanceOutput, planning_air_data, wind_bias_ne_mps
 from flightsw.guidance.solver import solve
 from flightsw.guidance.wind_frame import descent_drift_ne_m, fall_time_s
 
@@ -65,7 +65,7 @@ class TerminalGuidance:
         self.sol_lost_counter = 0
         self.backup_active = False
         self.status = NO_STATUS
-        self._final_times_s: dict[float, float] = {}
+        self._final_times_s: dict[tuple[float, float], float] = {}
 
     def reset(self) -> None:
         """Drop the plan in force and the counters (after a fault): the next cycle searches afresh."""
@@ -74,8 +74,10 @@ class TerminalGuidance:
         self.backup_active = False
         self.status = NO_STATUS
 
-    def descent(self, height_m: float, landing_alt_m: float) -> tuple[float, float]:
-        """Time to the ground (s) and mean horizontal airspeed (m/s) over the remaining descent.
+    def descent(self, height_m: float, landing_alt_m: float, airspeed_mps: float | None = None,
+                sink_mps: float | None = None) -> tuple[float, float]:
+        """Time to the ground (s) and mean horizontal airspeed (m/s) over the remaining descent,
+        for the sea-level airspeed and sink given (default: the configured ones).
 
         Airspeed and sink scale with 1/sqrt(sigma) (same lift in thinner air), so the glide
         ratio and the air path, V * T, do not depend on density but the time does: the
@@ -84,17 +86,22 @@ class TerminalGuidance:
         wind_frame.fall_time_s)."""
         c = self.config
         h = max(height_m, 1.0)
-        t_s = fall_time_s(h, c.sink_mps, landing_alt_m)
-        path_m = h * c.airspeed_mps / c.sink_mps
+        airspeed_mps = c.airspeed_mps if airspeed_mps is None else airspeed_mps
+        sink_mps = c.sink_mps if sink_mps is None else sink_mps
+        t_s = fall_time_s(h, sink_mps, landing_alt_m)
+        path_m = h * airspeed_mps / sink_mps
         return t_s, path_m / t_s
 
-    def _final_time_s(self, landing_alt_m: float) -> float:
+    def _final_time_s(self, landing_alt_m: float, sink_mps: float) -> float:
         """Time (s) to the ground from the final-corrections height ``h_final_m``: :meth:`descent`
         of a height that is the same on every cycle, so it is computed once per landing altitude
-        (m above mean sea level)."""
-        t_s = self._final_times_s.get(landing_alt_m)
+        (m above mean sea level) and sea-level sink (m/s)."""
+        key = (landing_alt_m, sink_mps)
+        t_s = self._final_times_s.get(key)
         if t_s is None:
-            t_s = self._final_times_s[landing_alt_m] = self.descent(self.config.h_final_m, landing_alt_m)[0]
+            if len(self._final_times_s) > 64:  # an estimated sink changes every cycle
+                self._final_times_s.clear()
+            t_s = self._final_times_s[key] = fall_time_s(self.config.h_final_m, sink_mps, landing_alt_m)
         return t_s
 
     def _problem(self, inp: GuidanceInput) -> GuidanceProblem:
@@ -103,9 +110,10 @@ class TerminalGuidance:
         # the uplinked table as it is (shared, never copied): the knowledge error rides beside it
         wind = inp.wind_table if inp.wind_table.layers or bias != (0.0, 0.0) else None
         h = max(nav.height_agl_m, 1.0)
-        t_ground, airspeed = self.descent(h, inp.landing_alt_m)
+        v_sl, sink_sl = planning_air_data(self.config, nav)
+        t_ground, airspeed = self.descent(h, inp.landing_alt_m, v_sl, sink_sl)
         # slack in hand above the final-corrections height, none left by the time FINAL starts
-        t_final = t_ground if h <= self.config.h_final_m else self._final_time_s(inp.landing_alt_m)
+        t_final = t_ground if h <= self.config.h_final_m else self._final_time_s(inp.landing_alt_m, sink_sl)
         t_m = t_ground - self.config.terminal_time_margin * (t_ground - t_final)
         return GuidanceProblem(
             StartState(nav.pos_ned_m[0], nav.pos_ned_m[1], nav.air_heading_rad, nav.omega_body_rad_s[2]),
@@ -180,7 +188,8 @@ class TerminalGuidance:
     def _follow(self, inp: GuidanceInput) -> GuidanceOutput:
         c, nav = self.config, inp.nav
         n, e = nav.pos_ned_m[0], nav.pos_ned_m[1]
-        drift = descent_drift_ne_m(inp.wind_table, max(nav.height_agl_m, 0.0), c.sink_mps, inp.landing_alt_m,
+        v_sl, sink_sl = planning_air_data(c, nav)
+        drift = descent_drift_ne_m(inp.wind_table, max(nav.height_agl_m, 0.0), sink_sl, inp.landing_alt_m,
                                    wind_bias_ne_mps(nav))
         if self.backup_active or self.plan is None:
             # Point-to-Target (6.1.2): straight at the landing point's air position
@@ -197,7 +206,7 @@ class TerminalGuidance:
             target_wf = plan.position_wf_at(lookahead)
         else:  # past the end: on along the final heading
             end = plan.position_wf_at(plan.path_time_s)
-            beyond = (lookahead - plan.path_time_s) * c.airspeed_mps
+            beyond = (lookahead - plan.path_time_s) * v_sl
             target_wf = end + beyond * np.array([math.cos(inp.approach_heading_rad), math.sin(inp.approach_heading_rad)])
         target = target_wf - offset  # the same point in the air frame of this instant
         idx = np.linspace(0, len(plan.t_s) - 1, PATH_SAMPLES).astype(int)

@@ -7121,22 +7121,22 @@ class MAVLink_parafoil_wind_message(MAVLink_message):
 
     id = MAVLINK_MSG_ID_PARAFOIL_WIND
     msgname = "PARAFOIL_WIND"
-    fieldnames = ["time_usec", "wind_table_version", "height_agl_m", "table_wind_north_mps", "table_wind_east_mps", "estimate_wind_north_mps", "estimate_wind_east_mps", "drift_north_m", "drift_east_m"]
-    ordered_fieldnames = ["time_usec", "wind_table_version", "height_agl_m", "table_wind_north_mps", "table_wind_east_mps", "estimate_wind_north_mps", "estimate_wind_east_mps", "drift_north_m", "drift_east_m"]
-    fieldtypes = ["uint64_t", "uint32_t", "float", "float", "float", "float", "float", "float", "float"]
+    fieldnames = ["time_usec", "wind_table_version", "height_agl_m", "table_wind_north_mps", "table_wind_east_mps", "estimate_wind_north_mps", "estimate_wind_east_mps", "drift_north_m", "drift_east_m", "estimate_wind_sigma_mps", "airspeed_sl_mps", "sink_sl_mps", "pos_sigma_m"]
+    ordered_fieldnames = ["time_usec", "wind_table_version", "height_agl_m", "table_wind_north_mps", "table_wind_east_mps", "estimate_wind_north_mps", "estimate_wind_east_mps", "drift_north_m", "drift_east_m", "estimate_wind_sigma_mps", "airspeed_sl_mps", "sink_sl_mps", "pos_sigma_m"]
+    fieldtypes = ["uint64_t", "uint32_t", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float"]
     fielddisplays_by_name: Dict[str, str] = {}
     fieldenums_by_name: Dict[str, str] = {}
-    fieldunits_by_name: Dict[str, str] = {"time_usec": "us", "height_agl_m": "m", "table_wind_north_mps": "m/s", "table_wind_east_mps": "m/s", "estimate_wind_north_mps": "m/s", "estimate_wind_east_mps": "m/s", "drift_north_m": "m", "drift_east_m": "m"}
-    native_format = bytearray(b"<QIfffffff")
-    orders = [0, 1, 2, 3, 4, 5, 6, 7, 8]
-    lengths = [1, 1, 1, 1, 1, 1, 1, 1, 1]
-    array_lengths = [0, 0, 0, 0, 0, 0, 0, 0, 0]
+    fieldunits_by_name: Dict[str, str] = {"time_usec": "us", "height_agl_m": "m", "table_wind_north_mps": "m/s", "table_wind_east_mps": "m/s", "estimate_wind_north_mps": "m/s", "estimate_wind_east_mps": "m/s", "drift_north_m": "m", "drift_east_m": "m", "estimate_wind_sigma_mps": "m/s", "airspeed_sl_mps": "m/s", "sink_sl_mps": "m/s", "pos_sigma_m": "m"}
+    native_format = bytearray(b"<QIfffffffffff")
+    orders = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12]
+    lengths = [1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1]
+    array_lengths = [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
     crc_extra = 208
-    unpacker = struct.Struct("<QIfffffff")
+    unpacker = struct.Struct("<QIfffffffffff")
     instance_field = None
     instance_offset = -1
 
-    def __init__(self, time_usec: int, wind_table_version: int, height_agl_m: float, table_wind_north_mps: float, table_wind_east_mps: float, estimate_wind_north_mps: float, estimate_wind_east_mps: float, drift_north_m: float, drift_east_m: float):
+    def __init__(self, time_usec: int, wind_table_version: int, height_agl_m: float, table_wind_north_mps: float, table_wind_east_mps: float, estimate_wind_north_mps: float, estimate_wind_east_mps: float, drift_north_m: float, drift_east_m: float, estimate_wind_sigma_mps: float = 0, airspeed_sl_mps: float = 0, sink_sl_mps: float = 0, pos_sigma_m: float = 0):
         MAVLink_message.__init__(self, MAVLink_parafoil_wind_message.id, MAVLink_parafoil_wind_message.msgname)
         self._fieldnames = MAVLink_parafoil_wind_message.fieldnames
         self._instance_field = MAVLink_parafoil_wind_message.instance_field
@@ -7150,9 +7150,13 @@ class MAVLink_parafoil_wind_message(MAVLink_message):
         self.estimate_wind_east_mps = estimate_wind_east_mps
         self.drift_north_m = drift_north_m
         self.drift_east_m = drift_east_m
+        self.estimate_wind_sigma_mps = estimate_wind_sigma_mps
+        self.airspeed_sl_mps = airspeed_sl_mps
+        self.sink_sl_mps = sink_sl_mps
+        self.pos_sigma_m = pos_sigma_m
 
     def pack(self, mav: "MAVLink", force_mavlink1: bool = False) -> bytes:
-        return self._pack(mav, self.crc_extra, self.unpacker.pack(self.time_usec, self.wind_table_version, self.height_agl_m, self.table_wind_north_mps, self.table_wind_east_mps, self.estimate_wind_north_mps, self.estimate_wind_east_mps, self.drift_north_m, self.drift_east_m), force_mavlink1=force_mavlink1)
+        return self._pack(mav, self.crc_extra, self.unpacker.pack(self.time_usec, self.wind_table_version, self.height_agl_m, self.table_wind_north_mps, self.table_wind_east_mps, self.estimate_wind_north_mps, self.estimate_wind_east_mps, self.drift_north_m, self.drift_east_m, self.estimate_wind_sigma_mps, self.airspeed_sl_mps, self.sink_sl_mps, self.pos_sigma_m), force_mavlink1=force_mavlink1)
 
 
 # Define name on the class for backwards compatibility (it is now msgname).
@@ -18243,7 +18247,7 @@ class MAVLink(object):
         """
         self.send(self.parafoil_submode_change_encode(time_usec, submode, previous, height_agl_m), force_mavlink1=force_mavlink1)
 
-    def parafoil_wind_encode(self, time_usec: int, wind_table_version: int, height_agl_m: float, table_wind_north_mps: float, table_wind_east_mps: float, estimate_wind_north_mps: float, estimate_wind_east_mps: float, drift_north_m: float, drift_east_m: float) -> MAVLink_parafoil_wind_message:
+    def parafoil_wind_encode(self, time_usec: int, wind_table_version: int, height_agl_m: float, table_wind_north_mps: float, table_wind_east_mps: float, estimate_wind_north_mps: float, estimate_wind_east_mps: float, drift_north_m: float, drift_east_m: float, estimate_wind_sigma_mps: float = 0, airspeed_sl_mps: float = 0, sink_sl_mps: float = 0, pos_sigma_m: float = 0) -> MAVLink_parafoil_wind_message:
         """
         Flight software to ground with the telemetry (5 Hz): the wind the
         guidance works with. The active table's wind at the vehicle's
@@ -18262,11 +18266,15 @@ class MAVLink(object):
         estimate_wind_east_mps        : Onboard wind estimate at the vehicle, towards east. [m/s] (type:float)
         drift_north_m             : Wind drift over the remaining descent, north, as the last guidance cycle computed it (0 before the first). [m] (type:float)
         drift_east_m              : Wind drift over the remaining descent, east, as the last guidance cycle computed it. [m] (type:float)
+        estimate_wind_sigma_mps        : 1-sigma of the wind estimate, the larger of its north and east ones (NaN: the navigation keeps no covariance). [m/s] (type:float)
+        airspeed_sl_mps           : Estimated horizontal airspeed in straight flight, sea-level equivalent (NaN: not estimated). [m/s] (type:float)
+        sink_sl_mps               : Estimated still-air sink in straight flight, sea-level equivalent, positive down (NaN: not estimated). [m/s] (type:float)
+        pos_sigma_m               : 1-sigma of the horizontal position, the larger of north and east (NaN: no covariance). [m] (type:float)
 
         """
-        return MAVLink_parafoil_wind_message(time_usec, wind_table_version, height_agl_m, table_wind_north_mps, table_wind_east_mps, estimate_wind_north_mps, estimate_wind_east_mps, drift_north_m, drift_east_m)
+        return MAVLink_parafoil_wind_message(time_usec, wind_table_version, height_agl_m, table_wind_north_mps, table_wind_east_mps, estimate_wind_north_mps, estimate_wind_east_mps, drift_north_m, drift_east_m, estimate_wind_sigma_mps, airspeed_sl_mps, sink_sl_mps, pos_sigma_m)
 
-    def parafoil_wind_send(self, time_usec: int, wind_table_version: int, height_agl_m: float, table_wind_north_mps: float, table_wind_east_mps: float, estimate_wind_north_mps: float, estimate_wind_east_mps: float, drift_north_m: float, drift_east_m: float, force_mavlink1: bool = False) -> None:
+    def parafoil_wind_send(self, time_usec: int, wind_table_version: int, height_agl_m: float, table_wind_north_mps: float, table_wind_east_mps: float, estimate_wind_north_mps: float, estimate_wind_east_mps: float, drift_north_m: float, drift_east_m: float, estimate_wind_sigma_mps: float = 0, airspeed_sl_mps: float = 0, sink_sl_mps: float = 0, pos_sigma_m: float = 0, force_mavlink1: bool = False) -> None:
         """
         Flight software to ground with the telemetry (5 Hz): the wind the
         guidance works with. The active table's wind at the vehicle's
@@ -18285,9 +18293,13 @@ class MAVLink(object):
         estimate_wind_east_mps        : Onboard wind estimate at the vehicle, towards east. [m/s] (type:float)
         drift_north_m             : Wind drift over the remaining descent, north, as the last guidance cycle computed it (0 before the first). [m] (type:float)
         drift_east_m              : Wind drift over the remaining descent, east, as the last guidance cycle computed it. [m] (type:float)
+        estimate_wind_sigma_mps        : 1-sigma of the wind estimate, the larger of its north and east ones (NaN: the navigation keeps no covariance). [m/s] (type:float)
+        airspeed_sl_mps           : Estimated horizontal airspeed in straight flight, sea-level equivalent (NaN: not estimated). [m/s] (type:float)
+        sink_sl_mps               : Estimated still-air sink in straight flight, sea-level equivalent, positive down (NaN: not estimated). [m/s] (type:float)
+        pos_sigma_m               : 1-sigma of the horizontal position, the larger of north and east (NaN: no covariance). [m] (type:float)
 
         """
-        self.send(self.parafoil_wind_encode(time_usec, wind_table_version, height_agl_m, table_wind_north_mps, table_wind_east_mps, estimate_wind_north_mps, estimate_wind_east_mps, drift_north_m, drift_east_m), force_mavlink1=force_mavlink1)
+        self.send(self.parafoil_wind_encode(time_usec, wind_table_version, height_agl_m, table_wind_north_mps, table_wind_east_mps, estimate_wind_north_mps, estimate_wind_east_mps, drift_north_m, drift_east_m, estimate_wind_sigma_mps, airspeed_sl_mps, sink_sl_mps, pos_sigma_m), force_mavlink1=force_mavlink1)
 
     def sys_status_encode(self, onboard_control_sensors_present: int, onboard_control_sensors_enabled: int, onboard_control_sensors_health: int, load: int, voltage_battery: int, current_battery: int, battery_remaining: int, drop_rate_comm: int, errors_comm: int, errors_count1: int, errors_count2: int, errors_count3: int, errors_count4: int, onboard_control_sensors_present_extended: int = 0, onboard_control_sensors_enabled_extended: int = 0, onboard_control_sensors_health_extended: int = 0) -> MAVLink_sys_status_message:
         """

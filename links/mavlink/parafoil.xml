@@ -179,6 +179,11 @@
       <field type="float" name="estimate_wind_east_mps" units="m/s">Onboard wind estimate at the vehicle, towards east.</field>
       <field type="float" name="drift_north_m" units="m">Wind drift over the remaining descent, north, as the last guidance cycle computed it (0 before the first).</field>
       <field type="float" name="drift_east_m" units="m">Wind drift over the remaining descent, east, as the last guidance cycle computed it.</field>
+      <extensions/>
+      <field type="float" name="estimate_wind_sigma_mps" units="m/s">1-sigma of the wind estimate, the larger of its north and east ones (NaN: the navigation keeps no covariance).</field>
+      <field type="float" name="airspeed_sl_mps" units="m/s">Estimated horizontal airspeed in straight flight, sea-level equivalent (NaN: not estimated).</field>
+      <field type="float" name="sink_sl_mps" units="m/s">Estimated still-air sink in straight flight, sea-level equivalent, positive down (NaN: not estimated).</field>
+      <field type="float" name="pos_sigma_m" units="m">1-sigma of the horizontal position, the larger of north and east (NaN: no covariance).</field>
     </message>
   </messages>
 </mavlink>
