@@ -35,7 +35,8 @@ class ConfigError(ValueError):
 _MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "terminal_guidance", "terminal_time_margin", "fault_hold_s",
                           "radalt_gps_tolerance_fraction", "tracker", "tracker_hdr", "guidance_fallback", "final_corrections",
                           "tracker_model", "h_preflare_m", "preflare_delta_a_max",
-                          "k_hdr_rate", "nav_filter", "nav_air_data"})
+                          "k_hdr_rate", "nav_filter", "nav_air_data",
+                          "wind_bias_correlation_m"})
 
 TRACKER_CODES = {0: "pursuit", 1: "pid", 2: "lqr", 3: "mpc"}
 """``GncConfig.tracker`` codes (a number, as every GNC parameter: the parameter protocol carries numbers)."""
@@ -95,6 +96,12 @@ class GncConfig:
     pass-through navigation has none): the configured ``airspeed_mps`` and ``sink_mps``."""
 
     # --- guidance (simple homing / energy management / final approach) ---
+    wind_bias_correlation_m: float = 0.0
+    """Correlation length in height of the wind table's knowledge error the guidance assumes (m):
+    the error measured at the vehicle (estimate minus table) is added to the table below it as
+    ``b exp(-(h_vehicle - h) / L)``, the expected error of a table whose error is a Gauss-Markov
+    process in height (flightsw/guidance/wind_frame.py). 0: the thesis' rule, the error held
+    unchanged to the ground (eq. 200 with the table corrected by a constant)."""
     hdr_plan_deg_s: float = 5.0
     """Turn rate the planner assumes (deg/s), below psidot_lim1 = 7 deg/s (thesis 4.4) for margin."""
     hdr_loiter_deg_s: float = 3.5
@@ -123,6 +130,10 @@ class GncConfig:
     flare, as the thesis' Monte Carlo campaigns flew (section 7.2: Final Corrections off)."""
     opt_sol_cycles: int = 15
     """OptSolCycles: PGUI cycles between plan recomputations in TERGUID (15 = 6 s), section 6.3."""
+    suboptimal_trg_thrs: int = 1
+    """SuboptimalTrgThrs (section 6.3): a sub-optimal plan is accepted only when it ends this many
+    failed searches in a row (a sub-optimal result counts as one); before, the plan in force is
+    kept. The thesis uses 5; 1 (the default until a campaign says otherwise) accepts it at once."""
     backup_trg_thrs: int = 25
     """BackupTrgThrs: failed searches in a row before the Point-to-Target backup, section 6.3."""
     h_final_m: float = 400.0
@@ -241,7 +252,7 @@ class GncConfig:
         if self.tracker not in TRACKER_CODES:
             raise ConfigError(f"gnc.tracker: must be one of {', '.join(f'{k} ({v})' for k, v in TRACKER_CODES.items())}, "
                               f"got {self.tracker!r}")
-        for name in ("guidance_divider", "opt_sol_cycles", "backup_trg_thrs", "terminal_guidance",
+        for name in ("guidance_divider", "opt_sol_cycles", "backup_trg_thrs", "suboptimal_trg_thrs", "terminal_guidance",
                      "transition_confirm_frames", "gps_jump_reanchor", "tracker", "guidance_fallback",
                      "final_corrections", "tracker_hdr", "tracker_model", "nav_filter", "nav_air_data"):
             if not isinstance(getattr(self, name), int):

@@ -66,6 +66,12 @@ def wind_bias_ne_mps(nav: NavState) -> tuple[float, float]:
 
 
 
+def bias_correlation_m(config) -> float:
+    """The knowledge error's correlation length in height the guidance assumes (m):
+    ``config.wind_bias_correlation_m``, 0 meaning infinite (the bias holds to the ground)."""
+    return config.wind_bias_correlation_m if config.wind_bias_correlation_m > 0.0 else math.inf
+
+
 def planning_air_data(config, nav: NavState) -> tuple[float, float]:
     """Sea-level (airspeed_mps, sink_mps) TERGUID plans with: the navigation's estimate when
     ``config.nav_air_data`` is on and the navigation has one (finite), else the configured

@@ -115,6 +115,9 @@ class GuidanceProblem:
     mode: str = "auto"
     nodes: int | None = None
     wind_bias_ne_mps: tuple[float, float] = (0.0, 0.0)
+    wind_bias_correlation_m: float = math.inf
+    """Height (m) over which the knowledge error ``wind_bias_ne_mps``, measured at the start's
+    height, fades below it (flightsw/guidance/wind_frame.py); infinite: it holds to the ground."""
 
     def __post_init__(self) -> None:
         if _finite("airspeed_mps", self.airspeed_mps) <= 0.0:
@@ -136,6 +139,8 @@ class GuidanceProblem:
         if self.wind is None and bias != (0.0, 0.0):
             raise ValueError("wind_bias_ne_mps needs a wind table")
         object.__setattr__(self, "wind_bias_ne_mps", bias)
+        if not self.wind_bias_correlation_m > 0.0:
+            raise ValueError("wind_bias_correlation_m must be positive (math.inf: the bias holds to the ground)")
         if self.mode not in MODES:
             raise ValueError(f"mode must be one of {', '.join(MODES)}")
         if self.nodes is not None and (isinstance(self.nodes, bool) or not isinstance(self.nodes, int)

@@ -21,7 +21,7 @@ from dataclasses import replace
 
 from flightsw.config import GncConfig
 from flightsw.guidance.dubins import lengthened_path, shortest_path
-from flightsw.guidance.interface import IDLE, GuidanceInput, GuidanceOutput, wind_bias_ne_mps
+from flightsw.guidance.interface import IDLE, GuidanceInput, GuidanceOutput, bias_correlation_m, wind_bias_ne_mps
 from flightsw.guidance.wind_frame import descent_drift_ne_m
 from flightsw.modes.submode import Submode
 from links.angles import angle_diff_rad
@@ -66,7 +66,7 @@ class SimpleGuidance:
             return IDLE
         h_avail = max(nav.height_agl_m, 0.0)  # the flare glides on about as far as straight flight would
         drift = descent_drift_ne_m(inp.wind_table, h_avail, self.config.sink_mps, inp.landing_alt_m,
-                                   wind_bias_ne_mps(nav))
+                                   wind_bias_ne_mps(nav), bias_correlation_m(self.config))
         return replace(self._guide(inp, h_avail, (-drift[0], -drift[1])), drift_ne_m=drift)
 
     def _guide(self, inp: GuidanceInput, h_avail: float, aim: tuple[float, float]) -> GuidanceOutput:

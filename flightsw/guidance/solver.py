@@ -125,7 +125,7 @@ def _context(problem: GuidanceProblem, params: GuidanceParams) -> _Context:
     start = np.array([problem.start.north_m, problem.start.east_m])
     if problem.wind is not None:
         drift = drift_ne_m(problem.wind, problem.descent_altitude_m, float(problem.sink_rate_mps),
-                           problem.wind_bias_ne_mps)
+                           problem.wind_bias_ne_mps, problem.wind_bias_correlation_m)
     else:
         drift = np.zeros(2)
     u, u_nodes, chord_fine, chord_nodes, phi, dphi = _grids(nodes, params.oversample)
@@ -242,7 +242,7 @@ def _ground(ctx: _Context, t_s: np.ndarray, air_ne_m: np.ndarray) -> np.ndarray:
     if problem.wind is None:
         return air_ne_m
     return ground_track_ne_m(t_s, air_ne_m, problem.wind, problem.descent_altitude_m, float(problem.sink_rate_mps),
-                             problem.wind_bias_ne_mps)
+                             problem.wind_bias_ne_mps, problem.wind_bias_correlation_m)
 
 
 def _distance_to_previous(ctx: _Context, traj: dm.Trajectories, idx: np.ndarray, previous: Plan) -> np.ndarray:

@@ -115,3 +115,22 @@ def test_no_fly_zones_are_ground_fixed_when_there_is_wind():
                                  no_fly_zones=(zone,)), GuidanceParams())
     assert plan.status == "optimal"
     assert not inside_any_zone(plan.north_m, plan.east_m, [zone]).any()
+
+
+def test_a_knowledge_error_that_fades_below_the_vehicle():
+    """``b exp(-(h_b - h) / L)`` integrated from the ground to the vehicle: ``b L (1 - exp(-h_b / L))``;
+    the ground track starts where the air position came from; a huge L is the constant bias."""
+    import math
+
+    from links.wind_table import WindLayer, make_table
+
+    calm = make_table(1, [WindLayer(0.0, 0.0, 0.0), WindLayer(3000.0, 0.0, 0.0)])
+    b, lc, hb, sink = (2.0, -1.0), 500.0, 1500.0, 5.0
+    expected = lc * (1.0 - math.exp(-hb / lc)) / sink
+    assert drift_ne_m(calm, hb, sink, b, lc) == pytest.approx([b[0] * expected, b[1] * expected], rel=1e-12)
+    assert drift_ne_m(calm, hb, sink, b, 1e9) == pytest.approx(drift_ne_m(calm, hb, sink, b), rel=1e-5)
+    start = np.array([100.0, -50.0])
+    air = air_position_ne_m(start, calm, hb, sink, b, lc)
+    assert ground_track_ne_m(0.0, air, calm, hb, sink, b, lc) == pytest.approx(start, abs=1e-9)
+    # at the ground the whole drift has been flown: the ground track is the air position minus nothing to come
+    assert ground_track_ne_m(hb / sink, air, calm, hb, sink, b, lc) == pytest.approx(air, abs=1e-9)
