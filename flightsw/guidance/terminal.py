@@ -4,7 +4,10 @@ Every PGUI cycle (2.5 Hz) in ENEMNG the generator searches for an optimal plan (
 exit condition of section 6.2); in TERGUID the plan is recomputed only on "active" cycles:
 every ``opt_sol_cycles`` PGUI cycles (PguiCycCounter, 15 cycles = 6 s), and on every cycle
 while the last search failed (SolLostCounter). A not-acceptable result keeps the plan in
-force; after ``backup_trg_thrs`` failed cycles in a row the Point-to-Target backup is flown.
+force, and so does a sub-optimal one until ``suboptimal_trg_thrs`` searches in a row have
+failed (SuboptimalTrgThrs, 5 in the thesis; 1 accepts it at once); after ``backup_trg_thrs``
+failed cycles in a row the Point-to-Target backup is flown, and the search goes on every
+cycle: the first accepted plan ends the backup (recovery).
 Between active cycles ("idle" cycles) the plan in force is followed: PCON pursues the plan's
 wind-fixed path a look-ahead ahead of the vehicle's place on it, in the current air frame.
 """
@@ -20,7 +23,8 @@ from flightsw.config import GncConfig
 from flightsw.guidance.params import GuidanceParams
 from flightsw.guidance.plan import Plan
 from flightsw.guidance.problem import GuidanceProblem, StartState, TargetState
-from flightsw.guidance.interface import GuidanceInput, GuidanceOutput, planning_air_data, wind_bias_ne_mps
+from flightsw.guidance.interface import (GuidanceInput, GuidanceOutput, bias_correlation_m, planning_air_data,
+                                        wind_bias_ne_mps)
 from flightsw.guidance.solver import solve
 from flightsw.guidance.wind_frame import descent_drift_ne_m, fall_time_s
 
@@ -118,7 +122,8 @@ class TerminalGuidance:
         return GuidanceProblem(
             StartState(nav.pos_ned_m[0], nav.pos_ned_m[1], nav.air_heading_rad, nav.omega_body_rad_s[2]),
             TargetState(0.0, 0.0, inp.approach_heading_rad), airspeed, maneuver_time_s=t_m,
-            altitude_m=h, sink_rate_mps=h / t_m, wind=wind, wind_bias_ne_mps=bias)
+            altitude_m=h, sink_rate_mps=h / t_m, wind=wind, wind_bias_ne_mps=bias,
+            wind_bias_correlation_m=bias_correlation_m(self.config))
 
     def _search(self, inp: GuidanceInput) -> Plan:
         """Solve, then once more with the time the plan's own turns leave (eq. 50).
@@ -158,7 +163,10 @@ class TerminalGuidance:
         if active:
             plan = self._search(inp)
             solve_ms = plan.solve_ms
-            if plan.status in ACCEPTED or (plan.status == "backup" and self.plan is None):
+            # SuboptimalTrgThrs: a sub-optimal plan counts as a failed search until this one
+            # would be the threshold's failure in a row
+            suboptimal_ok = plan.status == "suboptimal" and self.sol_lost_counter + 1 >= c.suboptimal_trg_thrs
+            if plan.status == "optimal" or suboptimal_ok or (plan.status == "backup" and self.plan is None):
                 self.plan, self.plan_t0_s, self._tau_s = plan, inp.nav.t_s, 0.0
                 self.sol_lost_counter = 0
                 self.backup_active = plan.status == "backup"
@@ -190,7 +198,7 @@ class TerminalGuidance:
         n, e = nav.pos_ned_m[0], nav.pos_ned_m[1]
         v_sl, sink_sl = planning_air_data(c, nav)
         drift = descent_drift_ne_m(inp.wind_table, max(nav.height_agl_m, 0.0), sink_sl, inp.landing_alt_m,
-                                   wind_bias_ne_mps(nav))
+                                   wind_bias_ne_mps(nav), bias_correlation_m(c))
         if self.backup_active or self.plan is None:
             # Point-to-Target (6.1.2): straight at the landing point's air position
             aim = (-drift[0], -drift[1])

@@ -142,3 +142,45 @@ def test_time_to_ground_scales_with_density_and_keeps_the_glide_ratio():
     assert airspeed * t_s == pytest.approx(1500.0 * c.airspeed_mps / c.sink_mps)  # the air path does not change
     t_sea, v_sea = TerminalGuidance(c).descent(1.0, -1.0)
     assert v_sea == pytest.approx(c.airspeed_mps, rel=1e-3)
+
+
+def _scripted(config, statuses):
+    """A TerminalGuidance whose searches return a real optimal plan relabelled with ``statuses`` in turn."""
+    import dataclasses
+
+    tg = TerminalGuidance(config)
+    plan = tg._search(_inp(1400.0, 0.0))
+    assert plan.status == "optimal"
+    script = iter(statuses)
+    searched = []
+
+    def search(inp):
+        searched.append(inp.nav.t_s)
+        return dataclasses.replace(plan, status=next(script))
+
+    tg._search = search
+    return tg, searched
+
+
+def test_a_suboptimal_plan_is_accepted_only_after_suboptimal_trg_thrs_failed_searches():
+    c = GncConfig(suboptimal_trg_thrs=5)
+    tg, searched = _scripted(c, ["optimal"] + ["suboptimal"] * 5 + ["optimal"] * 40)
+    statuses = [tg.update(_inp(1400.0, 0.4 * k))[1] for k in range(21)]
+    assert statuses[0].plan_status == "optimal"
+    # cycle 15 is active: sub-optimal, the optimal plan stays in force and the search goes on every cycle
+    assert [s.sol_lost_counter for s in statuses[15:19]] == [1, 2, 3, 4]
+    assert all(s.plan_status == "optimal" for s in statuses[15:19])
+    assert statuses[19].plan_status == "suboptimal" and statuses[19].sol_lost_counter == 0  # the 5th: accepted
+    assert len(searched) == 6
+    # with the default (1) the first sub-optimal plan is taken at once
+    tg1, _ = _scripted(GncConfig(), ["optimal", "suboptimal"])
+    assert [tg1.update(_inp(1400.0, 0.4 * k))[1].plan_status for k in range(16)][-1] == "suboptimal"
+
+
+def test_the_backup_recovers_when_a_plan_reappears():
+    c = GncConfig()
+    tg, searched = _scripted(c, ["optimal"] + ["unacceptable"] * c.backup_trg_thrs + ["optimal"] * 20)
+    statuses = [tg.update(_inp(1400.0, 0.4 * k))[1] for k in range(15 + c.backup_trg_thrs + 1)]
+    assert statuses[14 + c.backup_trg_thrs].backup_active  # BackupTrgThrs failed searches in a row
+    assert not statuses[15 + c.backup_trg_thrs].backup_active  # the search went on in backup and found one
+    assert statuses[15 + c.backup_trg_thrs].plan_status == "optimal"
