@@ -35,7 +35,7 @@ class ConfigError(ValueError):
 _MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "terminal_guidance", "terminal_time_margin", "fault_hold_s",
                           "radalt_gps_tolerance_fraction", "tracker", "tracker_hdr", "guidance_fallback", "final_corrections",
                           "tracker_model", "h_preflare_m", "preflare_delta_a_max",
-                          "k_hdr_rate", "nav_filter", "nav_air_data",
+                          "k_hdr_rate", "nav_filter", "nav_air_data", "final_law",
                           "wind_bias_correlation_m"})
 
 TRACKER_CODES = {0: "pursuit", 1: "pid", 2: "lqr", 3: "mpc"}
@@ -136,6 +136,20 @@ class GncConfig:
     kept. The thesis uses 5; 1 (the default until a campaign says otherwise) accepts it at once."""
     backup_trg_thrs: int = 25
     """BackupTrgThrs: failed searches in a row before the Point-to-Target backup, section 6.3."""
+    final_law: int = 0
+    """How Final Corrections fly (below ``h_final_m``): 0 on the TERGUID plan, re-planned to the
+    landing point; 1 the Final Corrections law (flightsw/guidance/final.py: onto the approach
+    line, brakes for the overshoot), thesis 2.1 and 7.2."""
+    fc_lateral_lookahead_m: float = 150.0
+    """Final Corrections: distance over which a lateral offset from the approach line is flown out (m)."""
+    fc_intercept_max_deg: float = 40.0
+    """Final Corrections: largest angle of the ground track to the approach line (deg)."""
+    fc_airspeed_per_delta_s_mps: float = 3.5
+    """Final Corrections: airspeed lost per unit of symmetric deflection at about the same sink
+    (m/s): the Space-Rider-class trim, 16.97 m/s at 0 and 15.22 m/s at 0.5 (README's trim table)."""
+    fc_delta_s_max: float = 0.5
+    """Final Corrections: the most symmetric deflection the brakes use for an overshoot (fraction
+    of stroke); above it the turn rate falls off (2.97 deg/s at 0.5) and steering would suffer."""
     h_final_m: float = 400.0
     """h_ThrsT2FC: final corrections below this height (m), thesis eq. 230."""
     dhdg_final_deg: float = 10.0
@@ -241,9 +255,12 @@ class GncConfig:
             elif value < 0 or (value == 0 and f.name not in _MAY_BE_ZERO):
                 raise ConfigError(f"gnc.{f.name}: must be positive, got {value!r}")
         for name in ("terminal_guidance", "guidance_fallback", "final_corrections", "tracker_hdr", "tracker_model",
-                     "nav_filter", "nav_air_data"):
+                     "nav_filter", "nav_air_data", "final_law"):
             if getattr(self, name) not in (0, 1):
                 raise ConfigError(f"gnc.{name}: must be 0 or 1, got {getattr(self, name)!r}")
+        if self.fc_delta_s_max > 1.0 or self.fc_intercept_max_deg >= 90.0:
+            raise ConfigError(f"gnc.fc_delta_s_max must be within (0, 1] and gnc.fc_intercept_max_deg below 90, got "
+                              f"{self.fc_delta_s_max!r} and {self.fc_intercept_max_deg!r}")
         if self.preflare_delta_a_max > 1.0:
             raise ConfigError(f"gnc.preflare_delta_a_max: must be within [0, 1], got {self.preflare_delta_a_max!r}")
         if 0.0 < self.h_preflare_m <= self.h_flare_m:
@@ -254,7 +271,7 @@ class GncConfig:
                               f"got {self.tracker!r}")
         for name in ("guidance_divider", "opt_sol_cycles", "backup_trg_thrs", "suboptimal_trg_thrs", "terminal_guidance",
                      "transition_confirm_frames", "gps_jump_reanchor", "tracker", "guidance_fallback",
-                     "final_corrections", "tracker_hdr", "tracker_model", "nav_filter", "nav_air_data"):
+                     "final_corrections", "tracker_hdr", "tracker_model", "nav_filter", "nav_air_data", "final_law"):
             if not isinstance(getattr(self, name), int):
                 raise ConfigError(f"gnc.{name}: expected an integer, got {getattr(self, name)!r}")
 

@@ -26,6 +26,7 @@ from typing import Any, Callable
 from flightsw.config import GncConfig
 from flightsw.control.heading import NEUTRAL_OUTPUT, ControlInput, ControlOutput, HeadingControl
 from flightsw.executive import CoreFault, Executive, InlineRunner, Runner, TaskSpec
+from flightsw.guidance.final import FinalCorrections
 from flightsw.guidance.interface import IDLE, GuidanceInput, GuidanceOutput
 from flightsw.guidance.simple import SimpleGuidance
 from flightsw.guidance.terminal import NO_STATUS, TerminalGuidance, TerminalStatus
@@ -142,6 +143,7 @@ class Pgnc:
         self.guidance = SimpleGuidance(self.config)
         self.control = HeadingControl(self.config)
         self.terminal = TerminalGuidance(self.config) if self.config.terminal_guidance else None
+        self.final = FinalCorrections(self.config)
         self.terminal_status = NO_STATUS
         self._in = FrameInputs(0.0)
         self._nav_state = INVALID
@@ -192,6 +194,8 @@ class Pgnc:
     def _guidance_cycle(self, inp: GuidanceInput) -> tuple[GuidanceOutput, TerminalStatus]:
         """One PGUI cycle; runs in the worker and touches only the guidance cores."""
         mode, nav = inp.submode, inp.nav
+        if mode == Submode.FINAL and self.config.final_law:
+            return self.final.update(inp), self.terminal.status if self.terminal is not None else NO_STATUS
         if self.terminal is not None and mode in TERMINAL_MODES:
             return self.terminal.update(inp)
         out = self.guidance.update(inp)

@@ -54,6 +54,9 @@ class GuidanceOutput:
     plan_tau_s: float = float("nan")
     """The vehicle's place on ``plan`` at ``t_plan_s`` (s of plan time, by progress along it);
     PCON advances it with the frame time between guidance cycles (idle cycles, section 6.3)."""
+    delta_s_cmd: float = float("nan")
+    """Symmetric deflection the guidance asks for (fraction of stroke; Final Corrections' brakes,
+    flightsw/guidance/final.py); NaN: the submode's schedule (flightsw/control/heading.py)."""
 
 
 IDLE = GuidanceOutput(0.0, 0.0, None, 0.0, (0.0, 0.0), float("nan"), float("nan"), (0.0, 0.0), ())

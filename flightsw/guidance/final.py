@@ -1,0 +1,61 @@
+"""Final Corrections (``GncConfig.final_law = 1``): onto the approach line, brakes for the overshoot.
+
+Thesis section 2.1 gives Final Corrections the job of correcting "the residual heading, the
+lateral and longitudinal errors" before the flare; its section 7.2 traces the campaigns'
+along-track dispersion to its absence. The law, in the landing-point frame (x along the
+approach heading ``a``, into the ground wind; y to the right of it; the landing point at 0):
+
+- lateral: the ground track is steered onto the approach line. The cross-track ground velocity
+  wanted is ``-V y / L`` (``L = fc_lateral_lookahead_m``), at most ``V sin(fc_intercept_max_deg)``;
+  the air velocity that gives it in the estimated wind is ``v_air_y = v_y - w_y`` and
+  ``v_air_x = sqrt(V^2 - v_air_y^2)``; the air-heading command is ``a + atan2(v_air_y, v_air_x)``
+  (the crab into the crosswind comes out of it). PCON holds that heading.
+- along the approach: with the time to the ground ``T`` (ISA fall time at the planning sink),
+  the touchdown point straight ahead is ``x_td = x + (v_air_x + w_x) T``. An overshoot
+  (``x_td > 0``) is taken out with symmetric deflection: braking slows the canopy by
+  ``fc_airspeed_per_delta_s_mps`` per unit of deflection (the trim table of the vehicle file:
+  16.97 m/s at 0, 15.22 m/s at 0.5) at about the same sink, so it shortens the glide by that
+  times ``T``: ``delta_s = x_td / (T fc_airspeed_per_delta_s_mps)``, within
+  ``[delta_s_terminal, fc_delta_s_max]``. An undershoot cannot be flown out (the glide is
+  longest unbraked): the brakes stay off.
+
+Pure: GuidanceInput in, GuidanceOutput out (``hdg_cmd_rad`` and ``delta_s_cmd``).
+"""
+
+from __future__ import annotations
+
+import math
+
+from flightsw.config import GncConfig
+from flightsw.guidance.interface import GuidanceInput, GuidanceOutput, planning_air_data
+from flightsw.guidance.wind_frame import fall_time_s
+
+
+class FinalCorrections:
+    def __init__(self, config: GncConfig) -> None:
+        self.config = config
+
+    def update(self, inp: GuidanceInput) -> GuidanceOutput:
+        c, nav = self.config, inp.nav
+        a = inp.approach_heading_rad
+        ca, sa = math.cos(a), math.sin(a)
+        n, e = nav.pos_ned_m[0], nav.pos_ned_m[1]
+        x, y = n * ca + e * sa, -n * sa + e * ca
+        wn, we = nav.wind_ne_mps
+        w_x, w_y = wn * ca + we * sa, -wn * sa + we * ca
+        v_sl, sink_sl = planning_air_data(c, nav)
+        h = max(nav.height_agl_m, 0.0)
+        t_s = fall_time_s(h, sink_sl, inp.landing_alt_m)
+        airspeed = h * v_sl / (sink_sl * t_s) if t_s > 0.0 else v_sl  # the mean true airspeed down to the ground
+        v_y_max = airspeed * math.sin(math.radians(c.fc_intercept_max_deg))
+        v_y = max(-v_y_max, min(v_y_max, -airspeed * y / c.fc_lateral_lookahead_m))
+        v_air_y = max(-airspeed, min(airspeed, v_y - w_y))
+        v_air_x = math.sqrt(max(airspeed * airspeed - v_air_y * v_air_y, 0.0))
+        heading = a + math.atan2(v_air_y, v_air_x)
+        x_td = x + (v_air_x + w_x) * t_s
+        delta_s = c.delta_s_terminal
+        if x_td > 0.0 and t_s > 0.0:
+            delta_s = max(delta_s, min(c.fc_delta_s_max, x_td / (t_s * c.fc_airspeed_per_delta_s_mps)))
+        drift = (wn * t_s, we * t_s)
+        return GuidanceOutput(heading, 0.0, None, nav.t_s, nav.wind_ne_mps, 0.0, math.hypot(n, e),
+                              (-drift[0], -drift[1]), ((n, e), (0.0, 0.0)), drift, delta_s_cmd=delta_s)
