@@ -41,7 +41,7 @@ from links.mavlink.connection import (COMPID_FSW, SYSID_VEHICLE, LinkError, Sign
 from links.mavlink.transfer import Complete, Failed, ListReceiver, Request
 from links.messages import REFUSAL_REASONS, LandingPoint
 from links.process import add_bus_and_recording_arguments, stop_on_signals
-from links.recording import TIMELINE, FswFrameLog, RecordingError, open_recording
+from links.recording import TIMELINE, FswFrameLog, RecordingError, log_landing_point, open_recording
 from links.wind_table import MAX_LAYERS, NO_TABLE, WindLayer, WindTableError, make_table
 
 LOCKSTEP_IDLE_POLL_S = 0.05
@@ -171,6 +171,8 @@ class FlightSoftware:
                     self.text(f"landing point refused: {exc}", dialect.MAV_SEVERITY_WARNING)
                     continue
                 self.landing_point = lp
+                if self.rec is not None:
+                    log_landing_point(self.rec, lp.approach_heading_rad)
                 self.ground.mav.mission_ack_send(*action.peer, dialect.MAV_MISSION_ACCEPTED,
                                                  dialect.MAV_MISSION_TYPE_MISSION)
                 self.text(f"landing point set, approach {lp.approach_heading_deg:.0f} deg")

@@ -78,26 +78,30 @@ def open_recording(role: str, recording_id: str, rrd_path: str | None, connect_u
 
 
 def default_blueprint():
-    """The default view of a flight: 3D flown and planned path, altitude, line commands, submode,
-    the navigation's wind estimate and its sigma."""
+    """The default view of a flight. Left, the 3D scene (NED, m, latest at the time cursor): the
+    true flown path (red) and the navigation's (blue), the plan in force (orange, thick) and the
+    earlier plans (thin, grey), the landing point with its approach arrow (green), the true and
+    the estimated wind at the vehicle as arrows (red, blue; ``WIND_ARROW_S`` seconds of travel).
+    Right: the submode by name on a state timeline, altitude, line commands, the wind estimate
+    and its sigma."""
     import rerun.blueprint as rrb
 
-    whole_flight = rrb.VisibleTimeRange(TIMELINE, start=rrb.TimeRangeBoundary.infinite(),
-                                        end=rrb.TimeRangeBoundary.cursor_relative())
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Spatial3DView(name="flown and planned path (NED, m)", origin="/",
-                              contents=["/truth/position", "/fsw/nav/position", "/fsw/guidance/planned_path"],
-                              time_ranges=whole_flight),
+            rrb.Spatial3DView(name="flown path, plan in force, wind (NED, m)", origin="/",
+                              contents=["/truth/path", "/truth/position", "/truth/wind", "/fsw/nav/path",
+                                        "/fsw/nav/wind", "/fsw/guidance/planned_path",
+                                        "/fsw/guidance/earlier_plans", "/landing/**"]),
             rrb.Vertical(
+                rrb.StateTimelineView(name="submode", contents=["/fsw/modes/submode_name"]),
                 rrb.TimeSeriesView(name="altitude (m)", contents=["/truth/altitude_m", "/fsw/nav/height_agl_m"]),
                 rrb.TimeSeriesView(name="lines (fraction of stroke)",
                                    contents=["/fsw/control/line_left", "/fsw/control/line_right",
                                              "/truth/winch_left", "/truth/winch_right"]),
-                rrb.TimeSeriesView(name="submode", contents=["/fsw/modes/submode"]),
                 rrb.TimeSeriesView(name="wind estimate and its sigma (m/s)",
                                    contents=["/fsw/nav/wind_north_mps", "/fsw/nav/wind_east_mps",
                                              "/fsw/nav/wind_sigma_mps"]),
+                row_shares=[1, 2, 2, 2],
             ),
             column_shares=[3, 2],
         ),
@@ -116,36 +120,105 @@ def write_blueprint_part(recording_id: str, rrd_path: str) -> None:
     rec.flush()
 
 
-def log_truth_frame(rec, truth, winches) -> None:
-    """The simulator's frame under the ``/truth/...`` paths of :func:`default_blueprint`: position
-    (NED m), altitude above the landing point (m), airspeed (m/s) and the winch positions
-    (``truth`` a VehicleTruth, ``winches`` a LineDeflection). Set the timeline before calling."""
+PATH_EVERY_S = 1.0
+"""The flown paths are logged again, one point longer, this often (s of the timeline)."""
+WIND_ARROW_S = 10.0
+"""A wind arrow is the air's travel in this many seconds (m per m/s): 10 m/s is a 100 m arrow."""
+APPROACH_ARROW_M = 300.0
+"""Length of the approach arrow drawn into the landing point (m)."""
+
+
+class _Path:
+    """A flown path, re-logged as one line strip every ``PATH_EVERY_S``: a 3D view at the time
+    cursor then shows the whole path so far with no time range (which would also pile up every
+    plan ever made)."""
+
+    def __init__(self, rec, entity: str, color: list[int]) -> None:
+        self.rec, self.entity, self.color = rec, entity, color
+        self.points: list[list[float]] = []
+        self._last_t_s = -math.inf
+
+    def add(self, t_s: float, pos_ned_m) -> bool:
+        """Log the path with this point if ``PATH_EVERY_S`` has passed (True if it did)."""
+        if t_s - self._last_t_s < PATH_EVERY_S:
+            return False
+        import rerun as rr
+
+        self._last_t_s = t_s
+        self.points.append([float(v) for v in pos_ned_m])
+        self.rec.log(self.entity, rr.LineStrips3D([self.points], colors=[self.color], radii=1.5))
+        return True
+
+
+def _wind_arrow(rec, entity: str, pos_ned_m, wind_ne_mps, color: list[int]) -> None:
     import rerun as rr
 
-    rec.log("/truth/position", rr.Points3D([truth.pos_ned_m.tolist()], radii=3.0, colors=[[255, 60, 60]]))
-    rec.log("/truth/altitude_m", rr.Scalars(-float(truth.pos_ned_m[2])))
-    rec.log("/truth/airspeed_mps", rr.Scalars(float(truth.airspeed_mps)))
-    rec.log("/truth/winch_left", rr.Scalars(winches.left))
-    rec.log("/truth/winch_right", rr.Scalars(winches.right))
+    rec.log(entity, rr.Arrows3D(origins=[[float(v) for v in pos_ned_m]],
+                                vectors=[[WIND_ARROW_S * float(wind_ne_mps[0]), WIND_ARROW_S * float(wind_ne_mps[1]), 0.0]],
+                                colors=[color], radii=2.0))
+
+
+def log_landing_point(rec, approach_heading_rad: float) -> None:
+    """The landing point (the NED origin) and an arrow along the approach into it, static."""
+    import rerun as rr
+
+    c, s = math.cos(approach_heading_rad), math.sin(approach_heading_rad)
+    rec.log("/landing/point", rr.Points3D([[0.0, 0.0, 0.0]], radii=8.0, colors=[[40, 200, 80]]), static=True)
+    rec.log("/landing/approach", rr.Arrows3D(origins=[[-APPROACH_ARROW_M * c, -APPROACH_ARROW_M * s, 0.0]],
+                                             vectors=[[APPROACH_ARROW_M * c, APPROACH_ARROW_M * s, 0.0]],
+                                             colors=[[40, 200, 80]], radii=3.0), static=True)
+
+
+class TruthFrameLog:
+    """The simulator's frame under the ``/truth/...`` paths of :func:`default_blueprint`: position
+    (NED m) and the flown path, altitude above the landing point (m), airspeed (m/s), the winch
+    positions and, when given, the true wind at the vehicle as an arrow. Set the timeline before
+    calling :meth:`log`."""
+
+    def __init__(self, rec) -> None:
+        self.rec = rec
+        self.path = _Path(rec, "/truth/path", [255, 60, 60])
+
+    def log(self, t_s: float, truth, winches, wind_ned_mps=None) -> None:
+        """``truth`` a VehicleTruth, ``winches`` a LineDeflection, ``wind_ned_mps`` the true wind (m/s) or None."""
+        import rerun as rr
+
+        rec = self.rec
+        rec.log("/truth/position", rr.Points3D([truth.pos_ned_m.tolist()], radii=3.0, colors=[[255, 60, 60]]))
+        if self.path.add(t_s, truth.pos_ned_m) and wind_ned_mps is not None:  # the arrow at the path's rate
+            _wind_arrow(rec, "/truth/wind", truth.pos_ned_m, wind_ned_mps, [255, 60, 60])
+        rec.log("/truth/altitude_m", rr.Scalars(-float(truth.pos_ned_m[2])))
+        rec.log("/truth/airspeed_mps", rr.Scalars(float(truth.airspeed_mps)))
+        rec.log("/truth/winch_left", rr.Scalars(winches.left))
+        rec.log("/truth/winch_right", rr.Scalars(winches.right))
 
 
 class FswFrameLog:
     """The flight software's frame under the ``/fsw/...`` paths of :func:`default_blueprint`, for
     the onboard process and the in-process replay alike (``out`` is a ``flightsw.pgnc.FrameOutputs``):
-    navigated position and height, the planned path (logged when the guidance output changes,
-    descending from the height of that moment to the ground at its end), line commands, heading
-    rate command and submode. Set the timeline before calling."""
+    navigated position, path and height, the wind estimate (an arrow at the vehicle and its
+    components and sigma), the plan in force (logged when the guidance output changes, descending
+    from the height of that moment to the ground at its end) and the earlier plans, line
+    commands, heading rate command, and the submode as a number and by name. Set the timeline
+    before calling."""
 
     def __init__(self, rec) -> None:
         import rerun as rr
 
         self._rr, self.rec = rr, rec
         self._last_guidance = None
+        self._plan = None
+        self._plan_strip: list[list[float]] | None = None
+        self._earlier_plans: list[list[list[float]]] = []
+        self._submode = None
+        self.path = _Path(rec, "/fsw/nav/path", [40, 120, 255])
 
     def log(self, out) -> None:
         rr, rec, nav = self._rr, self.rec, out.nav
         if nav.valid:
             rec.log("/fsw/nav/position", rr.Points3D([list(nav.pos_ned_m)], radii=3.0, colors=[[40, 120, 255]]))
+            if self.path.add(nav.t_s, nav.pos_ned_m):
+                _wind_arrow(rec, "/fsw/nav/wind", nav.pos_ned_m, nav.wind_ne_mps, [40, 120, 255])
             rec.log("/fsw/nav/height_agl_m", rr.Scalars(nav.height_agl_m))
             rec.log("/fsw/nav/wind_north_mps", rr.Scalars(nav.wind_ne_mps[0]))
             rec.log("/fsw/nav/wind_east_mps", rr.Scalars(nav.wind_ne_mps[1]))
@@ -162,8 +235,18 @@ class FswFrameLog:
                 h = max(nav.height_agl_m, 0.0) if nav.valid else 0.0
                 last = max(len(path) - 1, 1)
                 strip = [[pn, pe, -h * (1.0 - i / last)] for i, (pn, pe) in enumerate(path)]
-                rec.log("/fsw/guidance/planned_path", rr.LineStrips3D([strip], colors=[[255, 170, 0]]))
+                plan = out.guidance.plan
+                if plan is not None and plan is not self._plan:  # a new TERGUID plan: the last one is history
+                    if self._plan_strip is not None:
+                        self._earlier_plans.append(self._plan_strip)
+                        rec.log("/fsw/guidance/earlier_plans",
+                                rr.LineStrips3D(self._earlier_plans, colors=[[150, 150, 150, 90]], radii=0.5))
+                    self._plan, self._plan_strip = plan, strip
+                rec.log("/fsw/guidance/planned_path", rr.LineStrips3D([strip], colors=[[255, 170, 0]], radii=2.5))
         rec.log("/fsw/control/line_left", rr.Scalars(out.control.lines.left))
         rec.log("/fsw/control/line_right", rr.Scalars(out.control.lines.right))
         rec.log("/fsw/control/hdr_cmd_deg_s", rr.Scalars(math.degrees(out.control.hdr_cmd_rad_s)))
         rec.log("/fsw/modes/submode", rr.Scalars(int(out.submode)))
+        if out.submode != self._submode:
+            self._submode = out.submode
+            rec.log("/fsw/modes/submode_name", rr.StateChange(state=out.submode.name))

@@ -42,7 +42,7 @@ from links.can.bus import CanBusError, CanConfig, open_bus
 from links.deflection import NEUTRAL
 from links.mavlink.connection import COMPID_SIMULATOR, SYSID_SIMULATOR, LinkError, dialect, open_link
 from links.process import add_bus_and_recording_arguments, int_at_least, stop_on_signals
-from links.recording import TIMELINE, log_truth_frame, open_recording
+from links.recording import TIMELINE, TruthFrameLog, open_recording
 from links import scenario as scenario_mod
 from simulator.vehicles.loader import VehicleFileError
 from simulator.world import Samples, World, send_samples
@@ -101,6 +101,7 @@ class Simulator:
         self.truth_link = open_link(args.truth, SYSID_SIMULATOR, COMPID_SIMULATOR) if args.truth else None
         self.bus = open_bus(CanConfig(args.can_interface, args.can_channel))
         self.rec = open_recording("truth", args.recording_id, args.rrd, args.rerun_connect)
+        self.truth_log: TruthFrameLog | None = None
         self.running = True
         if shot is not None:
             self.say(f"campaign {shot.campaign.config_name} seed {shot.campaign.seed} shot {shot.shot.index} "
@@ -161,8 +162,11 @@ class Simulator:
         import rerun as rr
 
         # the samples' time base, as the flight software logs it: one timeline in both modes
-        rr.set_time(TIMELINE, duration=self.t_s + self.world.stamp_offset_s, recording=self.rec)
-        log_truth_frame(self.rec, truth, self.world.winches.position)
+        t_s = self.t_s + self.world.stamp_offset_s
+        rr.set_time(TIMELINE, duration=t_s, recording=self.rec)
+        if self.truth_log is None:
+            self.truth_log = TruthFrameLog(self.rec)
+        self.truth_log.log(t_s, truth, self.world.winches.position, self.world.wind_now_ned_mps())
 
     # ------------------------------------------------------------------ physics
 

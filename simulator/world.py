@@ -135,6 +135,10 @@ class World:
             self._air_state = self.x
         return self._air_at_state
 
+    def wind_now_ned_mps(self) -> np.ndarray:
+        """The true wind at the vehicle now (NED, m/s): for telemetry and recordings."""
+        return self._air_now()[0]
+
     def _rho(self, pos_ned_m) -> float:
         return density_kgpm3(self.scn.landing_point.alt_m - float(pos_ned_m[2]))
 
