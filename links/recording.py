@@ -122,8 +122,9 @@ def write_blueprint_part(recording_id: str, rrd_path: str) -> None:
 
 PATH_EVERY_S = 1.0
 """The flown paths are logged again, one point longer, this often (s of the timeline)."""
-WIND_ARROW_S = 10.0
-"""A wind arrow is the air's travel in this many seconds (m per m/s): 10 m/s is a 100 m arrow."""
+WIND_ARROW_S = 30.0
+"""A wind arrow is the air's travel in this many seconds (m per m/s): 10 m/s is a 300 m arrow, seen
+across a scene of kilometres."""
 APPROACH_ARROW_M = 300.0
 """Length of the approach arrow drawn into the landing point (m)."""
 

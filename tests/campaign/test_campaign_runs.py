@@ -181,8 +181,9 @@ def test_a_replayed_shot_reproduces_its_row_exactly_with_its_recording(smoke, tm
     assert "equals the stored row exactly" in result.stderr
     schema = RrdReader(rrd).store().schema()
     entities = {col.entity_path for col in schema.component_columns()}
-    assert {"/truth/position", "/truth/altitude_m", "/fsw/nav/position", "/fsw/modes/submode",
-            "/fsw/guidance/planned_path", "/campaign/row"} <= entities
+    assert {"/truth/position", "/truth/path", "/truth/wind", "/truth/altitude_m", "/fsw/nav/position",
+            "/fsw/nav/path", "/fsw/nav/wind", "/fsw/modes/submode", "/fsw/modes/submode_name",
+            "/fsw/guidance/planned_path", "/landing/point", "/landing/approach", "/campaign/row"} <= entities
     assert "sim_time" in {col.name for col in schema.index_columns()}
 
 

@@ -13,6 +13,7 @@ import warnings
 import pytest
 
 from flightsw.config import GncConfig
+from flightsw.guidance.interface import bias_correlation_m
 from flightsw.guidance.wind_frame import descent_drift_ne_m
 from links.mavlink.connection import COMPID_FSW, SYSID_GCS, SYSID_VEHICLE, dialect, open_link, read_key
 from links.mavlink.transfer import UploadError, WindTableKind, upload
@@ -164,14 +165,15 @@ def test_signed_upload_is_acknowledged_and_used(realtime_flight):
     scn = load("short")
     tables = {1: WindTable(1, scn.wind_table),
               2: WindTable(2, tuple(WindLayer(*map(float, line.split(","))) for line in GOOD_CSV.splitlines()[1:]))}
-    sink, lp_alt = GncConfig().sink_mps, scn.landing_point.alt_m
+    config = GncConfig.from_mapping(dict(scn.gnc))
+    sink, lp_alt, correlation_m = config.sink_mps, scn.landing_point.alt_m, bias_correlation_m(config)
 
     def expected_drift(m, version):
         """The drift over the descent from the reported height with table ``version`` and its
         knowledge error there (the reported estimate minus that table), computed on the ground."""
         table_wind = tables[version].wind_ne_mps(m.height_agl_m)
         bias = (m.estimate_wind_north_mps - table_wind[0], m.estimate_wind_east_mps - table_wind[1])
-        return descent_drift_ne_m(tables[version], m.height_agl_m, sink, lp_alt, bias)
+        return descent_drift_ne_m(tables[version], m.height_agl_m, sink, lp_alt, bias, correlation_m)
 
     # the table's wind at the vehicle's height is the active table's: calm before, the upload's after
     for m in wind:

@@ -7,13 +7,14 @@ over the fall time T, and T = int_0^h dh' / sink(h') with the still-air sink sca
 sigma on a fine grid (not the function's 16-layer midpoint rule) and the tables by trapezoids.
 """
 
+import math
 from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from flightsw.config import GncConfig
-from flightsw.guidance.interface import GuidanceInput
+from flightsw.guidance.interface import GuidanceInput, bias_correlation_m
 from flightsw.guidance.simple import SimpleGuidance
 from flightsw.guidance.solver import solve
 from flightsw.guidance.terminal import TerminalGuidance
@@ -132,7 +133,7 @@ def test_simple_approach_aims_at_minus_the_drift(estimate):
     config = GncConfig()
     inp = _input(700.0, Submode.HOMING, estimate)
     bias = _bias(inp)
-    drift = descent_drift_ne_m(WINDY, 700.0, config.sink_mps, LP_ALT_M, bias)
+    drift = descent_drift_ne_m(WINDY, 700.0, config.sink_mps, LP_ALT_M, bias, bias_correlation_m(config))
     out = SimpleGuidance(config).update(inp)
     assert out.aim_ne_m == pytest.approx((-drift[0], -drift[1]), abs=1e-9)
     assert out.drift_ne_m == drift  # what telemetry reports (PARAFOIL_WIND)
@@ -144,7 +145,7 @@ def test_point_to_target_aims_at_minus_the_drift():
     terminal.backup_active = True
     inp = _input(500.0, Submode.TERGUID, (-5.5, 1.0))
     bias = _bias(inp)
-    drift = descent_drift_ne_m(WINDY, 500.0, config.sink_mps, LP_ALT_M, bias)
+    drift = descent_drift_ne_m(WINDY, 500.0, config.sink_mps, LP_ALT_M, bias, bias_correlation_m(config))
     out = terminal._follow(inp)
     assert out.target_ne_m == pytest.approx((-drift[0], -drift[1]), abs=1e-9)
     assert out.aim_ne_m == out.target_ne_m and out.drift_ne_m == drift
@@ -162,11 +163,15 @@ def test_terguid_solves_with_the_same_drift_at_its_maneuver_time():
     t_ground = fall_time_s(1200.0, config.sink_mps, LP_ALT_M)
     t_final = fall_time_s(config.h_final_m, config.sink_mps, LP_ALT_M)
     assert problem.maneuver_time_s == pytest.approx(t_ground - config.terminal_time_margin * (t_ground - t_final))
+    assert problem.wind_bias_correlation_m == bias_correlation_m(config)  # the error fades below the vehicle
     plan = solve(problem, terminal.params)
     assert plan.status in ("optimal", "suboptimal")
-    drift = drift_ne_m(WINDY, 1200.0, problem.sink_rate_mps, problem.wind_bias_ne_mps)
+    drift = drift_ne_m(WINDY, 1200.0, problem.sink_rate_mps, problem.wind_bias_ne_mps, problem.wind_bias_correlation_m)
     assert plan.drift_ne_m == pytest.approx(tuple(drift), rel=1e-12)
-    # the same as the table shifted by the error (what the guidance built every cycle before)
+    # with the thesis' constant error: the same as the table shifted by the error (what the
+    # guidance built every cycle before)
+    problem = replace(problem, wind_bias_correlation_m=math.inf)
+    plan = solve(problem, terminal.params)
     b = problem.wind_bias_ne_mps
     shifted = WindTable.from_columns(WINDY.altitude_m, WINDY.north_mps + b[0], WINDY.east_mps + b[1])
     again = solve(replace(problem, wind=shifted, wind_bias_ne_mps=(0.0, 0.0)), terminal.params)
