@@ -132,18 +132,16 @@ def test_the_same_seed_gives_the_same_table_on_a_dask_cluster(smoke, tmp_path):
     assert table(read_table(tmp_path / "dask")) == table(read_table(out))[:4]
 
 
-INTERRUPTED_SHOTS = 8
-"""Shots of the interrupted campaign: Ctrl-C comes after 2 rows, and the shots in flight then
-(one per worker, and one more if the poll is late on a loaded machine) finish before it stops;
-with 5 shots a loaded CI host once saw all of them done, an exit 0 instead of 130."""
-
-
 def test_an_interrupted_campaign_resumes_to_the_uninterrupted_table(smoke, tmp_path):
     out, _ = smoke
     folder = tmp_path / "resumed"
-    argv = [*MC, "run", "--config", "smoke", "--seed", str(SEED), "--shots", str(INTERRUPTED_SHOTS), "--out", str(folder),
+    argv = [*MC, "run", "--config", "smoke", "--seed", str(SEED), "--shots", "5", "--out", str(folder),
             "--workers", "2", "--no-progress"]
-    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV)
+    # Ctrl-C's default action in the campaign whatever this test inherited: a shell that starts a
+    # job in the background without job control (``bash .ci/run &``) has it ignore SIGINT, and
+    # Python then leaves it ignored, so the signal below did nothing and all shots were flown
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         deadline = time.monotonic() + 240
         lines = folder / "shots.jsonl"
@@ -159,16 +157,16 @@ def test_an_interrupted_campaign_resumes_to_the_uninterrupted_table(smoke, tmp_p
     assert proc.returncode == 130, stderr
     assert "interrupted after" in stderr and "rerun the same command to resume" in stderr
     partial = read_rows(folder)
-    assert 2 <= len(partial) < INTERRUPTED_SHOTS
+    assert 2 <= len(partial) < 5
     assert table(read_table(folder)) == table(partial)  # a valid partial result
     assert json.loads((folder / "summary.json").read_text())["complete"] is False
-    reference = table(read_table(out))[:INTERRUPTED_SHOTS]
+    reference = table(read_table(out))[:5]
     assert table(partial) == [reference[i] for i in sorted(partial)]
 
     again = subprocess.run(argv, capture_output=True, text=True, timeout=300, env=ENV)
     assert again.returncode == 0, again.stderr
     summary = json.loads(again.stdout)
-    assert summary["complete"] and summary["shots_flown"] == INTERRUPTED_SHOTS - len(partial)  # the done ones were skipped
+    assert summary["complete"] and summary["shots_flown"] == 5 - len(partial)  # the done ones were skipped
     assert table(read_table(folder)) == reference
 
 
