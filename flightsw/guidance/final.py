@@ -28,7 +28,7 @@ import math
 
 from flightsw.config import GncConfig
 from flightsw.guidance.interface import GuidanceInput, GuidanceOutput, planning_air_data
-from flightsw.guidance.wind_frame import fall_time_s
+from flightsw.guidance.wind_frame import descent_time_and_airspeed
 
 
 class FinalCorrections:
@@ -44,9 +44,7 @@ class FinalCorrections:
         wn, we = nav.wind_ne_mps
         w_x, w_y = wn * ca + we * sa, -wn * sa + we * ca
         v_sl, sink_sl = planning_air_data(c, nav)
-        h = max(nav.height_agl_m, 0.0)
-        t_s = fall_time_s(h, sink_sl, inp.landing_alt_m)
-        airspeed = h * v_sl / (sink_sl * t_s) if t_s > 0.0 else v_sl  # the mean true airspeed down to the ground
+        t_s, airspeed = descent_time_and_airspeed(nav.height_agl_m, v_sl, sink_sl, inp.landing_alt_m)
         v_y_max = airspeed * math.sin(math.radians(c.fc_intercept_max_deg))
         v_y = max(-v_y_max, min(v_y_max, -airspeed * y / c.fc_lateral_lookahead_m))
         v_air_y = max(-airspeed, min(airspeed, v_y - w_y))
@@ -54,7 +52,7 @@ class FinalCorrections:
         heading = a + math.atan2(v_air_y, v_air_x)
         x_td = x + (v_air_x + w_x) * t_s
         delta_s = c.delta_s_terminal
-        if x_td > 0.0 and t_s > 0.0:
+        if x_td > 0.0:
             delta_s = max(delta_s, min(c.fc_delta_s_max, x_td / (t_s * c.fc_airspeed_per_delta_s_mps)))
         drift = (wn * t_s, we * t_s)
         return GuidanceOutput(heading, 0.0, None, nav.t_s, nav.wind_ne_mps, 0.0, math.hypot(n, e),

@@ -26,7 +26,7 @@ from flightsw.guidance.problem import GuidanceProblem, StartState, TargetState
 from flightsw.guidance.interface import (GuidanceInput, GuidanceOutput, bias_correlation_m, planning_air_data,
                                         wind_bias_ne_mps)
 from flightsw.guidance.solver import solve
-from flightsw.guidance.wind_frame import descent_drift_ne_m, fall_time_s
+from flightsw.guidance.wind_frame import descent_drift_ne_m, descent_time_and_airspeed, fall_time_s
 
 ACCEPTED = ("optimal", "suboptimal")
 TURN_SINK_MIN_CHANGE_S = 1.0
@@ -89,12 +89,8 @@ class TerminalGuidance:
         from 1500 m above a landing point at 150 m (the sink up there is 8 % faster;
         wind_frame.fall_time_s)."""
         c = self.config
-        h = max(height_m, 1.0)
-        airspeed_mps = c.airspeed_mps if airspeed_mps is None else airspeed_mps
-        sink_mps = c.sink_mps if sink_mps is None else sink_mps
-        t_s = fall_time_s(h, sink_mps, landing_alt_m)
-        path_m = h * airspeed_mps / sink_mps
-        return t_s, path_m / t_s
+        return descent_time_and_airspeed(height_m, c.airspeed_mps if airspeed_mps is None else airspeed_mps,
+                                         c.sink_mps if sink_mps is None else sink_mps, landing_alt_m)
 
     def _final_time_s(self, landing_alt_m: float, sink_mps: float) -> float:
         """Time (s) to the ground from the final-corrections height ``h_final_m``: :meth:`descent`

@@ -53,6 +53,17 @@ def fall_time_s(height_m: float, sink_mps: float, landing_alt_m: float = 0.0) ->
                for i in range(DESCENT_STEPS))
 
 
+def descent_time_and_airspeed(height_m: float, airspeed_mps: float, sink_mps: float,
+                              landing_alt_m: float = 0.0) -> tuple[float, float]:
+    """Time to the ground (s) and mean true horizontal airspeed (m/s) over the descent from
+    ``height_m`` (at least 1 m) at the sea-level ``airspeed_mps`` and ``sink_mps``: the air path
+    ``h V / sink`` does not depend on density, the time (:func:`fall_time_s`) does."""
+    h = max(height_m, 1.0)
+    t_s = fall_time_s(h, sink_mps, landing_alt_m)
+    path_m = h * airspeed_mps / sink_mps
+    return t_s, path_m / t_s
+
+
 def _integral(table: WindTable, heights_m, bias_ne_mps: tuple[float, float], bias_height_m: float = 0.0,
               bias_correlation_m: float = math.inf) -> np.ndarray:
     """``int_0^h (W + b rho) dh'`` (m^2/s), shape ``heights.shape + (2,)``, with

@@ -31,9 +31,14 @@ from links.geodesy import geodetic_to_ned
 from links.messages import INVALID, LandingPoint, NavState
 
 RATE_HISTORY = 32
+"""IMU (time, yaw, yaw rate) entries kept to give a late GPS velocity the heading of its time (frames)."""
 RADALT_RECENT_S = 1.0
 """``height_source`` is 'radalt' while a radar height was fused within this time (s), else 'gps'."""
-"""IMU (time, yaw, yaw rate) entries kept to give a late GPS velocity the heading of its time (frames)."""
+
+
+def _baro_height_m(imu, lp: LandingPoint) -> float:
+    """Barometric height above the landing point (m): the ISA pressure altitude minus its altitude."""
+    return pressure_altitude_m(imu.pressure_hpa * 100.0) - lp.alt_m
 
 
 def quat_to_dcm(q_wxyz: tuple[float, float, float, float]) -> np.ndarray:
@@ -81,7 +86,7 @@ class FilterNav:
             if gps is None or gps.fix_type < 3 or imu is None or lp is None:
                 return INVALID
             pos = geodetic_to_ned(gps.lat_deg, gps.lon_deg, gps.alt_m, lp.lat_deg, lp.lon_deg, lp.alt_m)
-            tf.start(gps.t_s, pos, gps.v_ned_mps, pressure_altitude_m(imu.pressure_hpa * 100.0) - lp.alt_m)
+            tf.start(gps.t_s, pos, gps.v_ned_mps, _baro_height_m(imu, lp))
             air.start(gps.t_s, inp.wind_table.wind_ne_mps(-pos[2]))
         if imu is None:  # started with an IMU, so only a dropout: coast on the last one
             f, r_bn = self._imu
@@ -99,7 +104,7 @@ class FilterNav:
         self._frames += 1
         if self._frames % prm.height_divider == 0:
             if imu is not None and imu.t_s == self._imu_t_s:
-                tf.fuse_height(BB, pressure_altitude_m(imu.pressure_hpa * 100.0) - lp.alt_m, prm.baro_sigma_m**2)
+                tf.fuse_height(BB, _baro_height_m(imu, lp), prm.baro_sigma_m**2)
             radalt = inp.radalt
             if radalt is not None and radalt.valid and radalt.t_s > self._radalt_t_s:
                 self._radalt_t_s = radalt.t_s

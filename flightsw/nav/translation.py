@@ -86,6 +86,9 @@ class TranslationFilter:
         """The transition matrix, reused: only its attitude blocks change from step to step."""
         self._q: dict[float, np.ndarray] = {}
         """Process noise per covariance step (s)."""
+        self._r_gps = np.diag([params.gps_pos_sigma_m**2] * 2 + [params.gps_alt_sigma_m**2]
+                              + [params.gps_vel_sigma_mps**2] * 3)
+        """Noise of a GPS fix (position, velocity): the same for every fix."""
 
     @property
     def started(self) -> bool:
@@ -200,7 +203,7 @@ class TranslationFilter:
         cov = self._flush(cov)
         p = cov.p
         z = np.concatenate([np.asarray(pos, float) - np.asarray(vel, float) * t_shift_s, vel])
-        r = np.diag([prm.gps_pos_sigma_m**2] * 2 + [prm.gps_alt_sigma_m**2] + [prm.gps_vel_sigma_mps**2] * 3)
+        r = self._r_gps
         y = z - _H_GPS @ x
         s = _H_GPS @ p @ _H_GPS.T + r
         s_inv = np.linalg.inv(s)
