@@ -36,7 +36,7 @@ _MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "terminal_guidance", "terminal_time_
                           "radalt_gps_tolerance_fraction", "tracker", "tracker_hdr", "guidance_fallback", "final_corrections",
                           "tracker_model", "h_preflare_m", "preflare_delta_a_max",
                           "k_hdr_rate", "nav_filter", "nav_air_data", "final_law",
-                          "wind_bias_correlation_m"})
+                          "wind_bias_correlation_m", "nfz_margin_m"})
 
 TRACKER_CODES = {0: "pursuit", 1: "pid", 2: "lqr", 3: "mpc"}
 """``GncConfig.tracker`` codes (a number, as every GNC parameter: the parameter protocol carries numbers)."""
@@ -125,6 +125,10 @@ class GncConfig:
     """Fraction of the time still to fly above h_final_m that the TERGUID plan keeps in hand (-):
     a plan that needs exactly all of it fails at the first shortfall (a stronger headwind, a turn
     that sinks more); re-planning every 6 s spends the slack, and none is left at h_final_m."""
+    nfz_margin_m: float = 30.0
+    """The no-fly zones the plans keep out of are the uplinked polygons grown by this (m;
+    flightsw/guidance/zones.py): room for the tracking error about the plan and the ground
+    track's error from the wind knowledge error between re-plans. 0: the uplinked outline."""
     guidance_fallback: int = 1
     """1: when SPO and TPO give no optimal plan, TERGUID flies the lengthened Dubins path (beyond
     the thesis, flightsw/guidance/solver.py); 0: the thesis' strategy alone, SPO then TPO (6.1)."""

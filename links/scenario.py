@@ -33,6 +33,9 @@ Shipped scenarios live in groundstation/scenarios/ and are named by file stem
     east_mps = [0.0, 0.0]
     [gnc]                           # optional: GNC parameters of the flight software
     h_final_m = 350.0               # (flightsw/config.py GncConfig keys, numbers only)
+    [[no_fly_zone]]                 # optional, repeatable: a polygon the ground uploads as fence
+    north_m = [300.0, 300.0, 500.0] # vertices NED from the landing point (m), in order around it
+    east_m = [-400.0, 200.0, 0.0]
 
 Physical ranges (the constants below, with units): the start is ``START_HEIGHT_MIN_M`` or more
 above the landing point and at most ``START_ALTITUDE_MAX_AMSL_M`` above mean sea level, at most
@@ -62,6 +65,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from links.fence import NO_FENCE, Fence, FenceError, fence_from_ne
 from links.messages import LandingPoint
 from links.textfile import TextFileError, read_toml, shipped_or_path
 from links.wind_table import WindLayer, WindTableError, check_version, validate_layers
@@ -137,6 +141,14 @@ class Scenario:
     gnc: tuple[tuple[str, int | float], ...] = ()
     """The ``[gnc]`` table as (key, number) pairs in file order, not validated against the
     flight software's keys (see the module doc); ``dict(scn.gnc)`` for a mapping."""
+    no_fly_zones_ne_m: tuple[tuple[tuple[float, float], ...], ...] = ()
+    """The ``[[no_fly_zone]]`` polygons: (north_m, east_m) vertices from the landing point (m)."""
+
+    @property
+    def fence(self) -> Fence:
+        """The no-fly zones placed on the map at the landing point (geodetic), as the ground
+        uploads them (validated when the scenario was loaded)."""
+        return fence_from_ne(self.no_fly_zones_ne_m, self.landing_point) if self.no_fly_zones_ne_m else NO_FENCE
 
 
 def check_seed(seed: int, where: str = "seed") -> int:
@@ -218,6 +230,9 @@ def to_toml(scn: "Scenario") -> str:
                                     "(letters, digits and underscores)")
             text = str(int(value)) if isinstance(value, int) and not isinstance(value, bool) else _toml_float(value)
             lines.append(f"{key} = {text}")
+    for zone in scn.no_fly_zones_ne_m:
+        lines += ["", "[[no_fly_zone]]", f"north_m = {_toml_floats(n for n, _ in zone)}",
+                  f"east_m = {_toml_floats(e for _, e in zone)}"]
     return "\n".join(lines) + "\n"
 
 
@@ -268,6 +283,7 @@ def load(name_or_path: str) -> Scenario:
         data = read_toml(path, "a scenario TOML file")
     except TextFileError as exc:
         raise ScenarioError(str(exc)) from None
+    zones_raw = data.pop("no_fly_zone", [])
     top = {k: v for k, v in data.items() if not isinstance(v, dict)}
     tables = {k: v for k, v in data.items() if isinstance(v, dict)}
     _check_keys(path, "the top level", top, _TOP, _OPTIONAL)
@@ -329,6 +345,7 @@ def load(name_or_path: str) -> Scenario:
         if not 0.0 < duration <= REALTIME_DURATION_MAX_S:
             raise ScenarioError(f"{path}: realtime_duration_s = {duration!r} s is outside (0, {REALTIME_DURATION_MAX_S:g}] s")
     gnc = tuple((key, _gnc_value(path, key, value)) for key, value in tables.get("gnc", {}).items())
+    zones = _no_fly_zones(path, zones_raw, landing_point)
     return Scenario(
         path=path, name=_number(path, "name", top["name"], str), seed=seed,
         model=values["vehicle"]["model"], dof=dof, start_ned_m=(start["north_m"], start["east_m"], -start["altitude_m"]),
@@ -337,8 +354,33 @@ def load(name_or_path: str) -> Scenario:
         wind_table_version=table["version"], wind_table=layers,
         turbulence=turbulence, shear=truth.get("shear", True),
         description=_number(path, "description", top.get("description", ""), str),
-        realtime_duration_s=duration, gnc=gnc,
+        realtime_duration_s=duration, gnc=gnc, no_fly_zones_ne_m=zones,
     )
+
+
+def _no_fly_zones(path: Path, raw: Any, landing_point: LandingPoint) -> tuple[tuple[tuple[float, float], ...], ...]:
+    """The ``[[no_fly_zone]]`` array of tables, checked as the flight software will check the
+    fence it becomes (links/fence.py), with the zone named."""
+    if not isinstance(raw, list) or not all(isinstance(t, dict) for t in raw):
+        raise ScenarioError(f"{path}: no_fly_zone must be an array of tables ([[no_fly_zone]] with north_m and east_m)")
+    zones = []
+    for z, table in enumerate(raw):
+        where = f"no_fly_zone[{z}]"
+        _check_keys(path, f"[[no_fly_zone]] {z}", table, {"north_m": list, "east_m": list})
+        north = _number(path, f"{where}.north_m", table["north_m"], list)
+        east = _number(path, f"{where}.east_m", table["east_m"], list)
+        if len(north) != len(east):
+            raise ScenarioError(f"{path}: {where}: north_m has {len(north)} values and east_m {len(east)}")
+        for n, e in zip(north, east):
+            if math.hypot(n, e) > START_DISTANCE_MAX_M:
+                raise ScenarioError(f"{path}: {where}: vertex ({n:g}, {e:g}) m is farther than "
+                                    f"{START_DISTANCE_MAX_M:g} m from the landing point")
+        zones.append(tuple(zip(north, east)))
+    try:
+        fence_from_ne(zones, landing_point)
+    except FenceError as exc:
+        raise ScenarioError(f"{path}: [[no_fly_zone]] {exc}") from None
+    return tuple(zones)
 
 
 def _gnc_value(path: Path, key: str, value: Any) -> int | float:

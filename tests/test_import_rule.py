@@ -15,12 +15,13 @@ Third-party modules a room may import (``THIRD_PARTY``, static scan; anything ne
 nor project is third-party):
 
     links          numpy, pymavlink, python-can, cantools, rerun, fastcrc (the
-                   generated dialect's optional CRC)
+                   generated dialect's optional CRC); shapely only in fence.py (polygon validity)
     flightsw       numpy; rerun only in app.py (the process writes the recording);
                    scipy.linalg only in control/ (the trackers' ZOH discretisation, expm, and
                    Riccati terminal weight, solve_discrete_are: computed once per model, never
                    per frame); osqp and scipy.sparse only in control/mpc.py (the constrained
-                   MPC's QP solver and the sparse matrices it takes). No plotting, no optimiser
+                   MPC's QP solver and the sparse matrices it takes); shapely only in
+                   guidance/zones.py (the no-fly zones' segment checks). No plotting, no optimiser
                    search tools (scipy.optimize): flightsw holds only what would fly
     simulator      numpy, numba, scipy.linalg, scipy.optimize, matplotlib, rerun; dask,
                    pyarrow and tqdm only in campaign/ (Monte Carlo workers, the Parquet table, the progress bar)
@@ -41,8 +42,8 @@ processes, clocks, the MAVLink stack, CAN, plotting, recording, optimisers), che
   package a core may import can drag forbidden standard modules in at import time
   (``TRANSITIVE_VIA``): scipy (``scipy._lib._testutils`` imports subprocess, hence threading and
   selectors; numpy.testing, which scipy loads, imports concurrent.futures and, through
-  importlib.metadata, socket) and osqp (``osqp.interface`` imports subprocess for its code
-  generator). Such a module is excused only when the chain that loaded it passes through that
+  importlib.metadata, socket), osqp (``osqp.interface`` imports subprocess for its code
+  generator) and shapely (threading, at import). Such a module is excused only when the chain that loaded it passes through that
   package, and only the listed ones; the core's own source is still checked statically, and
   none of them is ever *called* by a core.
 
@@ -76,9 +77,9 @@ CORE_PACKAGES = ("flightsw.nav", "flightsw.modes", "flightsw.guidance", "flights
 EVERYWHERE = None
 THIRD_PARTY: dict[str, dict[str, tuple[str, ...] | None]] = {
     "links": {"numpy": EVERYWHERE, "pymavlink": EVERYWHERE, "can": EVERYWHERE, "cantools": EVERYWHERE,
-              "rerun": EVERYWHERE, "fastcrc": EVERYWHERE},
+              "rerun": EVERYWHERE, "fastcrc": EVERYWHERE, "shapely": ("links/fence.py",)},
     "flightsw": {"numpy": EVERYWHERE, "rerun": ("flightsw/app.py",),
-                 "scipy.linalg": ("flightsw/control/",),
+                 "scipy.linalg": ("flightsw/control/",), "shapely": ("flightsw/guidance/zones.py",),
                  "osqp": ("flightsw/control/mpc.py",), "scipy.sparse": ("flightsw/control/mpc.py",)},
     "simulator": {"numpy": EVERYWHERE, "numba": EVERYWHERE, "scipy.linalg": EVERYWHERE,
                   "scipy.optimize": EVERYWHERE, "matplotlib": EVERYWHERE, "rerun": EVERYWHERE,
@@ -111,7 +112,8 @@ TRANSITIVE_ALLOWANCES: dict[str, set[str]] = {}
 """Forbidden module -> the modules that may load it under a core (none today)."""
 
 _IMPORT_TIME_STDLIB = frozenset({"subprocess", "threading", "select", "selectors", "concurrent", "socket"})
-TRANSITIVE_VIA: dict[str, frozenset[str]] = {"scipy": _IMPORT_TIME_STDLIB, "osqp": _IMPORT_TIME_STDLIB}
+TRANSITIVE_VIA: dict[str, frozenset[str]] = {"scipy": _IMPORT_TIME_STDLIB, "osqp": _IMPORT_TIME_STDLIB,
+                                             "shapely": frozenset({"threading"})}
 """Third-party package a core may import (``THIRD_PARTY``) -> the forbidden modules it may load
 at import time (see the module docstring); excused only when the loading chain passes through it."""
 

@@ -9,7 +9,8 @@
 * the heading penalties (194)-(195) use the four-quadrant angle difference (rad) between the
   path's own heading (187, the direction of flight) at its first/last node and the boundary
   headings: opposite directions give pi, never 0 (Fig. 4-5, unphysical solutions);
-* ``dN`` is 1 when any node lies inside a no-fly zone (polygon or circle), else 0.
+* ``dN`` is 1 when the path (its polyline through the nodes, every segment) touches a no-fly
+  zone (polygon or circle), else 0.
 
 All functions are vectorised over leading axes and pure.
 """
@@ -24,7 +25,8 @@ import numpy as np
 from links.angles import angle_diff_rad
 
 from .params import GuidanceParams
-from .problem import CircleZone, NoFlyZone, PolygonZone
+from .problem import NoFlyZone
+from .zones import crosses_any_zone
 
 DEG = np.pi / 180.0
 
@@ -34,41 +36,6 @@ def segment_directions_rad(north_m: np.ndarray, east_m: np.ndarray) -> tuple[np.
     first = np.arctan2(east_m[..., 1] - east_m[..., 0], north_m[..., 1] - north_m[..., 0])
     last = np.arctan2(east_m[..., -1] - east_m[..., -2], north_m[..., -1] - north_m[..., -2])
     return first, last
-
-
-def inside_circle(north_m, east_m, zone: CircleZone) -> np.ndarray:
-    """True where a point is inside (or on) the circle."""
-    return (np.asarray(north_m) - zone.north_m) ** 2 + (np.asarray(east_m) - zone.east_m) ** 2 <= zone.radius_m ** 2
-
-
-def inside_polygon(north_m, east_m, zone: PolygonZone) -> np.ndarray:
-    """True where a point is inside the polygon (even-odd ray casting, vectorised)."""
-    n = np.asarray(north_m, dtype=float)
-    e = np.asarray(east_m, dtype=float)
-    verts = np.asarray(zone.vertices_ne_m, dtype=float)
-    inside = np.zeros(np.broadcast(n, e).shape, dtype=bool)
-    vn, ve = verts[:, 0], verts[:, 1]
-    for k in range(len(verts)):
-        n1, e1 = vn[k], ve[k]
-        n2, e2 = vn[k - 1], ve[k - 1]
-        crosses = (e1 > e) != (e2 > e)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            n_at = n1 + (e - e1) * (n2 - n1) / (e2 - e1)
-        inside ^= crosses & (n < n_at)
-    return inside
-
-
-def inside_any_zone(north_m, east_m, zones: Sequence[NoFlyZone]) -> np.ndarray:
-    """True where a point is inside any no-fly zone."""
-    out = np.zeros(np.broadcast(np.asarray(north_m), np.asarray(east_m)).shape, dtype=bool)
-    for zone in zones:
-        if isinstance(zone, CircleZone):
-            out |= inside_circle(north_m, east_m, zone)
-        elif isinstance(zone, PolygonZone):
-            out |= inside_polygon(north_m, east_m, zone)
-        else:  # pragma: no cover - typed input
-            raise TypeError(f"unknown no-fly zone {zone!r}")
-    return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -107,7 +74,7 @@ def cost_terms(north_m, east_m, total_time_s, hdr_rad_s, path_heading_i_rad, pat
     dpsi_f = angle_diff_rad(path_heading_f_rad, heading_f_rad)
     if zones:
         zn, ze = zone_ne_m if zone_ne_m is not None else (north_m, east_m)
-        hit = inside_any_zone(zn, ze, zones).any(axis=-1)
+        hit = crosses_any_zone(zn, ze, zones)
     else:
         hit = np.zeros(np.shape(total_time_s), dtype=bool)
     time_err = np.asarray(total_time_s) - maneuver_time_s

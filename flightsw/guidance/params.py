@@ -37,7 +37,7 @@ class GuidanceParams(ParamTable):
     # --- cost, eq. (198) ---
     k_psidot: float = _p(1.0e3, "s^2/(deg/s)", "k_psidot of (198): weight of the sum of |heading rate| over nodes at or beyond psidot_lim2 (196)", low=0.0)
     k_psi: float = _p(1.0e5, "s^2/rad^2", "k_psi of (198): weight of the squared initial and final heading errors (194-195)", low=0.0)
-    k_nfz: float = _p(1.0e7, "s^2", "k_N of (198): penalty when any node lies inside a no-fly zone", low=0.0)
+    k_nfz: float = _p(1.0e7, "s^2", "k_N of (198): penalty when the path through the nodes touches a no-fly zone (every segment checked)", low=0.0)
 
     # --- optimisation, sections 4.3.2 and 4.4.3 ---
     tau_scan_points: int = _p(64, "1", "points of the log-spaced scan of tau_f used to bracket every root of T(tau_f) = T_m", low=8)

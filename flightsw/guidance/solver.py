@@ -55,13 +55,14 @@ from links.angles import angle_diff_rad, wrap_pi
 
 from . import direct_method as dm
 from .backup import point_to_target, precheck
-from .cost import CLASSES, DEG, classify, cost_terms, inside_any_zone
+from .cost import CLASSES, DEG, classify, cost_terms
 from .dubins import lengthened_paths
 from .params import GuidanceParams
 from .plan import Plan, time_base
 from .problem import GuidanceProblem
 from .roots import refine_brackets
 from .wind_frame import drift_ne_m, ground_track_ne_m
+from .zones import crosses_any_zone
 
 
 #: Two members whose J (198) differ by less than this (s^2, i.e. under a second of time error)
@@ -387,7 +388,7 @@ def _finish(ctx: _Context, method: str, t_eval: np.ndarray, n_eval: np.ndarray, 
     ground = _ground(ctx, t, np.stack([n_wf, e_wf], -1))
     n_g, e_g = ground[:, 0], ground[:, 1]
     if status is None:
-        hit = bool(inside_any_zone(n_g, e_g, ctx.zones).any()) if ctx.zones else False
+        hit = bool(crosses_any_zone(n_g, e_g, ctx.zones)) if ctx.zones else False
         err_i = angle_diff_rad(hdg[0], ctx.psi_i)
         err_f = angle_diff_rad(hdg[-1], ctx.psi_f)
         status = CLASSES[int(classify(time_error, max_rate, err_i, err_f, hit, ctx.t_m, ctx.params))]
@@ -437,8 +438,8 @@ def _path_class(ctx: _Context, path, hdg: np.ndarray, path_time: float) -> int:
     The test of :func:`_finish` without resampling: the heading rate of arcs and straights is
     ``V / R`` or 0 (the control-rate sequence interpolates the samples, so its rates are that
     or averages of it), the start and end headings are the samples', the time error the
-    path's. A path that passes here fails in :func:`_finish` only on a no-fly zone crossed
-    between two evaluation samples."""
+    path's. A path that passes here fails in :func:`_finish` only on a no-fly zone that the
+    control-rate resampling touches (a finer polyline than the evaluation samples)."""
     turning = any(s.kind != "S" and s.length_m > 0.0 for s in path.segments)
     max_rate = ctx.v / path.radius_m / DEG if turning else 0.0
     err_i = angle_diff_rad(float(hdg[0]), ctx.psi_i)
@@ -472,7 +473,7 @@ def _fallback_plan(ctx: _Context, started: float, mode: str, previous: Plan | No
         n, e, hdg = path.sample(ctx.v * t)
         if ctx.zones:
             g = _ground(ctx, t, np.stack([n, e], -1))
-            if inside_any_zone(g[:, 0], g[:, 1], ctx.zones).any():
+            if crosses_any_zone(g[:, 0], g[:, 1], ctx.zones):
                 continue
         if _path_class(ctx, path, hdg, path_time) != 0:
             continue

@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from flightsw.guidance.cost import (DEG, classify, cost_terms, inside_any_zone,
-                                    inside_circle, inside_polygon)
+from flightsw.guidance.cost import DEG, classify, cost_terms
+from flightsw.guidance.zones import crosses_any_zone
 from flightsw.guidance.params import GuidanceParams
 from flightsw.guidance.problem import CircleZone, PolygonZone
 from links.angles import angle_diff_rad
@@ -26,17 +26,25 @@ def test_angle_difference_is_four_quadrant():
     assert np.allclose(np.abs(d), math.pi)
 
 
-def test_polygon_and_circle():
+def test_zone_crossing_checks_whole_segments_not_only_samples():
     square = PolygonZone(((0, 0), (0, 100), (100, 100), (100, 0)))
-    assert inside_polygon(50, 50, square)
-    assert not inside_polygon(150, 50, square)
-    assert not inside_polygon(50, -1, square)
+    # one path per row: through the middle, beside it, across with no sample inside
+    north = np.array([[50.0, 50.0, 50.0], [150.0, 150.0, 150.0], [50.0, 50.0, 50.0]])
+    east = np.array([[-50.0, 50.0, 150.0], [-50.0, -30.0, -10.0], [-50.0, 150.0, 350.0]])
+    assert crosses_any_zone(north, east, [square]).tolist() == [True, False, True]
+    corner = (np.array([-10.0, 30.0]), np.array([90.0, 130.0]))   # cuts the corner (0, 100): ends outside
+    assert crosses_any_zone(*corner, [square])
     concave = PolygonZone(((0, 0), (100, 0), (100, 100), (50, 10), (0, 100)))
-    assert not inside_polygon(60, 50, concave) and inside_polygon(50, 5, concave)
+    assert not crosses_any_zone(np.array([60.0, 60.0]), np.array([40.0, 60.0]), [concave])   # in the notch
+    assert crosses_any_zone(np.array([5.0, 5.0]), np.array([40.0, 60.0]), [concave])
     c = CircleZone(10, 10, 5)
-    assert inside_circle(13, 13, c) and not inside_circle(15, 15, c)
-    hits = inside_any_zone(np.array([50, 13, 500]), np.array([50, 13, 500]), [square, c])
+    # a chord passing 2.9 m from the centre between samples 20 m away from it
+    assert crosses_any_zone(np.array([-4.1, 17.9]), np.array([2.0, 24.0]), [c])
+    assert not crosses_any_zone(np.array([0.0, 0.0]), np.array([-10.0, 30.0]), [c])   # 10 m away
+    hits = crosses_any_zone(np.array([[50.0], [13.0], [500.0]]), np.array([[50.0], [13.0], [500.0]]), [square, c])
     assert hits.tolist() == [True, True, False]
+    assert crosses_any_zone(np.array([0.0, np.nan]), np.array([500.0, 500.0]), [c])   # unknown track
+    assert not crosses_any_zone(north, east, []).any()
 
 
 def _terms(rates_deg, heading_i=0.0, heading_f=0.0, zones=(), time=300.0):

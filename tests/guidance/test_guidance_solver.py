@@ -166,11 +166,11 @@ def test_unphysical_plans_never_come_out():
 def test_a_no_fly_zone_on_the_direct_route_is_avoided(zone):
     base = GuidanceProblem(StartState(-500.0, 900.0, math.pi, 0.0), TargetState(0.0, 0.0, 0.0), 15.0, 300.0)
     free = solve(base, P)
-    from flightsw.guidance.cost import inside_any_zone
-    assert inside_any_zone(free.north_wf_m, free.east_wf_m, [zone]).any()  # the zone is on the route
+    from flightsw.guidance.zones import crosses_any_zone
+    assert crosses_any_zone(free.north_wf_m, free.east_wf_m, [zone])  # the zone is on the route
     plan = solve(dataclasses.replace(base, no_fly_zones=(zone,)), P)
     assert plan.status == "optimal"
-    assert not inside_any_zone(plan.north_wf_m, plan.east_wf_m, [zone]).any()
+    assert not crosses_any_zone(plan.north_wf_m, plan.east_wf_m, [zone])
 
 
 def test_wind_from_behind_shifts_the_air_start_downwind():

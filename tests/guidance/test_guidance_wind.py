@@ -107,14 +107,14 @@ def test_no_fly_zones_are_ground_fixed_when_there_is_wind():
     free = solve(base, GuidanceParams())
     # a zone on the free plan's ground track (not on its air track)
     k = len(free.t_s) // 3
-    from flightsw.guidance.cost import inside_any_zone
+    from flightsw.guidance.zones import crosses_any_zone
     from flightsw.guidance.problem import CircleZone
     zone = CircleZone(float(free.north_m[k]), float(free.east_m[k]), 120.0)
-    assert inside_any_zone(free.north_m, free.east_m, [zone]).any()
+    assert crosses_any_zone(free.north_m, free.east_m, [zone])
     plan = solve(GuidanceProblem(base.start, base.target, 15.0, altitude_m=1500.0, sink_rate_mps=5.0, wind=table,
                                  no_fly_zones=(zone,)), GuidanceParams())
     assert plan.status == "optimal"
-    assert not inside_any_zone(plan.north_m, plan.east_m, [zone]).any()
+    assert not crosses_any_zone(plan.north_m, plan.east_m, [zone])
 
 
 def test_a_knowledge_error_that_fades_below_the_vehicle():
