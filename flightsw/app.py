@@ -4,7 +4,7 @@ Links (all loopback):
 - sensors in: ``--sensors udpin:127.0.0.1:PORT`` (HIL_SENSOR, ATTITUDE_QUATERNION, HIL_GPS,
   PARAFOIL_RADALT from the simulator);
 - ground: ``--ground udpin:127.0.0.1:PORT`` (telemetry out to every ground peer heard;
-  signed wind-table and landing-point uploads in, with ``--key``);
+  signed wind-table, landing-point and fence (no-fly zone) uploads in, with ``--key``);
 - CAN out: LINE_COMMAND frames on ``--can-interface``/``--can-channel``.
 
 GNC parameters: the defaults of :class:`flightsw.config.GncConfig`, or ``--gnc FILE`` (a TOML
@@ -39,9 +39,11 @@ from links.can.bus import CanBusError, CanConfig, open_bus
 from links.mavlink.connection import (COMPID_FSW, SYSID_VEHICLE, LinkError, SignedGroundLink, dialect,
                                       one_datagram, open_link, read_key, recv_datagram)
 from links.mavlink.transfer import Complete, Failed, ListReceiver, Request
+from links.fence import MAX_FENCE_ITEMS, NO_FENCE, FenceError, fence_from_items, polygons_ne_m, zones_around_origin
 from links.messages import REFUSAL_REASONS, LandingPoint
 from links.process import add_bus_and_recording_arguments, stop_on_signals
-from links.recording import TIMELINE, FswFrameLog, RecordingError, log_landing_point, open_recording
+from links.recording import (TIMELINE, FswFrameLog, RecordingError, log_landing_point, log_no_fly_zones,
+                             open_recording)
 from links.wind_table import MAX_LAYERS, NO_TABLE, WindLayer, WindTableError, make_table
 
 LOCKSTEP_IDLE_POLL_S = 0.05
@@ -76,6 +78,8 @@ class FlightSoftware:
         self.wind_table = NO_TABLE
         self.wind_rx = ListReceiver(MAX_LAYERS)
         self.mission_rx = ListReceiver(1)
+        self.fence = NO_FENCE
+        self.fence_rx = ListReceiver(MAX_FENCE_ITEMS)
         self.last_frame_t_s: float | None = None
         self.lines_out = can_codec.LineCommandSender()
         self.frames_run = 0
@@ -131,6 +135,15 @@ class FlightSoftware:
             self._mission_actions(self.mission_rx.on_count(now_s, 0, msg.count, self._peer(msg)))
         elif kind == "MISSION_ITEM_INT" and msg.mission_type == dialect.MAV_MISSION_TYPE_MISSION:
             self._mission_actions(self.mission_rx.on_item(now_s, 0, msg.seq, msg, self._peer(msg)))
+        elif kind == "MISSION_COUNT" and msg.mission_type == dialect.MAV_MISSION_TYPE_FENCE:
+            if msg.count == 0:  # the mission protocol's empty upload: no zones
+                self._set_fence(NO_FENCE, self._peer(msg))
+            else:
+                self._fence_actions(self.fence_rx.on_count(now_s, 0, msg.count, self._peer(msg)))
+        elif kind == "MISSION_ITEM_INT" and msg.mission_type == dialect.MAV_MISSION_TYPE_FENCE:
+            self._fence_actions(self.fence_rx.on_item(now_s, 0, msg.seq, msg, self._peer(msg)))
+        elif kind == "MISSION_CLEAR_ALL" and msg.mission_type == dialect.MAV_MISSION_TYPE_FENCE:
+            self._set_fence(NO_FENCE, self._peer(msg))
 
     def _wind_actions(self, actions) -> None:
         for action in actions:
@@ -176,6 +189,43 @@ class FlightSoftware:
                 self.ground.mav.mission_ack_send(*action.peer, dialect.MAV_MISSION_ACCEPTED,
                                                  dialect.MAV_MISSION_TYPE_MISSION)
                 self.text(f"landing point set, approach {lp.approach_heading_deg:.0f} deg")
+                self._fence_in_place()
+
+    def _fence_actions(self, actions) -> None:
+        fence_type = dialect.MAV_MISSION_TYPE_FENCE
+        for action in actions:
+            if isinstance(action, Request):
+                self.ground.mav.mission_request_int_send(*action.peer, action.seq, fence_type)
+            elif isinstance(action, Failed):
+                self.ground.mav.mission_ack_send(*action.peer, dialect.MAV_MISSION_ERROR, fence_type)
+                self.text(f"fence refused: {action.reason}", dialect.MAV_SEVERITY_WARNING)
+            elif isinstance(action, Complete):
+                try:
+                    fence = fence_from_items(action.items)
+                except FenceError as exc:
+                    # the reason first: the uploader reports the last text it heard with the refusal
+                    self.text(f"fence refused: {exc}", dialect.MAV_SEVERITY_WARNING)
+                    self.ground.mav.mission_ack_send(*action.peer, dialect.MAV_MISSION_INVALID, fence_type)
+                    continue
+                self._set_fence(fence, action.peer)
+
+    def _set_fence(self, fence, peer) -> None:
+        """Replace the fence in one assignment (the next guidance snapshot sees all of it) and ack."""
+        self.fence = fence
+        self.ground.mav.mission_ack_send(*peer, dialect.MAV_MISSION_ACCEPTED, dialect.MAV_MISSION_TYPE_FENCE)
+        self.text(f"fence set, {len(fence.polygons)} no-fly zones" if fence.polygons else "fence cleared")
+        self._fence_in_place()
+
+    def _fence_in_place(self) -> None:
+        """With a landing point and a fence: draw the zones, and warn when the landing point is
+        inside one (every plan to it then crosses a zone: the guidance flies its backup)."""
+        if self.landing_point is None:
+            return
+        zones = polygons_ne_m(self.fence, self.landing_point)
+        if self.rec is not None:
+            log_no_fly_zones(self.rec, zones)
+        for k in zones_around_origin(zones):
+            self.text(f"landing point inside no-fly zone {k}", dialect.MAV_SEVERITY_WARNING)
 
     def poll_ground(self) -> None:
         now_s = time.monotonic()
@@ -184,6 +234,7 @@ class FlightSoftware:
                 self.handle_ground(msg, now_s)
         self._wind_actions(self.wind_rx.tick(now_s))
         self._mission_actions(self.mission_rx.tick(now_s))
+        self._fence_actions(self.fence_rx.tick(now_s))
         if now_s - self.last_heartbeat_wall >= self.heartbeat_period_s:
             self.send_heartbeat(now_s)  # also while no frames run (before the flight, a paused simulator)
 
@@ -201,7 +252,8 @@ class FlightSoftware:
     def run_frame(self, frame_index: int, t_s: float, tag: int, deadline_s: float | None = None) -> None:
         started, cpu_started = time.perf_counter(), time.thread_time()
         latest = self.intake.latest
-        inputs = FrameInputs(t_s, latest.gps, latest.imu, latest.radalt, self.landing_point, self.wind_table)
+        inputs = FrameInputs(t_s, latest.gps, latest.imu, latest.radalt, self.landing_point, self.wind_table,
+                             self.fence)
         out, _ = self.pgnc.step(frame_index, inputs)
         self._frame = (out, t_s, tag)
         self.last_outputs = out

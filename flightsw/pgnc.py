@@ -30,10 +30,12 @@ from flightsw.guidance.final import FinalCorrections
 from flightsw.guidance.interface import IDLE, GuidanceInput, GuidanceOutput
 from flightsw.guidance.simple import SimpleGuidance
 from flightsw.guidance.terminal import NO_STATUS, TerminalGuidance, TerminalStatus
+from flightsw.guidance.zones import guidance_zones
 from flightsw.modes.submode import ModeInput, Submode, SubmodeManager
 from flightsw.nav.estimator import FilterNav
 from flightsw.nav.passthrough import NavInput, PassThroughNav
 from links.messages import INVALID, NavState
+from links.fence import NO_FENCE, Fence
 from links.messages import GpsSample, ImuSample, LandingPoint, RadaltSample
 from links.wind_table import NO_TABLE, WindTable
 
@@ -81,6 +83,8 @@ class FrameInputs:
     radalt: RadaltSample | None = None
     landing_point: LandingPoint | None = None
     wind_table: WindTable = NO_TABLE
+    fence: Fence = NO_FENCE
+    """The uplinked no-fly zones (geodetic)."""
 
 
 @dataclass(slots=True)  # built every frame: not frozen (a frozen record costs ~6x to build); read, never written
@@ -145,6 +149,9 @@ class Pgnc:
         self.terminal = TerminalGuidance(self.config) if self.config.terminal_guidance else None
         self.final = FinalCorrections(self.config)
         self.terminal_status = NO_STATUS
+        self._zones_key: tuple[Fence, LandingPoint | None] = (NO_FENCE, None)
+        self._zones: tuple = ()
+        """The guidance's zones of the fence at the landing point, made when either changes."""
         self._in = FrameInputs(0.0)
         self._nav_state = INVALID
         self._guidance_out = IDLE
@@ -185,10 +192,20 @@ class Pgnc:
         self.modes.reset_confirmations()  # the submode itself is kept: a fault never restarts the flight
 
     # -- PGUI (beside the frame)
+    def no_fly_zones(self) -> tuple:
+        """The fence's zones in the landing point's NED frame, grown by the margin (none without
+        a landing point); remade only when the fence or the landing point changes."""
+        key = (self._in.fence, self._in.landing_point)
+        if key[0] is not self._zones_key[0] or key[1] is not self._zones_key[1]:
+            self._zones_key = key
+            self._zones = (guidance_zones(key[0], key[1], self.config.nfz_margin_m)
+                           if key[1] is not None and key[0].polygons else ())
+        return self._zones
+
     def _start_guidance(self) -> Callable[[], tuple[GuidanceOutput, TerminalStatus]]:
         lp = self._in.landing_point
         inp = GuidanceInput(self._nav_state, self.modes.submode, self._approach(), self._in.wind_table,
-                            lp.alt_m if lp is not None else 0.0)
+                            lp.alt_m if lp is not None else 0.0, self.no_fly_zones())
         return lambda: self._guidance_cycle(inp)
 
     def _guidance_cycle(self, inp: GuidanceInput) -> tuple[GuidanceOutput, TerminalStatus]:

@@ -4,6 +4,7 @@
                         [--sim-campaign DIR --sim-shot K]
     parafoil-gcs upload-wind FILE --target URL --key FILE [--version N]
     parafoil-gcs upload-landing --target URL --key FILE (--scenario NAME | --lat --lon --alt --approach)
+    parafoil-gcs upload-fence (FILE | --scenario NAME | --clear) --target URL --key FILE
     parafoil-gcs monitor --target URL [--duration S]
     parafoil-gcs keygen FILE [--force]
 
@@ -21,7 +22,9 @@ from pathlib import Path
 from links.mavlink.connection import (COMPID_GCS_MONITOR, COMPID_GCS_UPLOADER, COMPID_FSW, SYSID_GCS, SYSID_VEHICLE,
                                       LinkError, dialect, generate_key, open_link, read_key, write_key)
 from links import scenario as scenario_mod
-from links.mavlink.transfer import MissionKind, UploadError, WindTableKind, upload
+from links.fence import Fence, FenceError, fence_items
+from links.fence import parse_csv as parse_fence_csv
+from links.mavlink.transfer import FenceKind, MissionKind, UploadError, WindTableKind, upload
 from links.messages import LandingPoint
 from links.process import int_at_least
 from links.wind_table import VERSION_MAX, WindTableError, check_version, parse_csv
@@ -135,6 +138,38 @@ def cmd_upload_landing(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_upload_fence(args: argparse.Namespace) -> int:
+    sources = [name for name, given in (("FILE", args.file), ("--scenario", args.scenario), ("--clear", args.clear))
+               if given]
+    try:
+        if len(sources) != 1:
+            raise ValueError("give one of FILE, --scenario or --clear" + (f" (got {' and '.join(sources)})" if sources else ""))
+        if args.clear:
+            polygons = ()
+        elif args.scenario:
+            scn = scenario_mod.load(args.scenario)
+            polygons = scn.fence.polygons
+            if not polygons:
+                raise ValueError(f"scenario {scn.name!r} has no [[no_fly_zone]]; use --clear to remove the fence")
+        else:
+            polygons = parse_fence_csv(args.file).polygons
+        conn = _ground_link(args.target, args.key, COMPID_GCS_UPLOADER)
+    except (scenario_mod.ScenarioError, FenceError, ValueError, LinkError) as exc:
+        print(f"parafoil-gcs upload-fence: {exc}", file=sys.stderr)
+        return 2
+    items = fence_items(Fence(polygons))
+    try:
+        result = _upload(conn, FenceKind(), 0, items)
+    except UploadError as exc:
+        print(f"parafoil-gcs upload-fence: {exc}", file=sys.stderr)
+        return 1
+    finally:
+        conn.close()
+    what = f"fence of {len(polygons)} no-fly zones ({len(items)} vertices)" if polygons else "fence clearing"
+    print(f"{what} accepted in {result.round_trip_s * 1e3:.1f} ms ({result.retries} retries)")
+    return 0
+
+
 def cmd_monitor(args: argparse.Namespace) -> int:
     try:
         conn = _ground_link(args.target, args.key, COMPID_GCS_MONITOR)
@@ -213,7 +248,8 @@ def cmd_launch(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="parafoil-gcs", description="Parafoil ground station: launch flights, upload wind tables, monitor.")
+    p = argparse.ArgumentParser(prog="parafoil-gcs", description="Parafoil ground station: launch flights, upload "
+                                "wind tables, landing points and no-fly zones, monitor.")
     sub = p.add_subparsers(dest="command", required=True)
 
     lp = sub.add_parser("launch", help="start the CAN hub, simulator and flight software, fly to touchdown")
@@ -260,6 +296,16 @@ def build_parser() -> argparse.ArgumentParser:
     ul.add_argument("--alt", type=float, help="altitude above mean sea level (m)")
     ul.add_argument("--approach", type=float, help="approach heading, the direction the ground wind blows from (deg)")
     ul.set_defaults(func=cmd_upload_landing)
+
+    uf = sub.add_parser("upload-fence", help="upload no-fly zones (exclusion polygons) with the MAVLink fence "
+                        "protocol (signed); the flight software replaces its whole fence or keeps the old one")
+    uf.add_argument("file", nargs="?", help="CSV with header zone,lat_deg,lon_deg: one vertex per line, a zone's "
+                    "lines together and in order around it")
+    uf.add_argument("--scenario", help="upload this scenario's [[no_fly_zone]] polygons instead (name or .toml)")
+    uf.add_argument("--clear", action="store_true", help="remove every no-fly zone")
+    uf.add_argument("--target", required=True, help="the flight software's ground link, e.g. udpout:127.0.0.1:14550")
+    uf.add_argument("--key", help="signing key file (without it the upload is unsigned and a signed vehicle refuses it)")
+    uf.set_defaults(func=cmd_upload_fence)
 
     mo = sub.add_parser("monitor", help="a live status line from the flight software")
     mo.add_argument("--target", required=True, help="the flight software's ground link, e.g. udpout:127.0.0.1:14550")

@@ -1,5 +1,5 @@
 """``parafoil-gcs launch``: start the CAN hub, the flight software and the simulator as separate
-processes on loopback, upload the scenario's landing point and wind table (signed), follow
+processes on loopback, upload the scenario's landing point, wind table and no-fly zones (signed), follow
 telemetry to touchdown, print and write the summary, and stop every process it started,
 whatever happens.
 
@@ -39,7 +39,8 @@ from pathlib import Path
 from links.can.bus import hub_channel
 from links.mavlink.connection import (COMPID_FSW, COMPID_GCS_LAUNCHER, SYSID_GCS, SYSID_VEHICLE, LinkError, dialect,
                                       generate_key, open_link, read_key, write_key)
-from links.mavlink.transfer import MissionKind, UploadError, WindTableKind, upload
+from links.fence import fence_items
+from links.mavlink.transfer import FenceKind, MissionKind, UploadError, WindTableKind, upload
 from links.messages import REFUSAL_REASONS
 from links.recording import RecordingError, check_output_file, check_viewer_url, write_blueprint_part
 from links import scenario as scenario_mod
@@ -294,12 +295,18 @@ class _Flight:
                                     dialect.MAV_STATE_ACTIVE)
 
     def upload_mission(self) -> None:
-        """The landing point, then the wind table, both acknowledged (signed ground link)."""
+        """The landing point, then the wind table, then the scenario's no-fly zones if it has any,
+        each acknowledged (signed ground link)."""
         scn, target = self.scn, (SYSID_VEHICLE, COMPID_FSW)
         self.lp_result = upload(self.gcs, MissionKind(), target, 0, [scn.landing_point])
         self.wind_result = upload(self.gcs, WindTableKind(), target, scn.wind_table_version, list(scn.wind_table))
         self.say(f"landing point and wind table v{scn.wind_table_version} uploaded "
                  f"({self.lp_result.round_trip_s * 1e3:.1f} ms, {self.wind_result.round_trip_s * 1e3:.1f} ms)")
+        self.fence_result = None
+        if scn.no_fly_zones_ne_m:
+            self.fence_result = upload(self.gcs, FenceKind(), target, 0, fence_items(scn.fence))
+            self.say(f"fence of {len(scn.no_fly_zones_ne_m)} no-fly zones uploaded "
+                     f"({self.fence_result.round_trip_s * 1e3:.1f} ms)")
 
     def start_simulator(self) -> None:
         argv = [sys.executable, "-m", "simulator.app", "--scenario", str(self.scn.path),
@@ -373,7 +380,8 @@ class _Flight:
             "integrity": integrity_summary(integrity) if integrity else None,
             "wind_table": {"version": status.wind_table_version, "layers": status.wind_table_layers},
             "uploads_ms": {"landing_point": round(self.lp_result.round_trip_s * 1e3, 2),
-                           "wind_table": round(self.wind_result.round_trip_s * 1e3, 2)},
+                           "wind_table": round(self.wind_result.round_trip_s * 1e3, 2),
+                           **({"fence": round(self.fence_result.round_trip_s * 1e3, 2)} if self.fence_result else {})},
             "ground_refused": {"unsigned": status.gnd_unsigned_refused, "bad_signature": status.gnd_badsig_refused},
             "wall_time_s": round(self.wall_s, 2),
             "flight_wall_s": round(self.flight_wall_s, 2),
@@ -498,7 +506,8 @@ def integrity_summary(msg) -> dict[str, object]:
 
 
 def plot_flight(path: Path, scn, track, modes, touchdown) -> None:
-    """Ground track (north up) and altitude against time, with the submode changes marked."""
+    """Ground track (north up) with the scenario's no-fly zones, and altitude against time with
+    the submode changes marked."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -511,6 +520,9 @@ def plot_flight(path: Path, scn, track, modes, touchdown) -> None:
         ax_map.plot(e[0], n[0], "o", color="tab:blue", label="start")
         ax_alt.plot(t, h, color="tab:blue")
     ax_map.plot(0, 0, "*", ms=14, color="tab:red", label="landing point")
+    for k, zone in enumerate(scn.no_fly_zones_ne_m):
+        ax_map.fill([e for _, e in zone], [n for n, _ in zone], color="tab:red", alpha=0.25, lw=1.0,
+                    label="no-fly zone" if k == 0 else None)
     hdg = scn.landing_point.approach_heading_rad
     ax_map.annotate("", xy=(150 * math.sin(hdg), 150 * math.cos(hdg)), xytext=(0, 0),
                     arrowprops={"arrowstyle": "->", "color": "tab:red"})

@@ -80,7 +80,8 @@ def open_recording(role: str, recording_id: str, rrd_path: str | None, connect_u
 def default_blueprint():
     """The default view of a flight. Left, the 3D scene (NED, m, latest at the time cursor): the
     true flown path (red) and the navigation's (blue), the plan in force (orange, thick) and the
-    earlier plans (thin, grey), the landing point with its approach arrow (green), the true and
+    earlier plans (thin, grey), the landing point with its approach arrow (green), the no-fly
+    zones (red walls), the true and
     the estimated wind at the vehicle as arrows (red, blue; ``WIND_ARROW_S`` seconds of travel).
     Right: the submode by name on a state timeline, altitude, line commands, the wind estimate
     and its sigma."""
@@ -127,6 +128,9 @@ WIND_ARROW_S = 30.0
 across a scene of kilometres."""
 APPROACH_ARROW_M = 300.0
 """Length of the approach arrow drawn into the landing point (m)."""
+ZONE_WALL_M = 1500.0
+"""A no-fly zone is drawn as its outline on the ground and at this height, joined at the
+vertices (m): a wall the 3D view shows the paths pass beside."""
 
 
 class _Path:
@@ -168,6 +172,29 @@ def log_landing_point(rec, approach_heading_rad: float) -> None:
     rec.log("/landing/approach", rr.Arrows3D(origins=[[-APPROACH_ARROW_M * c, -APPROACH_ARROW_M * s, 0.0]],
                                              vectors=[[APPROACH_ARROW_M * c, APPROACH_ARROW_M * s, 0.0]],
                                              colors=[[40, 200, 80]], radii=3.0), static=True)
+
+
+def log_no_fly_zones(rec, polygons_ne_m) -> None:
+    """The uplinked no-fly zones (landing-point NED, m; the uplinked outline, not the guidance's
+    margin), static, red: outlines at the ground and at ``ZONE_WALL_M``, and the vertical edges.
+    No polygons clears the drawing."""
+    import rerun as rr
+
+    strips = []
+    for poly in polygons_ne_m:
+        ring = list(poly) + [poly[0]]
+        strips.append([[n, e, 0.0] for n, e in ring])
+        strips.append([[n, e, -ZONE_WALL_M] for n, e in ring])
+        strips += [[[n, e, 0.0], [n, e, -ZONE_WALL_M]] for n, e in poly]
+    rec.log("/landing/no_fly_zones", rr.LineStrips3D(strips, colors=[[230, 30, 30]], radii=2.5), static=True)
+
+
+def plan_label(out) -> str:
+    """What the path in force is, for its label in the viewer: a direct-method plan's class and
+    method ("optimal tpo"), else the law that made the output ("simple law", "backup", "final
+    corrections"; flightsw/guidance/interface.py, GuidanceOutput.law)."""
+    plan = out.guidance.plan
+    return f"{plan.status} {plan.method}" if plan is not None else out.guidance.law
 
 
 class TruthFrameLog:
@@ -243,7 +270,8 @@ class FswFrameLog:
                         rec.log("/fsw/guidance/earlier_plans",
                                 rr.LineStrips3D(self._earlier_plans, colors=[[150, 150, 150, 90]], radii=0.5))
                     self._plan, self._plan_strip = plan, strip
-                rec.log("/fsw/guidance/planned_path", rr.LineStrips3D([strip], colors=[[255, 170, 0]], radii=2.5))
+                rec.log("/fsw/guidance/planned_path", rr.LineStrips3D([strip], colors=[[255, 170, 0]], radii=2.5,
+                                                                      labels=[plan_label(out)]))
         rec.log("/fsw/control/line_left", rr.Scalars(out.control.lines.left))
         rec.log("/fsw/control/line_right", rr.Scalars(out.control.lines.right))
         rec.log("/fsw/control/hdr_cmd_deg_s", rr.Scalars(math.degrees(out.control.hdr_cmd_rad_s)))

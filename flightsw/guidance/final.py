@@ -56,4 +56,5 @@ class FinalCorrections:
             delta_s = max(delta_s, min(c.fc_delta_s_max, x_td / (t_s * c.fc_airspeed_per_delta_s_mps)))
         drift = (wn * t_s, we * t_s)
         return GuidanceOutput(heading, 0.0, None, nav.t_s, nav.wind_ne_mps, 0.0, math.hypot(n, e),
-                              (-drift[0], -drift[1]), ((n, e), (0.0, 0.0)), drift, delta_s_cmd=delta_s)
+                              (-drift[0], -drift[1]), ((n, e), (0.0, 0.0)), drift, delta_s_cmd=delta_s,
+                              law="final corrections")

@@ -10,6 +10,7 @@ import math
 from dataclasses import dataclass
 
 from flightsw.guidance.plan import Plan
+from flightsw.guidance.problem import PolygonZone
 from flightsw.modes.submode import Submode
 from links.messages import NavState
 from links.wind_table import WindTable
@@ -23,6 +24,9 @@ class GuidanceInput:
     wind_table: WindTable
     landing_alt_m: float = 0.0
     """Altitude of the landing point above mean sea level (m): the air density of the descent."""
+    no_fly_zones: tuple[PolygonZone, ...] = ()
+    """The uplinked no-fly zones, landing-point NED (m), grown by ``GncConfig.nfz_margin_m``
+    (flightsw/guidance/zones.py): the direct-method plans keep out of them."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -57,6 +61,10 @@ class GuidanceOutput:
     delta_s_cmd: float = float("nan")
     """Symmetric deflection the guidance asks for (fraction of stroke; Final Corrections' brakes,
     flightsw/guidance/final.py); NaN: the submode's schedule (flightsw/control/heading.py)."""
+    law: str = "simple law"
+    """The law that made this output (telemetry: the label of the path in force): "simple law"
+    (flightsw/guidance/simple.py), "plan" (the TERGUID plan in force, ``plan``), "backup"
+    (TERGUID's Point-to-Target) or "final corrections" (flightsw/guidance/final.py)."""
 
 
 IDLE = GuidanceOutput(0.0, 0.0, None, 0.0, (0.0, 0.0), float("nan"), float("nan"), (0.0, 0.0), ())

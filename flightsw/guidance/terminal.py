@@ -34,7 +34,7 @@ TURN_SINK_MIN_CHANGE_S = 1.0
 PROGRESS_BACK_S = 5.0
 PROGRESS_AHEAD_S = 20.0
 """Window (s of plan time) searched around the last progress for the vehicle's place on the plan."""
-PATH_SAMPLES = 24
+PATH_SAMPLES = 64
 
 
 @dataclass(frozen=True, slots=True)
@@ -119,7 +119,7 @@ class TerminalGuidance:
             StartState(nav.pos_ned_m[0], nav.pos_ned_m[1], nav.air_heading_rad, nav.omega_body_rad_s[2]),
             TargetState(0.0, 0.0, inp.approach_heading_rad), airspeed, maneuver_time_s=t_m,
             altitude_m=h, sink_rate_mps=h / t_m, wind=wind, wind_bias_ne_mps=bias,
-            wind_bias_correlation_m=bias_correlation_m(self.config))
+            wind_bias_correlation_m=bias_correlation_m(self.config), no_fly_zones=inp.no_fly_zones)
 
     def _search(self, inp: GuidanceInput) -> Plan:
         """Solve, then once more with the time the plan's own turns leave (eq. 50).
@@ -199,7 +199,7 @@ class TerminalGuidance:
             # Point-to-Target (6.1.2): straight at the landing point's air position
             aim = (-drift[0], -drift[1])
             return GuidanceOutput(float("nan"), 0.0, aim, nav.t_s, nav.wind_ne_mps, 0.0, math.hypot(n, e), aim,
-                                  ((n, e), aim), drift)
+                                  ((n, e), aim), drift, law="backup")
         plan = self.plan
         tau = self._progress_s(plan, np.array([n, e]))
         lookahead = tau + c.lookahead_s
@@ -217,4 +217,4 @@ class TerminalGuidance:
         path = tuple((float(a), float(b)) for a, b in zip(plan.north_m[idx], plan.east_m[idx]))
         return GuidanceOutput(float("nan"), 0.0, (float(target[0]), float(target[1])), nav.t_s, nav.wind_ne_mps,
                               0.0, math.hypot(n, e), (float(plan.north_m[-1]), float(plan.east_m[-1])), path, drift,
-                              plan, tau)
+                              plan, tau, law="plan")

@@ -12,8 +12,10 @@
 The vehicle side (:class:`ListReceiver`) is a pure state machine fed with decoded messages
 and a clock; it never swaps anything in itself: it hands the complete list to its owner,
 which validates it and replaces its active copy in one assignment, or keeps the old one.
-Two lists use it: the wind table (WIND_TABLE_* dialect messages, versioned) and the
-landing point (the standard MISSION_* messages with one MAV_CMD_NAV_LAND item).
+Three lists use it: the wind table (WIND_TABLE_* dialect messages, versioned), the landing
+point (the standard MISSION_* messages with one MAV_CMD_NAV_LAND item) and the fence (the
+same messages with ``mission_type`` FENCE: exclusion polygon vertices, links/fence.py; an
+upload of no items clears it, as in the mission protocol).
 The ground side is :func:`upload` over a pymavlink connection.
 """
 
@@ -24,6 +26,7 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, Protocol
 
 from links.mavlink.connection import dialect
+from links.fence import FenceItem
 from links.messages import LandingPoint
 
 ITEM_TIMEOUT_S = 0.4
@@ -173,13 +176,32 @@ class MissionKind:
             int(round(item.lat_deg * 1e7)), int(round(item.lon_deg * 1e7)), float(item.alt_m),
             dialect.MAV_MISSION_TYPE_MISSION)
 
+    mission_type = dialect.MAV_MISSION_TYPE_MISSION
+
     def reply(self, msg, version):
         kind = msg.get_type()
+        if getattr(msg, "mission_type", None) != self.mission_type:
+            return None
         if kind in ("MISSION_REQUEST_INT", "MISSION_REQUEST"):
             return ("request", msg.seq, 0)
         if kind == "MISSION_ACK":
             return ("ack", msg.type, 0)
         return None
+
+
+class FenceKind(MissionKind):
+    """The no-fly zones as a fence list: one MISSION_ITEM_INT per polygon vertex (links/fence.py)."""
+
+    name = "fence"
+    mission_type = dialect.MAV_MISSION_TYPE_FENCE
+
+    def send_count(self, conn, target, version, count):
+        conn.mav.mission_count_send(target[0], target[1], count, self.mission_type)
+
+    def send_item(self, conn, target, version, seq, item: FenceItem):
+        conn.mav.mission_item_int_send(
+            target[0], target[1], seq, item.frame, item.command, 0, 1, float(item.vertex_count), 0.0, 0.0, 0.0,
+            item.lat_e7, item.lon_e7, 0.0, self.mission_type)
 
 
 class UploadError(RuntimeError):
@@ -231,10 +253,13 @@ def upload(conn, kind: ListKind, target: tuple[int, int], version: int, items: l
                     result, seq = reply[1], reply[2]
                     if result == kind.accepted:
                         return UploadResult(time.monotonic() - started, sent, retries)
-                    enum = "WIND_TABLE_RESULT" if isinstance(kind, WindTableKind) else "MAV_MISSION_RESULT"
+                    versioned = isinstance(kind, WindTableKind)  # MISSION_ACK carries no version and no item
+                    enum = "WIND_TABLE_RESULT" if versioned else "MAV_MISSION_RESULT"
                     name = dialect.enums[enum][result].name if result in dialect.enums[enum] else str(result)
                     detail = f": {texts[-1]}" if texts else ""
-                    raise UploadError(f"{kind.name} version {version} refused by the vehicle ({name}, item {seq}){detail}")
+                    what = f"{kind.name} version {version}" if versioned else kind.name
+                    where = f", item {seq}" if versioned else ""
+                    raise UploadError(f"{what} refused by the vehicle ({name}{where}){detail}")
         if time.monotonic() > deadline:
             if retries >= max_retries:
                 why = f"; the vehicle said: {texts[-1]}" if texts else ""

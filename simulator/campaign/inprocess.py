@@ -6,7 +6,7 @@ same flight as the onboard worker thread, bit for bit) fed by the onboard sensor
 (:class:`flightsw.intake.SensorIntake`). The world is :class:`simulator.world.World`. Between
 them: the sensor samples as MAVLink messages quantised as the wire quantises them
 (:class:`links.inprocess.InProcessLink`; ``bytes_on_wire=True``: as datagrams of MAVLink bytes), the
-lines as LINE_COMMAND CAN frames through the E2E codec, and the uplinked landing point and
+lines as LINE_COMMAND CAN frames through the E2E codec, and the uplinked landing point, fence and
 wind table quantised as their MAVLink items are. No sockets, no subprocesses, no clock.
 
 ``before_frame(k, flight)`` is called before frame ``k``'s samples are sent: tests use it
@@ -48,6 +48,7 @@ from links.mavlink.connection import COMPID_SIMULATOR, SYSID_SIMULATOR
 from links.messages import REFUSAL_REASONS, LandingPoint
 from flightsw.guidance.plan import STATUSES
 from links.scenario import Scenario
+from links.fence import uplinked
 from links.wind_table import WindLayer, make_table
 from simulator.sensors.models import SensorBias, SensorNoise
 from simulator.vehicles.params import VehicleParams
@@ -116,6 +117,7 @@ class InProcessFlight:
         self.can_rx = can_codec.LineCommandReceiver()
         self.landing_point = uplinked_landing_point(scn.landing_point)
         self.wind_table = make_table(scn.wind_table_version, uplinked_layers(scn.wind_table))
+        self.fence = uplinked(scn.fence)
         self.before_frame = before_frame
         self.after_frame = after_frame
         self.last_outputs: FrameOutputs | None = None
@@ -157,7 +159,8 @@ class InProcessFlight:
             if verdict is Verdict.ACCEPT:
                 latest = self.intake.latest
                 out, elapsed_ms = self.pgnc.step(self._frames, FrameInputs(t_s, latest.gps, latest.imu, latest.radalt,
-                                                                           self.landing_point, self.wind_table))
+                                                                           self.landing_point, self.wind_table,
+                                                                           self.fence))
                 self.pgnc.executive.record_frame(elapsed_ms)
                 self.last_outputs, self._last_frame_t_s = out, t_s
                 terminal = self.pgnc.terminal

@@ -1,0 +1,52 @@
+"""The no_fly_zone scenario flown in-process (the campaign's lockstep link, the real cores):
+with its fence uplinked no direct-method plan and not the flown path crosses the zone; without
+the fence the same flight plans and flies straight through it (the zone is in the way)."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from flightsw.guidance.problem import PolygonZone
+from flightsw.guidance.zones import crosses_any_zone
+from links import scenario as scenario_mod
+from simulator.campaign.inprocess import InProcessFlight
+
+
+def _fly(scn):
+    """Every distinct plan TERGUID put in force, and the true track (NE m, one point per 0.2 s)."""
+    plans, track = [], []
+
+    def after(k, flight, truth):
+        terminal = flight.pgnc.terminal
+        if terminal.plan is not None and (not plans or plans[-1] is not terminal.plan):
+            plans.append(terminal.plan)
+        if k % 5 == 0:
+            track.append(truth.pos_ned_m[:2])
+
+    result = InProcessFlight(scn, after_frame=after).run()
+    return result, plans, np.array(track)
+
+
+@pytest.fixture(scope="module")
+def flights():
+    scn = scenario_mod.load("no_fly_zone")
+    zone = PolygonZone(scn.no_fly_zones_ne_m[0])
+    return zone, _fly(scn), _fly(dataclasses.replace(scn, no_fly_zones_ne_m=()))
+
+
+def test_with_the_fence_no_plan_and_not_the_flight_crosses_the_zone(flights):
+    zone, (result, plans, track), _ = flights
+    assert result.touchdown is not None and result.touchdown["miss_m"] < 150.0
+    assert len(plans) > 20
+    crossing = [k for k, p in enumerate(plans) if crosses_any_zone(p.north_m, p.east_m, [zone])]
+    assert crossing == []
+    assert not crosses_any_zone(track[:, 0], track[:, 1], [zone])
+    assert not result.backup_used
+
+
+def test_without_the_fence_the_same_flight_goes_through_the_zone(flights):
+    zone, _, (result, plans, track) = flights
+    assert result.touchdown is not None
+    assert crosses_any_zone(plans[0].north_m, plans[0].east_m, [zone])
+    assert crosses_any_zone(track[:, 0], track[:, 1], [zone])
