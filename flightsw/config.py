@@ -36,7 +36,7 @@ _MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "terminal_guidance", "terminal_time_
                           "radalt_gps_tolerance_fraction", "tracker", "tracker_hdr", "guidance_fallback", "final_corrections",
                           "tracker_model", "h_preflare_m", "preflare_delta_a_max",
                           "k_hdr_rate", "nav_filter", "nav_air_data", "final_law",
-                          "wind_bias_correlation_m", "nfz_margin_m"})
+                          "wind_bias_correlation_m", "nfz_margin_m", "final_gate_once"})
 
 TRACKER_CODES = {0: "pursuit", 1: "pid", 2: "lqr", 3: "mpc"}
 """``GncConfig.tracker`` codes (a number, as every GNC parameter: the parameter protocol carries numbers)."""
@@ -161,6 +161,12 @@ class GncConfig:
     """h_ThrsT2FC: final corrections below this height (m), thesis eq. 230."""
     dhdg_final_deg: float = 10.0
     """DeltaHDG_ThrsT2FC: heading error allowed to enter final corrections (deg), thesis eq. 231."""
+    final_gate_once: int = 1
+    """1: the TERGUID exit is decided once, where the height first comes below ``h_final_m``
+    (confirmed on ``transition_confirm_frames`` frames): Final Corrections if the heading error
+    is within ``dhdg_final_deg`` there, else TERGUID flies on to the flare (section 6.2: "a
+    direct transition from TERGUID to flare"). 0: the gate is checked on every frame below
+    ``h_final_m``, and Final Corrections start whenever the heading comes within it."""
     h_flare_m: float = 10.0
     """Flare (full symmetric deflection) below this height (m)."""
     lookahead_s: float = 8.0
@@ -262,7 +268,7 @@ class GncConfig:
             elif value < 0 or (value == 0 and f.name not in _MAY_BE_ZERO):
                 raise ConfigError(f"gnc.{f.name}: must be positive, got {value!r}")
         for name in ("terminal_guidance", "guidance_fallback", "final_corrections", "tracker_hdr", "tracker_model",
-                     "nav_filter", "nav_air_data", "final_law"):
+                     "nav_filter", "nav_air_data", "final_law", "final_gate_once"):
             if getattr(self, name) not in (0, 1):
                 raise ConfigError(f"gnc.{name}: must be 0 or 1, got {getattr(self, name)!r}")
         if self.fc_delta_s_max > 1.0 or self.fc_intercept_max_deg >= 90.0:
@@ -278,7 +284,8 @@ class GncConfig:
                               f"got {self.tracker!r}")
         for name in ("guidance_divider", "opt_sol_cycles", "backup_trg_thrs", "suboptimal_trg_thrs", "terminal_guidance",
                      "transition_confirm_frames", "gps_jump_reanchor", "tracker", "guidance_fallback",
-                     "final_corrections", "tracker_hdr", "tracker_model", "nav_filter", "nav_air_data", "final_law"):
+                     "final_corrections", "tracker_hdr", "tracker_model", "nav_filter", "nav_air_data", "final_law",
+                     "final_gate_once"):
             if not isinstance(getattr(self, name), int):
                 raise ConfigError(f"gnc.{name}: expected an integer, got {getattr(self, name)!r}")
 

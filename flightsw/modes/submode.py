@@ -7,8 +7,10 @@ Transitions (each condition a named GncConfig parameter):
     HOMING/ENEMNG -> TERGUID   below h_ThrsE2T with an optimal terminal plan, or forced below
                          h_LimE2T (eqs. 228-229); with the simple approach instead: air-path
                          length left <= planned path + margin
-    TERGUID  -> FINAL    h <= h_ThrsT2FC and |heading - approach heading| <= DeltaHDG_ThrsT2FC
-                         (never with ``final_corrections = 0``: TERGUID flies on to the flare)
+    TERGUID  -> FINAL    h <= h_ThrsT2FC and |heading - approach heading| <= DeltaHDG_ThrsT2FC,
+                         decided once where h first comes below h_ThrsT2FC (``final_gate_once``;
+                         a heading error beyond it there: TERGUID flies on to the flare, eq. 231);
+                         never with ``final_corrections = 0``
     any flying -> FLARE  h <= h_flare
     FLARE    -> LANDED   h <= h_landed
 
@@ -46,6 +48,10 @@ class SubmodeManager:
         self.submode = Submode.STANDBY
         self._candidate: Submode | None = None
         self._confirmations = 0
+        self._below_final_frames = 0
+        """Consecutive TERGUID frames below h_ThrsT2FC (the once-only gate decides on the confirmed count)."""
+        self.final_declined = False
+        """The TERGUID exit gate was passed with the heading off: no Final Corrections, on to the flare."""
 
     def reset_confirmations(self) -> None:
         """Forget a transition being confirmed (after a fault); the submode is kept."""
@@ -87,8 +93,11 @@ class SubmodeManager:
                 mode = Submode.TERGUID
             elif mode == Submode.HOMING and inp.dist_to_aim_m <= 0.0:
                 mode = Submode.ENEMNG
-        elif mode == Submode.TERGUID and c.final_corrections:
+        elif mode == Submode.TERGUID and c.final_corrections and not self.final_declined:
+            self._below_final_frames = self._below_final_frames + 1 if h <= c.h_final_m else 0
             dhdg = abs(angle_diff_rad(nav.air_heading_rad, inp.approach_heading_rad))
             if h <= c.h_final_m and dhdg <= math.radians(c.dhdg_final_deg):
                 mode = Submode.FINAL
+            elif c.final_gate_once and self._below_final_frames >= c.transition_confirm_frames:
+                self.final_declined = True  # the gate said no: TERGUID to the flare
         return mode

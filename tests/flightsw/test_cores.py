@@ -60,10 +60,31 @@ def test_submode_transitions_follow_the_thesis_thresholds():
     assert step(1600) == Submode.HOMING
     assert step(1600, optimal=True) == Submode.HOMING  # above h_ThrsE2T = 1500 m: no TERGUID
     assert step(1490, optimal=True) == Submode.TERGUID
-    assert step(399, heading_deg=15.0) == Submode.TERGUID  # heading 15 deg off: no final corrections
+    assert step(401, heading_deg=8.0) == Submode.TERGUID  # above h_ThrsT2FC = 400 m
     assert step(399, heading_deg=8.0) == Submode.FINAL
     assert step(9) == Submode.FLARE
     assert step(0.4) == Submode.LANDED
+
+
+@pytest.mark.parametrize("once, after_gate", [(1, Submode.TERGUID), (0, Submode.FINAL)])
+def test_the_terguid_exit_gate_at_400_m(once, after_gate):
+    """Heading 15 deg off the approach where the height comes below h_ThrsT2FC: no Final
+    Corrections. Decided once (the default, section 6.2), TERGUID flies on to the flare even
+    when the heading comes within 10 deg lower down; checked on every frame, FINAL then starts."""
+    c = GncConfig(final_gate_once=once)
+    m = SubmodeManager(c)
+
+    def step(h, heading_deg=0.0, optimal=True):
+        for _ in range(c.transition_confirm_frames):
+            mode = m.update(ModeInput(nav(h, heading_deg), 0.0, 5000.0, 100.0, optimal))
+        return mode
+
+    assert step(1600) == Submode.HOMING
+    assert step(1490) == Submode.TERGUID
+    assert step(399, heading_deg=15.0) == Submode.TERGUID
+    assert step(300, heading_deg=15.0) == Submode.TERGUID
+    assert step(250, heading_deg=5.0) == after_gate
+    assert step(9) == Submode.FLARE
     forced = SubmodeManager(c)
     for h in (1000, 1000, 1000, 790, 790):
         assert forced.update(ModeInput(nav(h), 0.0, 5000.0, 100.0, False)) != Submode.TERGUID
