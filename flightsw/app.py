@@ -46,6 +46,13 @@ from links.recording import (TIMELINE, FswFrameLog, RecordingError, log_landing_
                              open_recording)
 from links.wind_table import MAX_LAYERS, NO_TABLE, WindLayer, WindTableError, make_table
 
+PLAN_STATUS = {"none": dialect.PARAFOIL_PLAN_NONE, "optimal": dialect.PARAFOIL_PLAN_OPTIMAL,
+               "suboptimal": dialect.PARAFOIL_PLAN_SUBOPTIMAL, "unacceptable": dialect.PARAFOIL_PLAN_UNACCEPTABLE,
+               "backup": dialect.PARAFOIL_PLAN_BACKUP}
+"""flightsw.guidance.terminal.TerminalStatus.plan_status -> the dialect's PARAFOIL_PLAN_STATUS."""
+GUIDANCE_LAW = {"simple law": dialect.PARAFOIL_LAW_SIMPLE, "plan": dialect.PARAFOIL_LAW_PLAN,
+                "backup": dialect.PARAFOIL_LAW_BACKUP, "final corrections": dialect.PARAFOIL_LAW_FINAL_CORRECTIONS}
+"""flightsw.guidance.interface.GuidanceOutput.law -> the dialect's PARAFOIL_GUIDANCE_LAW."""
 LOCKSTEP_IDLE_POLL_S = 0.05
 """Lockstep: after this long without a sample the flight software sends its full books."""
 FAULT_TEXT_PERIOD_S = 1.0
@@ -329,6 +336,21 @@ class FlightSoftware:
             mav.attitude_send(boot_ms, roll, pitch, yaw, p, q, r)
         self.send_status(out, t_s)
         self.send_wind(out, t_s)
+        self.send_guidance(out, t_s)
+
+    def send_guidance(self, out: FrameOutputs, t_s: float) -> None:
+        """PARAFOIL_GUIDANCE: the TERGUID logic's state and books (section 6.3), the plan in force."""
+        st = self.pgnc.terminal_status
+        plan_status = PLAN_STATUS.get(st.plan_status, dialect.PARAFOIL_PLAN_NONE)
+        if st.backup_active:
+            plan_status = dialect.PARAFOIL_PLAN_BACKUP
+        self.ground.mav.parafoil_guidance_send(
+            int(t_s * 1e6), int(out.submode), GUIDANCE_LAW.get(out.guidance.law, dialect.PARAFOIL_LAW_SIMPLE),
+            plan_status, st.plan_method.encode()[:16], int(st.optimal_available), int(st.backup_active),
+            min(st.pgui_cycle_counter, 255), min(st.sol_lost_counter, 65535), st.searches,
+            min(st.suboptimal_accepted, 65535), min(st.suboptimal_after, 65535), min(st.backup_entries, 65535),
+            min(st.backup_recoveries, 65535), st.solve_ms, out.guidance.energy_excess_m,
+            min(len(self.pgnc.no_fly_zones()), 255))
 
     def send_wind(self, out: FrameOutputs, t_s: float) -> None:
         """PARAFOIL_WIND: the active table at the vehicle's height, the estimate and its sigma, the

@@ -388,6 +388,9 @@ class _Flight:
             "sim_time_s": round(state.time_usec / 1e6, 2) if state else None,
             "can": {"valid": state.can_valid, "bad_crc": state.can_bad_crc, "stale": state.can_stale} if state else None,
             "recording_id": self.recording_id,
+            "submodes": [{"t_s": round(t, 2), "submode": name, "height_m": round(h, 1)}
+                         for (t, name), h in zip(tm.modes, tm.mode_heights_m)],
+            "guidance": guidance_summary(tm.guidance) if tm.guidance is not None else None,
         }
         if summary["sim_time_s"]:
             # the lockstep rate of the flight itself, from the simulator's first state to touchdown
@@ -473,6 +476,10 @@ class Telemetry:
     """Wall time of the simulator's first state: its start-up is over."""
     track: list[tuple[float, float, float, float]] = field(default_factory=list)
     modes: list[tuple[float, str]] = field(default_factory=list)
+    mode_heights_m: list[float] = field(default_factory=list)
+    """The navigation height of each submode change in ``modes`` (m above the landing point)."""
+    guidance: Any = None
+    """The newest PARAFOIL_GUIDANCE: the terminal guidance's state and cumulative books."""
 
     def drain(self, gcs, truth) -> None:
         while (msg := gcs.recv_match(blocking=False)) is not None:
@@ -480,6 +487,9 @@ class Telemetry:
                 continue
             if msg.get_type() == "PARAFOIL_SUBMODE_CHANGE":
                 self.modes.append((msg.time_usec / 1e6, SUBMODE_NAMES.get(msg.submode, str(msg.submode))))
+                self.mode_heights_m.append(msg.height_agl_m)
+            elif msg.get_type() == "PARAFOIL_GUIDANCE":
+                self.guidance = msg
             elif msg.get_type() == "STATUSTEXT":
                 self.say(f"  fsw: {msg.text}")
         while (msg := truth.recv_match(blocking=False)) is not None:
@@ -489,6 +499,18 @@ class Telemetry:
                 self.state = msg
                 self.flying_since = self.flying_since or time.monotonic()
                 self.track.append((msg.time_usec / 1e6, msg.north_m, msg.east_m, msg.altitude_m))
+
+
+def guidance_summary(msg) -> dict[str, object]:
+    """The last PARAFOIL_GUIDANCE as the summary's ``guidance`` entry: the terminal guidance's
+    books (cumulative counts) and the plan in force at the end."""
+    plan = dialect.enums["PARAFOIL_PLAN_STATUS"]
+    return {"searches": msg.searches, "suboptimal_accepted": msg.suboptimal_accepted,
+            "suboptimal_after": msg.suboptimal_after, "backup_entries": msg.backup_entries,
+            "backup_recoveries": msg.backup_recoveries, "no_fly_zones": msg.no_fly_zones,
+            "plan_status": plan[msg.plan_status].name.removeprefix("PARAFOIL_PLAN_").lower()
+            if msg.plan_status in plan else str(msg.plan_status),
+            "plan_method": msg.plan_method}
 
 
 def task_summary(msg) -> dict[str, object]:

@@ -50,6 +50,19 @@ class TerminalStatus:
     sol_lost_counter: int
     backup_active: bool
     solve_ms: float
+    searches: int = 0
+    """Plan searches since start (ENEMNG's and TERGUID's active cycles); the counts below are
+    cumulative too, the flight's books (telemetry sees every event whatever it drops)."""
+    suboptimal_accepted: int = 0
+    """Sub-optimal plans put in force (SuboptimalTrgThrs reached)."""
+    suboptimal_after: int = 0
+    """Failed searches in a row, the accepting one included, before the last sub-optimal plan
+    was put in force (SuboptimalTrgThrs when the threshold decided it; 0: none yet)."""
+    backup_entries: int = 0
+    """Times the Point-to-Target backup was entered (BackupTrgThrs failed searches, or no plan
+    at a forced TERGUID entry)."""
+    backup_recoveries: int = 0
+    """Times a plan was found again in the backup and put in force (the recovery of 6.3)."""
 
 
 NO_STATUS = TerminalStatus(False, "none", "none", 0, 0, False, 0.0)
@@ -69,6 +82,9 @@ class TerminalGuidance:
         self.sol_lost_counter = 0
         self.backup_active = False
         self.status = NO_STATUS
+        self._books = dict(searches=0, suboptimal_accepted=0, suboptimal_after=0, backup_entries=0,
+                           backup_recoveries=0)
+        """The cumulative counts of TerminalStatus (kept through :meth:`reset`: they are the flight's)."""
         self._final_times_s: dict[tuple[float, float], float] = {}
 
     def reset(self) -> None:
@@ -143,10 +159,11 @@ class TerminalGuidance:
     def search_only(self, inp: GuidanceInput) -> TerminalStatus:
         """ENEMNG: look for an optimal plan (adopted as the first TERGUID plan if found)."""
         plan = self._search(inp)
+        self._books["searches"] += 1
         if plan.status == "optimal":
             self.plan, self.plan_t0_s, self._tau_s = plan, inp.nav.t_s, 0.0
         self.status = TerminalStatus(plan.status == "optimal", self.plan.status if self.plan else "none",
-                                     plan.method, 0, 0, False, plan.solve_ms)
+                                     plan.method, 0, 0, False, plan.solve_ms, **self._books)
         return self.status
 
     def update(self, inp: GuidanceInput) -> tuple[GuidanceOutput, TerminalStatus]:
@@ -158,22 +175,31 @@ class TerminalGuidance:
         found = False
         if active:
             plan = self._search(inp)
+            books = self._books
+            books["searches"] += 1
             solve_ms = plan.solve_ms
             # SuboptimalTrgThrs: a sub-optimal plan counts as a failed search until this one
             # would be the threshold's failure in a row
             suboptimal_ok = plan.status == "suboptimal" and self.sol_lost_counter + 1 >= c.suboptimal_trg_thrs
             if plan.status == "optimal" or suboptimal_ok or (plan.status == "backup" and self.plan is None):
+                was_backup = self.backup_active
+                if suboptimal_ok:
+                    books["suboptimal_accepted"] += 1
+                    books["suboptimal_after"] = self.sol_lost_counter + 1
                 self.plan, self.plan_t0_s, self._tau_s = plan, inp.nav.t_s, 0.0
                 self.sol_lost_counter = 0
                 self.backup_active = plan.status == "backup"
+                books["backup_entries"] += self.backup_active and not was_backup
+                books["backup_recoveries"] += was_backup and not self.backup_active
                 found = plan.status == "optimal"
             else:
                 self.sol_lost_counter += 1
-                if self.sol_lost_counter >= c.backup_trg_thrs:
+                if self.sol_lost_counter >= c.backup_trg_thrs and not self.backup_active:
                     self.backup_active = True
+                    books["backup_entries"] += 1
         self.status = TerminalStatus(found, self.plan.status if self.plan else "none",
                                      self.plan.method if self.plan else "none", self.pgui_cycle_counter,
-                                     self.sol_lost_counter, self.backup_active, solve_ms)
+                                     self.sol_lost_counter, self.backup_active, solve_ms, **self._books)
         return self._follow(inp), self.status
 
     def _progress_s(self, plan: Plan, pos_ne_m: np.ndarray) -> float:

@@ -410,6 +410,36 @@ enums["PARAFOIL_SIM_FLAGS"][4] = EnumEntry("PARAFOIL_SIM_FLAG_LOCKSTEP", """The 
 PARAFOIL_SIM_FLAGS_ENUM_END = 5
 enums["PARAFOIL_SIM_FLAGS"][5] = EnumEntry("PARAFOIL_SIM_FLAGS_ENUM_END", """""")
 
+# PARAFOIL_PLAN_STATUS
+enums["PARAFOIL_PLAN_STATUS"] = Enum()
+enums["PARAFOIL_PLAN_STATUS"].bitmask = False
+PARAFOIL_PLAN_NONE = 0
+enums["PARAFOIL_PLAN_STATUS"][0] = EnumEntry("PARAFOIL_PLAN_NONE", """No plan yet.""")
+PARAFOIL_PLAN_OPTIMAL = 1
+enums["PARAFOIL_PLAN_STATUS"][1] = EnumEntry("PARAFOIL_PLAN_OPTIMAL", """Optimal: heading rate below psidot_lim1, time ratio and end headings within bounds.""")
+PARAFOIL_PLAN_SUBOPTIMAL = 2
+enums["PARAFOIL_PLAN_STATUS"][2] = EnumEntry("PARAFOIL_PLAN_SUBOPTIMAL", """Sub-optimal: heading rate between psidot_lim1 and psidot_lim2.""")
+PARAFOIL_PLAN_UNACCEPTABLE = 3
+enums["PARAFOIL_PLAN_STATUS"][3] = EnumEntry("PARAFOIL_PLAN_UNACCEPTABLE", """Not acceptable (never put in force; reported for completeness).""")
+PARAFOIL_PLAN_BACKUP = 4
+enums["PARAFOIL_PLAN_STATUS"][4] = EnumEntry("PARAFOIL_PLAN_BACKUP", """The Point-to-Target backup plan (section 6.1.2).""")
+PARAFOIL_PLAN_STATUS_ENUM_END = 5
+enums["PARAFOIL_PLAN_STATUS"][5] = EnumEntry("PARAFOIL_PLAN_STATUS_ENUM_END", """""")
+
+# PARAFOIL_GUIDANCE_LAW
+enums["PARAFOIL_GUIDANCE_LAW"] = Enum()
+enums["PARAFOIL_GUIDANCE_LAW"].bitmask = False
+PARAFOIL_LAW_SIMPLE = 0
+enums["PARAFOIL_GUIDANCE_LAW"][0] = EnumEntry("PARAFOIL_LAW_SIMPLE", """The simple law (homing, energy management; every submode with terminal guidance off).""")
+PARAFOIL_LAW_PLAN = 1
+enums["PARAFOIL_GUIDANCE_LAW"][1] = EnumEntry("PARAFOIL_LAW_PLAN", """The TERGUID plan in force.""")
+PARAFOIL_LAW_BACKUP = 2
+enums["PARAFOIL_GUIDANCE_LAW"][2] = EnumEntry("PARAFOIL_LAW_BACKUP", """TERGUID's Point-to-Target backup.""")
+PARAFOIL_LAW_FINAL_CORRECTIONS = 3
+enums["PARAFOIL_GUIDANCE_LAW"][3] = EnumEntry("PARAFOIL_LAW_FINAL_CORRECTIONS", """The Final Corrections law.""")
+PARAFOIL_GUIDANCE_LAW_ENUM_END = 4
+enums["PARAFOIL_GUIDANCE_LAW"][4] = EnumEntry("PARAFOIL_GUIDANCE_LAW_ENUM_END", """""")
+
 # HL_FAILURE_FLAG
 enums["HL_FAILURE_FLAG"] = Enum()
 enums["HL_FAILURE_FLAG"].bitmask = True
@@ -6380,6 +6410,7 @@ MAVLINK_MSG_ID_PARAFOIL_INTEGRITY = 52108
 MAVLINK_MSG_ID_PARAFOIL_TOUCHDOWN = 52109
 MAVLINK_MSG_ID_PARAFOIL_SUBMODE_CHANGE = 52110
 MAVLINK_MSG_ID_PARAFOIL_WIND = 52111
+MAVLINK_MSG_ID_PARAFOIL_GUIDANCE = 52112
 MAVLINK_MSG_ID_SYS_STATUS = 1
 MAVLINK_MSG_ID_SYSTEM_TIME = 2
 MAVLINK_MSG_ID_PING = 4
@@ -7162,6 +7193,64 @@ class MAVLink_parafoil_wind_message(MAVLink_message):
 # Define name on the class for backwards compatibility (it is now msgname).
 # Done with setattr to hide the class variable from mypy.
 setattr(MAVLink_parafoil_wind_message, "name", mavlink_msg_deprecated_name_property())
+
+
+class MAVLink_parafoil_guidance_message(MAVLink_message):
+    """
+    Flight software to ground with the telemetry (5 Hz): the terminal
+    guidance logic of thesis section 6.3, its plan in force and its
+    books. The counts are cumulative since start, so a dropped message
+    loses no event.
+    """
+
+    id = MAVLINK_MSG_ID_PARAFOIL_GUIDANCE
+    msgname = "PARAFOIL_GUIDANCE"
+    fieldnames = ["time_usec", "submode", "law", "plan_status", "plan_method", "optimal_available", "backup_active", "pgui_cycle_counter", "sol_lost_counter", "searches", "suboptimal_accepted", "suboptimal_after", "backup_entries", "backup_recoveries", "solve_ms", "energy_excess_m", "no_fly_zones"]
+    ordered_fieldnames = ["time_usec", "searches", "solve_ms", "energy_excess_m", "sol_lost_counter", "suboptimal_accepted", "suboptimal_after", "backup_entries", "backup_recoveries", "submode", "law", "plan_status", "plan_method", "optimal_available", "backup_active", "pgui_cycle_counter", "no_fly_zones"]
+    fieldtypes = ["uint64_t", "uint8_t", "uint8_t", "uint8_t", "char", "uint8_t", "uint8_t", "uint8_t", "uint16_t", "uint32_t", "uint16_t", "uint16_t", "uint16_t", "uint16_t", "float", "float", "uint8_t"]
+    fielddisplays_by_name: Dict[str, str] = {}
+    fieldenums_by_name: Dict[str, str] = {"submode": "PARAFOIL_SUBMODE", "law": "PARAFOIL_GUIDANCE_LAW", "plan_status": "PARAFOIL_PLAN_STATUS"}
+    fieldunits_by_name: Dict[str, str] = {"time_usec": "us", "solve_ms": "ms", "energy_excess_m": "m"}
+    native_format = bytearray(b"<QIffHHHHHBBBcBBBB")
+    orders = [0, 9, 10, 11, 12, 13, 14, 15, 4, 1, 5, 6, 7, 8, 2, 3, 16]
+    lengths = [1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1]
+    array_lengths = [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 16, 0, 0, 0, 0]
+    crc_extra = 216
+    unpacker = struct.Struct("<QIffHHHHHBBB16sBBBB")
+    instance_field = None
+    instance_offset = -1
+
+    def __init__(self, time_usec: int, submode: int, law: int, plan_status: int, plan_method: bytes, optimal_available: int, backup_active: int, pgui_cycle_counter: int, sol_lost_counter: int, searches: int, suboptimal_accepted: int, suboptimal_after: int, backup_entries: int, backup_recoveries: int, solve_ms: float, energy_excess_m: float, no_fly_zones: int):
+        MAVLink_message.__init__(self, MAVLink_parafoil_guidance_message.id, MAVLink_parafoil_guidance_message.msgname)
+        self._fieldnames = MAVLink_parafoil_guidance_message.fieldnames
+        self._instance_field = MAVLink_parafoil_guidance_message.instance_field
+        self._instance_offset = MAVLink_parafoil_guidance_message.instance_offset
+        self.time_usec = time_usec
+        self.submode = submode
+        self.law = law
+        self.plan_status = plan_status
+        self._plan_method_raw = plan_method
+        self.plan_method = plan_method.split(b"\x00", 1)[0].decode("ascii", errors="replace")
+        self.optimal_available = optimal_available
+        self.backup_active = backup_active
+        self.pgui_cycle_counter = pgui_cycle_counter
+        self.sol_lost_counter = sol_lost_counter
+        self.searches = searches
+        self.suboptimal_accepted = suboptimal_accepted
+        self.suboptimal_after = suboptimal_after
+        self.backup_entries = backup_entries
+        self.backup_recoveries = backup_recoveries
+        self.solve_ms = solve_ms
+        self.energy_excess_m = energy_excess_m
+        self.no_fly_zones = no_fly_zones
+
+    def pack(self, mav: "MAVLink", force_mavlink1: bool = False) -> bytes:
+        return self._pack(mav, self.crc_extra, self.unpacker.pack(self.time_usec, self.searches, self.solve_ms, self.energy_excess_m, self.sol_lost_counter, self.suboptimal_accepted, self.suboptimal_after, self.backup_entries, self.backup_recoveries, self.submode, self.law, self.plan_status, self._plan_method_raw, self.optimal_available, self.backup_active, self.pgui_cycle_counter, self.no_fly_zones), force_mavlink1=force_mavlink1)
+
+
+# Define name on the class for backwards compatibility (it is now msgname).
+# Done with setattr to hide the class variable from mypy.
+setattr(MAVLink_parafoil_guidance_message, "name", mavlink_msg_deprecated_name_property())
 
 
 class MAVLink_sys_status_message(MAVLink_message):
@@ -17249,6 +17338,7 @@ mavlink_map: Dict[int, Type[MAVLink_message]] = {
     MAVLINK_MSG_ID_PARAFOIL_TOUCHDOWN: MAVLink_parafoil_touchdown_message,
     MAVLINK_MSG_ID_PARAFOIL_SUBMODE_CHANGE: MAVLink_parafoil_submode_change_message,
     MAVLINK_MSG_ID_PARAFOIL_WIND: MAVLink_parafoil_wind_message,
+    MAVLINK_MSG_ID_PARAFOIL_GUIDANCE: MAVLink_parafoil_guidance_message,
     MAVLINK_MSG_ID_SYS_STATUS: MAVLink_sys_status_message,
     MAVLINK_MSG_ID_SYSTEM_TIME: MAVLink_system_time_message,
     MAVLINK_MSG_ID_PING: MAVLink_ping_message,
@@ -18300,6 +18390,62 @@ class MAVLink(object):
 
         """
         self.send(self.parafoil_wind_encode(time_usec, wind_table_version, height_agl_m, table_wind_north_mps, table_wind_east_mps, estimate_wind_north_mps, estimate_wind_east_mps, drift_north_m, drift_east_m, estimate_wind_sigma_mps, airspeed_sl_mps, sink_sl_mps, pos_sigma_m), force_mavlink1=force_mavlink1)
+
+    def parafoil_guidance_encode(self, time_usec: int, submode: int, law: int, plan_status: int, plan_method: bytes, optimal_available: int, backup_active: int, pgui_cycle_counter: int, sol_lost_counter: int, searches: int, suboptimal_accepted: int, suboptimal_after: int, backup_entries: int, backup_recoveries: int, solve_ms: float, energy_excess_m: float, no_fly_zones: int) -> MAVLink_parafoil_guidance_message:
+        """
+        Flight software to ground with the telemetry (5 Hz): the terminal
+        guidance logic of thesis section 6.3, its plan in force and
+        its books. The counts are cumulative since start, so a dropped
+        message loses no event.
+
+        time_usec                 : Sample time of the frame. [us] (type:uint64_t)
+        submode                   : Active submode. (type:uint8_t, values:PARAFOIL_SUBMODE)
+        law                       : Law of the guidance output in force. (type:uint8_t, values:PARAFOIL_GUIDANCE_LAW)
+        plan_status               : Class of the plan in force. (type:uint8_t, values:PARAFOIL_PLAN_STATUS)
+        plan_method               : Method of the plan in force: spo, tpo, dubins, point_to_target or none. (type:char)
+        optimal_available         : 1 when the last search found an optimal plan (the ENEMNG exit condition). (type:uint8_t)
+        backup_active             : 1 while the Point-to-Target backup is flown. (type:uint8_t)
+        pgui_cycle_counter        : PguiCycCounter: PGUI cycles since the last scheduled re-plan (1 = a re-plan cycle). (type:uint8_t)
+        sol_lost_counter          : SolLostCounter: failed searches in a row. (type:uint16_t)
+        searches                  : Plan searches since start. (type:uint32_t)
+        suboptimal_accepted        : Sub-optimal plans put in force (SuboptimalTrgThrs reached). (type:uint16_t)
+        suboptimal_after          : Failed searches in a row, the accepting one included, before the last sub-optimal plan was put in force (0: none yet). (type:uint16_t)
+        backup_entries            : Times the backup was entered. (type:uint16_t)
+        backup_recoveries         : Times a plan was found again in the backup and put in force. (type:uint16_t)
+        solve_ms                  : Wall time of the last search. [ms] (type:float)
+        energy_excess_m           : Air path available minus needed, from the guidance (NaN: unknown). [m] (type:float)
+        no_fly_zones              : No-fly zones the guidance plans around. (type:uint8_t)
+
+        """
+        return MAVLink_parafoil_guidance_message(time_usec, submode, law, plan_status, plan_method, optimal_available, backup_active, pgui_cycle_counter, sol_lost_counter, searches, suboptimal_accepted, suboptimal_after, backup_entries, backup_recoveries, solve_ms, energy_excess_m, no_fly_zones)
+
+    def parafoil_guidance_send(self, time_usec: int, submode: int, law: int, plan_status: int, plan_method: bytes, optimal_available: int, backup_active: int, pgui_cycle_counter: int, sol_lost_counter: int, searches: int, suboptimal_accepted: int, suboptimal_after: int, backup_entries: int, backup_recoveries: int, solve_ms: float, energy_excess_m: float, no_fly_zones: int, force_mavlink1: bool = False) -> None:
+        """
+        Flight software to ground with the telemetry (5 Hz): the terminal
+        guidance logic of thesis section 6.3, its plan in force and
+        its books. The counts are cumulative since start, so a dropped
+        message loses no event.
+
+        time_usec                 : Sample time of the frame. [us] (type:uint64_t)
+        submode                   : Active submode. (type:uint8_t, values:PARAFOIL_SUBMODE)
+        law                       : Law of the guidance output in force. (type:uint8_t, values:PARAFOIL_GUIDANCE_LAW)
+        plan_status               : Class of the plan in force. (type:uint8_t, values:PARAFOIL_PLAN_STATUS)
+        plan_method               : Method of the plan in force: spo, tpo, dubins, point_to_target or none. (type:char)
+        optimal_available         : 1 when the last search found an optimal plan (the ENEMNG exit condition). (type:uint8_t)
+        backup_active             : 1 while the Point-to-Target backup is flown. (type:uint8_t)
+        pgui_cycle_counter        : PguiCycCounter: PGUI cycles since the last scheduled re-plan (1 = a re-plan cycle). (type:uint8_t)
+        sol_lost_counter          : SolLostCounter: failed searches in a row. (type:uint16_t)
+        searches                  : Plan searches since start. (type:uint32_t)
+        suboptimal_accepted        : Sub-optimal plans put in force (SuboptimalTrgThrs reached). (type:uint16_t)
+        suboptimal_after          : Failed searches in a row, the accepting one included, before the last sub-optimal plan was put in force (0: none yet). (type:uint16_t)
+        backup_entries            : Times the backup was entered. (type:uint16_t)
+        backup_recoveries         : Times a plan was found again in the backup and put in force. (type:uint16_t)
+        solve_ms                  : Wall time of the last search. [ms] (type:float)
+        energy_excess_m           : Air path available minus needed, from the guidance (NaN: unknown). [m] (type:float)
+        no_fly_zones              : No-fly zones the guidance plans around. (type:uint8_t)
+
+        """
+        self.send(self.parafoil_guidance_encode(time_usec, submode, law, plan_status, plan_method, optimal_available, backup_active, pgui_cycle_counter, sol_lost_counter, searches, suboptimal_accepted, suboptimal_after, backup_entries, backup_recoveries, solve_ms, energy_excess_m, no_fly_zones), force_mavlink1=force_mavlink1)
 
     def sys_status_encode(self, onboard_control_sensors_present: int, onboard_control_sensors_enabled: int, onboard_control_sensors_health: int, load: int, voltage_battery: int, current_battery: int, battery_remaining: int, drop_rate_comm: int, errors_comm: int, errors_count1: int, errors_count2: int, errors_count3: int, errors_count4: int, onboard_control_sensors_present_extended: int = 0, onboard_control_sensors_enabled_extended: int = 0, onboard_control_sensors_health_extended: int = 0) -> MAVLink_sys_status_message:
         """

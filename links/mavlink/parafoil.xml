@@ -37,6 +37,21 @@
       <entry value="2" name="PARAFOIL_SIM_FLAG_WINCH_NEUTRAL"><description>No valid line command for the command timeout: winches driven to neutral.</description></entry>
       <entry value="4" name="PARAFOIL_SIM_FLAG_LOCKSTEP"><description>The simulator runs lockstep with the flight software.</description></entry>
     </enum>
+    <enum name="PARAFOIL_PLAN_STATUS">
+      <description>Class of the terminal-guidance plan in force (thesis section 4.4), in PARAFOIL_GUIDANCE.</description>
+      <entry value="0" name="PARAFOIL_PLAN_NONE"><description>No plan yet.</description></entry>
+      <entry value="1" name="PARAFOIL_PLAN_OPTIMAL"><description>Optimal: heading rate below psidot_lim1, time ratio and end headings within bounds.</description></entry>
+      <entry value="2" name="PARAFOIL_PLAN_SUBOPTIMAL"><description>Sub-optimal: heading rate between psidot_lim1 and psidot_lim2.</description></entry>
+      <entry value="3" name="PARAFOIL_PLAN_UNACCEPTABLE"><description>Not acceptable (never put in force; reported for completeness).</description></entry>
+      <entry value="4" name="PARAFOIL_PLAN_BACKUP"><description>The Point-to-Target backup plan (section 6.1.2).</description></entry>
+    </enum>
+    <enum name="PARAFOIL_GUIDANCE_LAW">
+      <description>The guidance law whose output PCON tracks, in PARAFOIL_GUIDANCE.</description>
+      <entry value="0" name="PARAFOIL_LAW_SIMPLE"><description>The simple law (homing, energy management; every submode with terminal guidance off).</description></entry>
+      <entry value="1" name="PARAFOIL_LAW_PLAN"><description>The TERGUID plan in force.</description></entry>
+      <entry value="2" name="PARAFOIL_LAW_BACKUP"><description>TERGUID's Point-to-Target backup.</description></entry>
+      <entry value="3" name="PARAFOIL_LAW_FINAL_CORRECTIONS"><description>The Final Corrections law.</description></entry>
+    </enum>
   </enums>
   <messages>
     <message id="52100" name="PARAFOIL_STATUS">
@@ -184,6 +199,26 @@
       <field type="float" name="airspeed_sl_mps" units="m/s">Estimated horizontal airspeed in straight flight, sea-level equivalent (NaN: not estimated).</field>
       <field type="float" name="sink_sl_mps" units="m/s">Estimated still-air sink in straight flight, sea-level equivalent, positive down (NaN: not estimated).</field>
       <field type="float" name="pos_sigma_m" units="m">1-sigma of the horizontal position, the larger of north and east (NaN: no covariance).</field>
+    </message>
+    <message id="52112" name="PARAFOIL_GUIDANCE">
+      <description>Flight software to ground with the telemetry (5 Hz): the terminal guidance logic of thesis section 6.3, its plan in force and its books. The counts are cumulative since start, so a dropped message loses no event.</description>
+      <field type="uint64_t" name="time_usec" units="us">Sample time of the frame.</field>
+      <field type="uint8_t" name="submode" enum="PARAFOIL_SUBMODE">Active submode.</field>
+      <field type="uint8_t" name="law" enum="PARAFOIL_GUIDANCE_LAW">Law of the guidance output in force.</field>
+      <field type="uint8_t" name="plan_status" enum="PARAFOIL_PLAN_STATUS">Class of the plan in force.</field>
+      <field type="char[16]" name="plan_method">Method of the plan in force: spo, tpo, dubins, point_to_target or none.</field>
+      <field type="uint8_t" name="optimal_available">1 when the last search found an optimal plan (the ENEMNG exit condition).</field>
+      <field type="uint8_t" name="backup_active">1 while the Point-to-Target backup is flown.</field>
+      <field type="uint8_t" name="pgui_cycle_counter">PguiCycCounter: PGUI cycles since the last scheduled re-plan (1 = a re-plan cycle).</field>
+      <field type="uint16_t" name="sol_lost_counter">SolLostCounter: failed searches in a row.</field>
+      <field type="uint32_t" name="searches">Plan searches since start.</field>
+      <field type="uint16_t" name="suboptimal_accepted">Sub-optimal plans put in force (SuboptimalTrgThrs reached).</field>
+      <field type="uint16_t" name="suboptimal_after">Failed searches in a row, the accepting one included, before the last sub-optimal plan was put in force (0: none yet).</field>
+      <field type="uint16_t" name="backup_entries">Times the backup was entered.</field>
+      <field type="uint16_t" name="backup_recoveries">Times a plan was found again in the backup and put in force.</field>
+      <field type="float" name="solve_ms" units="ms">Wall time of the last search.</field>
+      <field type="float" name="energy_excess_m" units="m">Air path available minus needed, from the guidance (NaN: unknown).</field>
+      <field type="uint8_t" name="no_fly_zones">No-fly zones the guidance plans around.</field>
     </message>
   </messages>
 </mavlink>

@@ -193,6 +193,9 @@ def test_a_suboptimal_plan_is_accepted_only_after_suboptimal_trg_thrs_failed_sea
     assert all(s.plan_status == "optimal" for s in statuses[15:19])
     assert statuses[19].plan_status == "suboptimal" and statuses[19].sol_lost_counter == 0  # the 5th: accepted
     assert len(searched) == 6
+    # the books the ground sees (PARAFOIL_GUIDANCE): cumulative, the threshold that decided
+    assert (statuses[18].suboptimal_accepted, statuses[19].suboptimal_accepted, statuses[19].suboptimal_after) == (0, 1, 5)
+    assert statuses[20].searches == 6 and statuses[20].backup_entries == 0
     # with the default (1) the first sub-optimal plan is taken at once
     tg1, _ = _scripted(GncConfig(), ["optimal", "suboptimal"])
     assert [tg1.update(_inp(1400.0, 0.4 * k))[1].plan_status for k in range(16)][-1] == "suboptimal"
@@ -205,3 +208,8 @@ def test_the_backup_recovers_when_a_plan_reappears():
     assert statuses[14 + c.backup_trg_thrs].backup_active  # BackupTrgThrs failed searches in a row
     assert not statuses[15 + c.backup_trg_thrs].backup_active  # the search went on in backup and found one
     assert statuses[15 + c.backup_trg_thrs].plan_status == "optimal"
+    books = statuses[15 + c.backup_trg_thrs]
+    assert (books.backup_entries, books.backup_recoveries, books.searches) == (1, 1, 2 + c.backup_trg_thrs)
+    assert statuses[14 + c.backup_trg_thrs].backup_recoveries == 0
+    tg.reset()  # a fault drops the plan, not the flight's books
+    assert tg.update(_inp(1400.0, 100.0))[1].backup_entries == 1
