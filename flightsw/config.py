@@ -36,7 +36,11 @@ _MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "terminal_guidance", "terminal_time_
                           "radalt_gps_tolerance_fraction", "tracker", "tracker_hdr", "guidance_fallback", "final_corrections",
                           "tracker_model", "h_preflare_m", "preflare_delta_a_max",
                           "k_hdr_rate", "nav_filter", "nav_air_data", "final_law",
-                          "wind_bias_correlation_m", "nfz_margin_m", "final_gate_once"})
+                          "wind_bias_correlation_m", "nfz_margin_m", "final_gate_once",
+                          "wp1_upwind_m", "loiter_exit_margin_m", "terguid_final_leg"})
+
+_SIGNED = frozenset({"wp1_upwind_m", "wp1_cross_m"})
+"""Offsets that may take either sign (WP1 downwind of the landing point, or to its left)."""
 
 TRACKER_CODES = {0: "pursuit", 1: "pid", 2: "lqr", 3: "mpc"}
 """``GncConfig.tracker`` codes (a number, as every GNC parameter: the parameter protocol carries numbers)."""
@@ -111,6 +115,32 @@ class GncConfig:
     """Turn rate while losing height in energy management (deg/s)."""
     loiter_enter_radii: float = 1.0
     """Energy management starts within this many planning turn radii of the loiter orbit."""
+    # --- the mission's first part: deployment, waypoints, loiter (thesis 2.1) ---
+    trim_rate_max_deg_s: float = 8.0
+    """Deployment and trim: the vehicle is trimmed when its largest body rate is at most this
+    (deg/s) and its bank within ``trim_roll_max_deg``; until then (DEPLOY) the lines stay
+    neutral. A start already trimmed skips DEPLOY."""
+    trim_roll_max_deg: float = 10.0
+    """Deployment and trim: largest bank of a trimmed vehicle (deg; the straight glide's is 0)."""
+    h_waypoints_min_m: float = 2500.0
+    """Waypoint Acquisition and Loiter only from above this height (m): lower down the flight
+    goes from trim straight to HOMING (there is not enough height for a loiter to be worth it)."""
+    wp1_upwind_m: float = 1500.0
+    """WP1, the loiter's centre: this far upwind of the landing point along the approach (m,
+    ground-fixed, the landing point frame's x): drifting while it loiters carries the vehicle
+    towards the landing point, never away from it."""
+    wp1_cross_m: float = 0.0
+    """WP1's offset across the approach (m, to the right of it)."""
+    loiter_radius_m: float = 400.0
+    """Radius of the ground-fixed loiter circle about WP1 (m): wide enough that the turn rate the
+    circle takes downwind in a 12 m/s wind (ground speed 27 m/s) stays within hdr_max."""
+    loiter_exit_margin_m: float = 150.0
+    """The loiter ends this much height (m) above what homing from there to the landing point
+    and arriving at h_ThrsE2T needs (the homing height is the air distance over the glide ratio)."""
+    reach_reserve_m: float = 1500.0
+    """Reachability guard (WPACQ, LOITER): the waypoint phase ends as soon as the air path the
+    height still allows, V T(h), exceeds the air path to the landing point's air position (the
+    table plus the knowledge error the vehicle measures) by less than this (m)."""
     energy_margin_m: float = 1500.0
     """With the simple approach (``terminal_guidance = 0``) ENEMNG ends when the air path the
     height still allows exceeds the shortest approach path by no more than this (m): about one
@@ -125,6 +155,12 @@ class GncConfig:
     """Fraction of the time still to fly above h_final_m that the TERGUID plan keeps in hand (-):
     a plan that needs exactly all of it fails at the first shortfall (a stronger headwind, a turn
     that sinks more); re-planning every 6 s spends the slack, and none is left at h_final_m."""
+    terguid_final_leg: int = 0
+    """1: above h_ThrsT2FC the TERGUID plan ends at the final approach fix, the start of the
+    straight glide from h_ThrsT2FC along the approach (flightsw/guidance/terminal.py), so the
+    vehicle reaches the gate of section 6.2 on the approach heading; 0: the plan ends at the
+    landing point (the thesis' problem, eqs. 199-201), and the heading at 400 m is wherever the
+    plan's last turn leaves it."""
     nfz_margin_m: float = 30.0
     """The no-fly zones the plans keep out of are the uplinked polygons grown by this (m;
     flightsw/guidance/zones.py): room for the tracking error about the plan and the ground
@@ -265,10 +301,12 @@ class GncConfig:
             if f.name.startswith("delta_s"):
                 if not 0.0 <= value <= 1.0:
                     raise ConfigError(f"gnc.{f.name}: must be within [0, 1], got {value!r}")
+            elif f.name in _SIGNED:
+                pass
             elif value < 0 or (value == 0 and f.name not in _MAY_BE_ZERO):
                 raise ConfigError(f"gnc.{f.name}: must be positive, got {value!r}")
         for name in ("terminal_guidance", "guidance_fallback", "final_corrections", "tracker_hdr", "tracker_model",
-                     "nav_filter", "nav_air_data", "final_law", "final_gate_once"):
+                     "nav_filter", "nav_air_data", "final_law", "final_gate_once", "terguid_final_leg"):
             if getattr(self, name) not in (0, 1):
                 raise ConfigError(f"gnc.{name}: must be 0 or 1, got {getattr(self, name)!r}")
         if self.fc_delta_s_max > 1.0 or self.fc_intercept_max_deg >= 90.0:
@@ -285,7 +323,7 @@ class GncConfig:
         for name in ("guidance_divider", "opt_sol_cycles", "backup_trg_thrs", "suboptimal_trg_thrs", "terminal_guidance",
                      "transition_confirm_frames", "gps_jump_reanchor", "tracker", "guidance_fallback",
                      "final_corrections", "tracker_hdr", "tracker_model", "nav_filter", "nav_air_data", "final_law",
-                     "final_gate_once"):
+                     "final_gate_once", "terguid_final_leg"):
             if not isinstance(getattr(self, name), int):
                 raise ConfigError(f"gnc.{name}: expected an integer, got {getattr(self, name)!r}")
 

@@ -186,7 +186,7 @@ class Pgnc:
     def _run_modes(self) -> None:
         g = self._guidance_out
         self.modes.update(ModeInput(self._nav_state, self._approach(), g.energy_excess_m, g.dist_to_aim_m,
-                                    self.terminal_status.optimal_available))
+                                    self.terminal_status.optimal_available, g.loiter_excess_m, g.reach_margin_m))
 
     def _recover_modes(self, error: BaseException) -> None:
         self.modes.reset_confirmations()  # the submode itself is kept: a fault never restarts the flight

@@ -15,6 +15,7 @@ Shipped scenarios live in groundstation/scenarios/ and are named by file stem
     east_m = 0.0
     altitude_m = 1500.0             # above the landing point (m)
     heading_deg = 40.0
+    roll_deg = 0.0                  # optional: bank at the start (deg), the canopy's deployment transient
     [landing_point]
     lat_deg = 43.6
     lon_deg = 1.37
@@ -74,14 +75,14 @@ SCENARIO_DIR = Path(__file__).resolve().parents[1] / "groundstation" / "scenario
 
 _SCHEMA: dict[str, dict[str, type | tuple[type, ...]]] = {
     "vehicle": {"model": str, "dof": int},
-    "start": {"north_m": float, "east_m": float, "altitude_m": float, "heading_deg": float},
+    "start": {"north_m": float, "east_m": float, "altitude_m": float, "heading_deg": float, "roll_deg": float},
     "landing_point": {"lat_deg": float, "lon_deg": float, "alt_m": float, "ground_wind_from_deg": float},
     "wind_truth": {"altitude_m": list, "north_mps": list, "east_mps": list, "turbulence": str, "shear": bool},
     "wind_table": {"version": int, "altitude_m": list, "north_mps": list, "east_mps": list},
 }
 _TOP = {"name": str, "seed": int, "description": str, "realtime_duration_s": float}
 _OPTIONAL = {"description", "realtime_duration_s"}
-_OPTIONAL_IN = {"wind_truth": {"turbulence", "shear"}, "vehicle": {"dof"}}
+_OPTIONAL_IN = {"wind_truth": {"turbulence", "shear"}, "vehicle": {"dof"}, "start": {"roll_deg"}}
 _OPTIONAL_TABLES = {"gnc"}
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 """A vehicle model or a gnc key: letters, digits, underscores (no path, no quoting needed)."""
@@ -93,6 +94,8 @@ atmosphere both processes fly (links/atmosphere.py; its temperature turns negati
 START_DISTANCE_MAX_M = 100000.0
 """Farthest horizontal start from the landing point (m); a glide from the start ceiling at
 the Space-Rider-class glide ratio (3.75) covers about 41 km in still air."""
+START_ROLL_MAX_DEG = 60.0
+"""Largest bank at the start (deg): a deployment transient, not an upset."""
 HEADING_MAX_DEG = 360.0
 """Headings (start heading, ground wind direction) lie within +- this (deg)."""
 LANDING_ALT_MIN_M = -500.0
@@ -141,6 +144,8 @@ class Scenario:
     gnc: tuple[tuple[str, int | float], ...] = ()
     """The ``[gnc]`` table as (key, number) pairs in file order, not validated against the
     flight software's keys (see the module doc); ``dict(scn.gnc)`` for a mapping."""
+    start_roll_deg: float = 0.0
+    """Bank added to the trimmed start (deg): the deployment transient the flight software trims out (DEPLOY)."""
     no_fly_zones_ne_m: tuple[tuple[tuple[float, float], ...], ...] = ()
     """The ``[[no_fly_zone]]`` polygons: (north_m, east_m) vertices from the landing point (m)."""
 
@@ -213,6 +218,7 @@ def to_toml(scn: "Scenario") -> str:
     lines += ["", "[vehicle]", f"model = {_toml_string(scn.model)}", f"dof = {int(scn.dof)}",
               "", "[start]", f"north_m = {_toml_float(n)}", f"east_m = {_toml_float(e)}",
               f"altitude_m = {_toml_float(-d)}", f"heading_deg = {_toml_float(scn.start_heading_deg)}",
+              *([f"roll_deg = {_toml_float(scn.start_roll_deg)}"] if scn.start_roll_deg else []),
               "", "[landing_point]", f"lat_deg = {_toml_float(lp.lat_deg)}", f"lon_deg = {_toml_float(lp.lon_deg)}",
               f"alt_m = {_toml_float(lp.alt_m)}", f"ground_wind_from_deg = {_toml_float(lp.approach_heading_deg)}",
               "", "[wind_truth]", f"altitude_m = {_toml_floats(scn.truth_altitude_m)}",
@@ -324,6 +330,7 @@ def load(name_or_path: str) -> Scenario:
     for key, value in (("start.heading_deg", start["heading_deg"]),
                        ("landing_point.ground_wind_from_deg", lp["ground_wind_from_deg"])):
         _in_range(path, key, value, -HEADING_MAX_DEG, HEADING_MAX_DEG, "deg")
+    _in_range(path, "start.roll_deg", start.get("roll_deg", 0.0), -START_ROLL_MAX_DEG, START_ROLL_MAX_DEG, "deg")
     ceiling_m = START_ALTITUDE_MAX_AMSL_M - lp["alt_m"]
     _in_range(path, "start.altitude_m", start["altitude_m"], START_HEIGHT_MIN_M, ceiling_m, "m",
               f" above the landing point (at most {START_ALTITUDE_MAX_AMSL_M:g} m above mean sea level, "
@@ -349,7 +356,7 @@ def load(name_or_path: str) -> Scenario:
     return Scenario(
         path=path, name=_number(path, "name", top["name"], str), seed=seed,
         model=values["vehicle"]["model"], dof=dof, start_ned_m=(start["north_m"], start["east_m"], -start["altitude_m"]),
-        start_heading_deg=start["heading_deg"], landing_point=landing_point,
+        start_heading_deg=start["heading_deg"], landing_point=landing_point, start_roll_deg=start.get("roll_deg", 0.0),
         truth_altitude_m=truth["altitude_m"], truth_north_mps=truth["north_mps"], truth_east_mps=truth["east_mps"],
         wind_table_version=table["version"], wind_table=layers,
         turbulence=turbulence, shear=truth.get("shear", True),

@@ -19,7 +19,9 @@ DIALECT_ENUM = "PARAFOIL_SUBMODE"
 
 
 class Submode(IntEnum):
-    """PGNC submodes (thesis section 2.1), numbered as ``PARAFOIL_SUBMODE`` in the dialect."""
+    """PGNC submodes (thesis section 2.1), numbered as ``PARAFOIL_SUBMODE`` in the dialect (the
+    submodes of the mission's first part, DEPLOY, WPACQ and LOITER, came last: their numbers
+    follow the older ones, which keep theirs)."""
 
     STANDBY = 0
     HOMING = 1
@@ -28,3 +30,6 @@ class Submode(IntEnum):
     FINAL = 4
     FLARE = 5
     LANDED = 6
+    DEPLOY = 7
+    WPACQ = 8
+    LOITER = 9

@@ -120,6 +120,10 @@ class World:
         start = StartState(scn.start_ned_m, math.radians(scn.start_heading_deg))
         pos = np.array(scn.start_ned_m)
         self.x = self.model.initial_state(start, self.wind.wind_ned_mps(0.0, pos), self._rho(pos))
+        if scn.start_roll_deg:  # the scenario's deployment transient, beside a campaign's perturbation
+            p = start_perturbation or StartPerturbation()
+            start_perturbation = StartPerturbation(p.roll_rad + math.radians(scn.start_roll_deg), p.pitch_rad,
+                                                   p.v_body_mps)
         if start_perturbation is not None:
             self.x = perturb_start(self.model.name, self.x, start_perturbation)
         self._air_state: np.ndarray | None = None

@@ -174,8 +174,8 @@ class HeadingControl:
 
     def update(self, inp: ControlInput) -> ControlOutput:
         c, g = self.config, inp.guidance
-        if not inp.nav.valid or inp.submode in (Submode.STANDBY, Submode.LANDED):
-            return NEUTRAL_OUTPUT
+        if not inp.nav.valid or inp.submode in (Submode.STANDBY, Submode.DEPLOY, Submode.LANDED):
+            return NEUTRAL_OUTPUT  # DEPLOY: the canopy trims itself on neutral lines (thesis 2.1)
         nav = inp.nav
         hdr = g.hdr_ff_rad_s
         tracked = self._tracked_hdr(inp) if self.tracker is not None else None

@@ -61,6 +61,14 @@ class GuidanceOutput:
     delta_s_cmd: float = float("nan")
     """Symmetric deflection the guidance asks for (fraction of stroke; Final Corrections' brakes,
     flightsw/guidance/final.py); NaN: the submode's schedule (flightsw/control/heading.py)."""
+    loiter_excess_m: float = float("nan")
+    """WPACQ and LOITER: height to spare above the loiter's end (m): the height left after homing
+    to the landing point's air position, minus h_ThrsE2T and ``loiter_exit_margin_m``; at or
+    below 0 the waypoint phase ends (PMNG). NaN outside the waypoint phase."""
+    reach_margin_m: float = float("nan")
+    """WPACQ and LOITER: the reachability guard, air path the height allows minus the air path to
+    the landing point's air position (the table plus the measured knowledge error) minus
+    ``reach_reserve_m`` (m); below 0 the waypoint phase ends at once. NaN outside it."""
     law: str = "simple law"
     """The law that made this output (telemetry: the label of the path in force): "simple law"
     (flightsw/guidance/simple.py), "plan" (the TERGUID plan in force, ``plan``), "backup"

@@ -1,7 +1,14 @@
-"""PGUI, simple version: homing, energy management, final line, and a Dubins approach.
+"""PGUI, simple version: waypoint acquisition and loiter, homing, energy management, final
+line, and a Dubins approach.
 
-With the direct-method TERGUID enabled (the default) this law flies HOMING, ENEMNG, FINAL
-and FLARE; with ``GncConfig.terminal_guidance = 0`` it also flies TERGUID as below.
+With the direct-method TERGUID enabled (the default) this law flies WPACQ, LOITER, HOMING and
+ENEMNG; with ``GncConfig.terminal_guidance = 0`` it also flies TERGUID, FINAL and FLARE as below.
+
+The waypoint phase (thesis 2.1) is ground-fixed: WPACQ flies the course to WP1, ``wp1_upwind_m``
+upwind of the landing point, and LOITER a circle of ``loiter_radius_m`` about it; the air
+heading that makes good the wanted course is solved from the wind triangle with the wind the
+navigation measures at the vehicle. Both report the height to spare above the loiter's end and
+the reachability guard's margin (see :meth:`SimpleGuidance._waypoints`), which PMNG acts on.
 
 Planning happens in the wind-fixed (air) frame of thesis section 4.4.2: the vehicle will
 drift with the air by D(h) = integral of wind / sink over the remaining descent (the one drift
@@ -62,12 +69,54 @@ class SimpleGuidance:
 
     def update(self, inp: GuidanceInput) -> GuidanceOutput:
         nav = inp.nav
-        if not nav.valid or inp.submode in (Submode.STANDBY, Submode.LANDED):
+        if not nav.valid or inp.submode in (Submode.STANDBY, Submode.DEPLOY, Submode.LANDED):
             return IDLE
         h_avail = max(nav.height_agl_m, 0.0)  # the flare glides on about as far as straight flight would
         drift = descent_drift_ne_m(inp.wind_table, h_avail, self.config.sink_mps, inp.landing_alt_m,
                                    wind_bias_ne_mps(nav), bias_correlation_m(self.config))
-        return replace(self._guide(inp, h_avail, (-drift[0], -drift[1])), drift_ne_m=drift)
+        aim = (-drift[0], -drift[1])
+        if inp.submode in (Submode.WPACQ, Submode.LOITER):
+            return replace(self._waypoints(inp, h_avail, aim), drift_ne_m=drift)
+        return replace(self._guide(inp, h_avail, aim), drift_ne_m=drift)
+
+    def _waypoints(self, inp: GuidanceInput, h_avail: float, aim: tuple[float, float]) -> GuidanceOutput:
+        """WPACQ: the ground course to WP1; LOITER: the ground-fixed circle about it (right-hand).
+
+        Both report, from the landing point's air position ``aim`` (the table plus the measured
+        knowledge error, the drift over the whole descent) at the air distance ``d``:
+
+        - ``loiter_excess_m = h - h_ThrsE2T - d sink / V - loiter_exit_margin_m``: homing to the
+          aim from here takes ``d sink / V`` of height (the glide ratio), so at 0 the vehicle
+          arrives over the landing point's air position at h_ThrsE2T with the margin to spare;
+        - ``reach_margin_m = h V / sink - d - reach_reserve_m``: the glide's air path left beyond
+          the aim; below 0 the aim is about to be out of reach (a wind stronger than the table
+          said blowing the vehicle away): the waypoint phase ends at once."""
+        c, nav = self.config, inp.nav
+        n, e, _ = nav.pos_ned_m
+        chi_f = inp.approach_heading_rad
+        cos_f, sin_f = math.cos(chi_f), math.sin(chi_f)
+        wp = (c.wp1_upwind_m * cos_f - c.wp1_cross_m * sin_f, c.wp1_upwind_m * sin_f + c.wp1_cross_m * cos_f)
+        d_air = math.hypot(aim[0] - n, aim[1] - e)
+        loiter_excess = h_avail - c.h_terguid_m - d_air * c.sink_mps / c.airspeed_mps - c.loiter_exit_margin_m
+        reach = h_avail * c.airspeed_mps / c.sink_mps - d_air - c.reach_reserve_m
+        dn, de = wp[0] - n, wp[1] - e
+        dist_m = math.hypot(dn, de)
+        radius = c.loiter_radius_m
+        if inp.submode == Submode.WPACQ:
+            course = math.atan2(de, dn)
+            hdr_ff = 0.0
+            to_circle = dist_m - radius - c.loiter_enter_radii * c.plan_radius_m
+            path = ((n, e), wp)
+        else:
+            bearing = math.atan2(-de, -dn)  # of the vehicle from the centre
+            course = bearing + 0.5 * math.pi + math.atan((dist_m - radius) / radius)
+            hdr_ff = math.hypot(nav.v_ned_mps[0], nav.v_ned_mps[1]) / radius
+            to_circle = 0.0
+            angles = [2.0 * math.pi * k / (PATH_SAMPLES - 1) for k in range(PATH_SAMPLES)]
+            path = tuple((wp[0] + radius * math.cos(a), wp[1] + radius * math.sin(a)) for a in angles)
+        heading = air_heading_for_course(course, nav.wind_ne_mps, c.airspeed_mps)
+        return GuidanceOutput(heading, hdr_ff, None, nav.t_s, nav.wind_ne_mps, float("nan"), to_circle, aim,
+                              path, loiter_excess_m=loiter_excess, reach_margin_m=reach)
 
     def _guide(self, inp: GuidanceInput, h_avail: float, aim: tuple[float, float]) -> GuidanceOutput:
         """The output for the aim point ``aim`` (the landing point's air position, -drift)."""
@@ -122,6 +171,15 @@ class SimpleGuidance:
         hdg = bearing + 0.5 * math.pi + math.atan((dist_m - radius_m) / radius_m)
         return GuidanceOutput(hdg, math.radians(c.hdr_loiter_deg_s), None, nav.t_s, nav.wind_ne_mps, excess_m, 0.0,
                               aim, _samples(shortest))
+
+
+def air_heading_for_course(course_rad: float, wind_ne_mps: tuple[float, float], airspeed_mps: float) -> float:
+    """The air heading (rad) whose air velocity plus the wind makes good the ground course
+    ``course_rad``: ``psi = chi - asin(w_perp / V)`` with ``w_perp`` the wind across the course
+    (positive to its right). A crosswind beyond the airspeed is clipped: the vehicle then heads
+    straight into it (the course cannot be held)."""
+    w_perp = -wind_ne_mps[0] * math.sin(course_rad) + wind_ne_mps[1] * math.cos(course_rad)
+    return course_rad - math.asin(max(-1.0, min(1.0, w_perp / airspeed_mps)))
 
 
 def _samples(path) -> tuple[tuple[float, float], ...]:

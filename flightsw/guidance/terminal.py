@@ -120,7 +120,15 @@ class TerminalGuidance:
             t_s = self._final_times_s[key] = fall_time_s(self.config.h_final_m, sink_mps, landing_alt_m)
         return t_s
 
-    def _problem(self, inp: GuidanceInput) -> GuidanceProblem:
+    def _problem(self, inp: GuidanceInput) -> tuple[GuidanceProblem, float]:
+        """This cycle's guidance problem and the time of the straight final leg after it (s).
+
+        The plan ends at the landing point's air position on the approach heading; with
+        ``terguid_final_leg`` (and Final Corrections on), above h_ThrsT2FC it ends instead at the
+        final approach fix: the point of the approach line whose straight glide from h_ThrsT2FC
+        reaches the landing point's air position, ``h_final V / sink`` before it in the air frame
+        of touchdown (the frame the solver plans in, eqs. 199-201), in the time left above
+        h_ThrsT2FC. The vehicle then comes to the gate of section 6.2 on the approach heading."""
         nav = inp.nav
         bias = wind_bias_ne_mps(nav)
         # the uplinked table as it is (shared, never copied): the knowledge error rides beside it
@@ -131,11 +139,17 @@ class TerminalGuidance:
         # slack in hand above the final-corrections height, none left by the time FINAL starts
         t_final = t_ground if h <= self.config.h_final_m else self._final_time_s(inp.landing_alt_m, sink_sl)
         t_m = t_ground - self.config.terminal_time_margin * (t_ground - t_final)
+        c, chi = self.config, inp.approach_heading_rad
+        leg_s, target = 0.0, TargetState(0.0, 0.0, chi)
+        if c.terguid_final_leg and c.final_corrections and h > c.h_final_m:
+            leg_s = t_final
+            leg_m = c.h_final_m * v_sl / sink_sl  # the straight glide's air path (density-free)
+            target = TargetState(-leg_m * math.cos(chi), -leg_m * math.sin(chi), chi)
         return GuidanceProblem(
             StartState(nav.pos_ned_m[0], nav.pos_ned_m[1], nav.air_heading_rad, nav.omega_body_rad_s[2]),
-            TargetState(0.0, 0.0, inp.approach_heading_rad), airspeed, maneuver_time_s=t_m,
+            target, airspeed, maneuver_time_s=t_m - leg_s,
             altitude_m=h, sink_rate_mps=h / t_m, wind=wind, wind_bias_ne_mps=bias,
-            wind_bias_correlation_m=bias_correlation_m(self.config), no_fly_zones=inp.no_fly_zones)
+            wind_bias_correlation_m=bias_correlation_m(self.config), no_fly_zones=inp.no_fly_zones), leg_s
 
     def _search(self, inp: GuidanceInput) -> Plan:
         """Solve, then once more with the time the plan's own turns leave (eq. 50).
@@ -143,17 +157,18 @@ class TerminalGuidance:
         Turning sinks ``sink_per_hdr_m * |hdr|`` faster than straight flight, so a plan with
         much turning reaches the ground before T_m; the second solve uses the time that the
         first plan's mean |hdr| gives. Plans that barely turn are kept as they are."""
-        problem = self._problem(inp)
+        problem, leg_s = self._problem(inp)
         plan = solve(problem, self.params, self.plan)
         if plan.status == "backup" or plan.hdr_rad_s.size == 0:
             return plan
         extra_sink = self.config.sink_per_hdr_m * float(np.mean(np.abs(plan.hdr_rad_s)))
-        sink = problem.altitude_m / problem.maneuver_time_s
+        maneuver_m = problem.altitude_m - (self.config.h_final_m if leg_s else 0.0)  # height the plan itself spends
+        sink = maneuver_m / problem.maneuver_time_s
         t_turning = problem.maneuver_time_s * sink / (sink + extra_sink)
         if problem.maneuver_time_s - t_turning < TURN_SINK_MIN_CHANGE_S:
             return plan
-        second = solve(replace(problem, maneuver_time_s=t_turning, sink_rate_mps=problem.altitude_m / t_turning),
-                       self.params, self.plan)
+        second = solve(replace(problem, maneuver_time_s=t_turning,
+                               sink_rate_mps=problem.altitude_m / (t_turning + leg_s)), self.params, self.plan)
         return second if second.status in ACCEPTED or plan.status not in ACCEPTED else plan
 
     def search_only(self, inp: GuidanceInput) -> TerminalStatus:

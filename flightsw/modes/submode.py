@@ -2,7 +2,14 @@
 
 Transitions (each condition a named GncConfig parameter):
 
-    STANDBY  -> HOMING   navigation valid (GPS fix, IMU, landing point uploaded)
+    STANDBY  -> DEPLOY   navigation valid (GPS fix, IMU, landing point uploaded), not yet trimmed
+    STANDBY/DEPLOY -> WPACQ  navigation valid and trimmed (body rates within trim_rate_max, bank
+                         within trim_roll_max),
+                         above h_waypoints_min; -> HOMING lower down
+    WPACQ    -> LOITER   within the capture distance of the loiter circle about WP1
+    WPACQ/LOITER -> HOMING   the loiter's end height is reached, or the reachability guard trips
+                         (the landing point's air position nearly out of the glide's reach)
+    WPACQ/LOITER -> TERGUID  forced below h_LimE2T
     HOMING   -> ENEMNG   within the loiter radius of the aim point
     HOMING/ENEMNG -> TERGUID   below h_ThrsE2T with an optimal terminal plan, or forced below
                          h_LimE2T (eqs. 228-229); with the simple approach instead: air-path
@@ -40,6 +47,10 @@ class ModeInput:
     """Distance still to fly to the energy-management orbit (m), 0 when on it; from guidance."""
     optimal_plan_available: bool = False
     """The terminal guidance's last search found an optimal plan (section 6.2)."""
+    loiter_excess_m: float = float("nan")
+    """Height to spare above the loiter's end (m), from guidance (GuidanceOutput); NaN unknown."""
+    reach_margin_m: float = float("nan")
+    """The reachability guard's margin (m of air path), from guidance; NaN unknown."""
 
 
 class SubmodeManager:
@@ -82,8 +93,19 @@ class SubmodeManager:
                 mode = Submode.LANDED
         elif h <= c.h_flare_m:
             mode = Submode.FLARE
-        elif mode == Submode.STANDBY:
-            mode = Submode.HOMING
+        elif mode in (Submode.STANDBY, Submode.DEPLOY):
+            rate_deg_s = math.degrees(max(abs(w) for w in nav.omega_body_rad_s))
+            if rate_deg_s > c.trim_rate_max_deg_s or abs(math.degrees(nav.euler_rad[0])) > c.trim_roll_max_deg:
+                mode = Submode.DEPLOY
+            else:
+                mode = Submode.WPACQ if h > c.h_waypoints_min_m else Submode.HOMING
+        elif mode in (Submode.WPACQ, Submode.LOITER):
+            if c.terminal_guidance and h <= c.h_lim_e2t_m:
+                mode = Submode.TERGUID
+            elif inp.loiter_excess_m <= 0.0 or inp.reach_margin_m < 0.0:
+                mode = Submode.HOMING
+            elif mode == Submode.WPACQ and inp.dist_to_aim_m <= 0.0:
+                mode = Submode.LOITER
         elif mode in (Submode.HOMING, Submode.ENEMNG):
             if c.terminal_guidance:
                 enter = (h <= c.h_terguid_m and inp.optimal_plan_available) or h <= c.h_lim_e2t_m

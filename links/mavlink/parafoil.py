@@ -364,7 +364,7 @@ enums["PARAFOIL_SUBMODE"].bitmask = False
 PARAFOIL_SUBMODE_STANDBY = 0
 enums["PARAFOIL_SUBMODE"][0] = EnumEntry("PARAFOIL_SUBMODE_STANDBY", """Waiting for the first valid navigation solution.""")
 PARAFOIL_SUBMODE_HOMING = 1
-enums["PARAFOIL_SUBMODE"][1] = EnumEntry("PARAFOIL_SUBMODE_HOMING", """Heading to the landing point.""")
+enums["PARAFOIL_SUBMODE"][1] = EnumEntry("PARAFOIL_SUBMODE_HOMING", """Homing: heading to the second waypoint (WP2, the landing point).""")
 PARAFOIL_SUBMODE_ENEMNG = 2
 enums["PARAFOIL_SUBMODE"][2] = EnumEntry("PARAFOIL_SUBMODE_ENEMNG", """Energy management: losing height near the landing point.""")
 PARAFOIL_SUBMODE_TERGUID = 3
@@ -375,8 +375,14 @@ PARAFOIL_SUBMODE_FLARE = 5
 enums["PARAFOIL_SUBMODE"][5] = EnumEntry("PARAFOIL_SUBMODE_FLARE", """Flare: full symmetric deflection.""")
 PARAFOIL_SUBMODE_LANDED = 6
 enums["PARAFOIL_SUBMODE"][6] = EnumEntry("PARAFOIL_SUBMODE_LANDED", """Touchdown detected.""")
-PARAFOIL_SUBMODE_ENUM_END = 7
-enums["PARAFOIL_SUBMODE"][7] = EnumEntry("PARAFOIL_SUBMODE_ENUM_END", """""")
+PARAFOIL_SUBMODE_DEPLOY = 7
+enums["PARAFOIL_SUBMODE"][7] = EnumEntry("PARAFOIL_SUBMODE_DEPLOY", """Parafoil deployment and trim: neutral lines until the body rates settle.""")
+PARAFOIL_SUBMODE_WPACQ = 8
+enums["PARAFOIL_SUBMODE"][8] = EnumEntry("PARAFOIL_SUBMODE_WPACQ", """Waypoint Acquisition: heading to the first waypoint (WP1), upwind of the landing point.""")
+PARAFOIL_SUBMODE_LOITER = 9
+enums["PARAFOIL_SUBMODE"][9] = EnumEntry("PARAFOIL_SUBMODE_LOITER", """Loiter: a ground-fixed spiral about WP1, losing height.""")
+PARAFOIL_SUBMODE_ENUM_END = 10
+enums["PARAFOIL_SUBMODE"][10] = EnumEntry("PARAFOIL_SUBMODE_ENUM_END", """""")
 
 # WIND_TABLE_RESULT
 enums["WIND_TABLE_RESULT"] = Enum()

@@ -14,12 +14,15 @@
     <enum name="PARAFOIL_SUBMODE">
       <description>PGNC submodes (thesis section 2.1), reported as HEARTBEAT custom_mode.</description>
       <entry value="0" name="PARAFOIL_SUBMODE_STANDBY"><description>Waiting for the first valid navigation solution.</description></entry>
-      <entry value="1" name="PARAFOIL_SUBMODE_HOMING"><description>Heading to the landing point.</description></entry>
+      <entry value="1" name="PARAFOIL_SUBMODE_HOMING"><description>Homing: heading to the second waypoint (WP2, the landing point).</description></entry>
       <entry value="2" name="PARAFOIL_SUBMODE_ENEMNG"><description>Energy management: losing height near the landing point.</description></entry>
       <entry value="3" name="PARAFOIL_SUBMODE_TERGUID"><description>Terminal guidance.</description></entry>
       <entry value="4" name="PARAFOIL_SUBMODE_FINAL"><description>Final corrections / final approach on the approach heading.</description></entry>
       <entry value="5" name="PARAFOIL_SUBMODE_FLARE"><description>Flare: full symmetric deflection.</description></entry>
       <entry value="6" name="PARAFOIL_SUBMODE_LANDED"><description>Touchdown detected.</description></entry>
+      <entry value="7" name="PARAFOIL_SUBMODE_DEPLOY"><description>Parafoil deployment and trim: neutral lines until the body rates settle.</description></entry>
+      <entry value="8" name="PARAFOIL_SUBMODE_WPACQ"><description>Waypoint Acquisition: heading to the first waypoint (WP1), upwind of the landing point.</description></entry>
+      <entry value="9" name="PARAFOIL_SUBMODE_LOITER"><description>Loiter: a ground-fixed spiral about WP1, losing height.</description></entry>
     </enum>
     <enum name="WIND_TABLE_RESULT">
       <description>Result of a wind-table upload, in WIND_TABLE_ACK.</description>

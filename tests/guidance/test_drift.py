@@ -155,7 +155,7 @@ def test_terguid_solves_with_the_same_drift_at_its_maneuver_time():
     config = GncConfig()
     terminal = TerminalGuidance(config)
     inp = _input(1200.0, Submode.TERGUID, (-8.0, 2.0))
-    problem = terminal._problem(inp)
+    problem, _ = terminal._problem(inp)
     assert problem.wind is WINDY  # the uplinked table itself, the knowledge error beside it
     table_wind = inp.nav.wind_table_ne_mps
     assert problem.wind_bias_ne_mps == pytest.approx((-8.0 - table_wind[0], 2.0 - table_wind[1]))
