@@ -27,7 +27,6 @@ zone's vertices in order around it, zones in file order, any label per zone)::
 
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -36,7 +35,7 @@ import shapely
 
 from links.geodesy import geodetic_to_ned, ned_to_geodetic
 from links.messages import LandingPoint
-from links.textfile import TextFileError, read_text
+from links.textfile import TextFileError, csv_rows
 
 CSV_HEADER = ("zone", "lat_deg", "lon_deg")
 MAX_FENCE_ITEMS = 200
@@ -205,26 +204,13 @@ def parse_csv(path: Path | str) -> Fence:
     """Read and validate a fence CSV (the module doc's format); FenceError names ``file:line``."""
     path = Path(path)
     try:
-        text = read_text(path, f"a fence CSV file (at most {MAX_FENCE_ITEMS} vertices)", MAX_CSV_BYTES, "utf-8-sig")
+        rows = csv_rows(path, f"a fence CSV file (at most {MAX_FENCE_ITEMS} vertices)", MAX_CSV_BYTES, CSV_HEADER)
     except TextFileError as exc:
         raise FenceError(str(exc)) from None
-    try:
-        rows = list(csv.reader(text.splitlines()))
-    except csv.Error as exc:
-        raise FenceError(f"{path}: not a CSV file: {exc}") from None
-    if not rows:
-        raise FenceError(f"{path}: empty file, expected the header {','.join(CSV_HEADER)}")
-    header = tuple(cell.strip() for cell in rows[0])
-    if header != CSV_HEADER:
-        raise FenceError(f"{path}:1: header is {','.join(header)!r}, expected {','.join(CSV_HEADER)!r}")
     zones: dict[str, list[tuple[float, float]]] = {}
     first_line: dict[str, int] = {}
     last_label = None
-    for line_no, row in enumerate(rows[1:], start=2):
-        if not row or all(not cell.strip() for cell in row):
-            continue
-        if len(row) != len(CSV_HEADER):
-            raise FenceError(f"{path}:{line_no}: {len(row)} fields, expected {len(CSV_HEADER)}")
+    for line_no, row in rows:
         label = row[0].strip()
         if not label:
             raise FenceError(f"{path}:{line_no}: empty zone label")

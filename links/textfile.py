@@ -1,4 +1,4 @@
-"""Reading the operator's text files (scenario and GNC TOML, wind-table CSV): one rule for all.
+"""Reading the operator's text files (scenario and GNC TOML, wind-table and fence CSV): one rule for all.
 
 ``read_text`` returns the UTF-8 text of a file (``read_toml`` its parsed TOML) or raises
 :class:`TextFileError` with a message that names the file (and the line, for bytes that are not
@@ -8,6 +8,7 @@ binary file or an oversized one the same way.
 
 from __future__ import annotations
 
+import csv
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -48,6 +49,31 @@ def read_toml(path: Path, what: str) -> dict[str, Any]:
         return tomllib.loads(text)
     except ValueError as exc:  # TOMLDecodeError, or an integer too long to convert
         raise TextFileError(f"{path}: not valid TOML: {exc}") from None
+
+
+def csv_rows(path: Path, what: str, max_bytes: int, header: tuple[str, ...]) -> list[tuple[int, list[str]]]:
+    """The data rows of a CSV file as (line number, cells), blank lines skipped, after checking
+    that the first line is ``header`` and every row has its number of fields; TextFileError
+    naming ``file:line`` otherwise (read with :func:`read_text`, a byte-order mark dropped)."""
+    path = Path(path)
+    text = read_text(path, what, max_bytes, "utf-8-sig")  # a spreadsheet's BOM is not part of the header
+    try:
+        rows = list(csv.reader(text.splitlines()))
+    except csv.Error as exc:
+        raise TextFileError(f"{path}: not a CSV file: {exc}") from None
+    if not rows:
+        raise TextFileError(f"{path}: empty file, expected the header {','.join(header)}")
+    found = tuple(cell.strip() for cell in rows[0])
+    if found != header:
+        raise TextFileError(f"{path}:1: header is {','.join(found)!r}, expected {','.join(header)!r}")
+    out = []
+    for line_no, row in enumerate(rows[1:], start=2):
+        if not row or all(not cell.strip() for cell in row):
+            continue
+        if len(row) != len(header):
+            raise TextFileError(f"{path}:{line_no}: {len(row)} fields, expected {len(header)}")
+        out.append((line_no, row))
+    return out
 
 
 def shipped_or_path(name_or_path: str | Path, folder: Path, what: str) -> Path:

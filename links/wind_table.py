@@ -18,14 +18,13 @@ CSV format (one header line, then one layer per line)::
 
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from links.textfile import TextFileError, read_text
+from links.textfile import TextFileError, csv_rows
 
 CSV_HEADER = ("altitude_m", "wind_north_mps", "wind_east_mps")
 MAX_LAYERS = 200
@@ -190,26 +189,12 @@ def parse_csv(path: Path | str) -> list[WindLayer]:
     """Read and validate a wind-table CSV; WindTableError names ``file:line`` of the problem."""
     path = Path(path)
     try:
-        # utf-8-sig: a spreadsheet's byte-order mark is not part of the header
-        text = read_text(path, f"a CSV file (at most {MAX_LAYERS} layers)", MAX_CSV_BYTES, "utf-8-sig")
+        rows = csv_rows(path, f"a CSV file (at most {MAX_LAYERS} layers)", MAX_CSV_BYTES, CSV_HEADER)
     except TextFileError as exc:
         raise WindTableError(str(exc)) from None
-    try:
-        rows = list(csv.reader(text.splitlines()))
-    except csv.Error as exc:
-        raise WindTableError(f"{path}: not a CSV file: {exc}") from None
-    if not rows:
-        raise WindTableError(f"{path}: empty file, expected the header {','.join(CSV_HEADER)}")
-    header = tuple(cell.strip() for cell in rows[0])
-    if header != CSV_HEADER:
-        raise WindTableError(f"{path}:1: header is {','.join(header)!r}, expected {','.join(CSV_HEADER)!r}")
     layers: list[WindLayer] = []
     lines: list[int] = []
-    for line_no, row in enumerate(rows[1:], start=2):
-        if not row or all(not cell.strip() for cell in row):
-            continue
-        if len(row) != len(CSV_HEADER):
-            raise WindTableError(f"{path}:{line_no}: {len(row)} fields, expected {len(CSV_HEADER)}")
+    for line_no, row in rows:
         values = []
         for name, cell in zip(CSV_HEADER, row):
             try:

@@ -165,18 +165,17 @@ class MissionKind:
 
     name = "landing point"
     accepted = dialect.MAV_MISSION_ACCEPTED
+    mission_type = dialect.MAV_MISSION_TYPE_MISSION
 
     def send_count(self, conn, target, version, count):
-        conn.mav.mission_count_send(target[0], target[1], count, dialect.MAV_MISSION_TYPE_MISSION)
+        conn.mav.mission_count_send(target[0], target[1], count, self.mission_type)
 
     def send_item(self, conn, target, version, seq, item: LandingPoint):
         conn.mav.mission_item_int_send(
             target[0], target[1], seq, dialect.MAV_FRAME_GLOBAL_INT, dialect.MAV_CMD_NAV_LAND,
             0, 1, 0.0, 0.0, 0.0, float(item.approach_heading_deg),
             int(round(item.lat_deg * 1e7)), int(round(item.lon_deg * 1e7)), float(item.alt_m),
-            dialect.MAV_MISSION_TYPE_MISSION)
-
-    mission_type = dialect.MAV_MISSION_TYPE_MISSION
+            self.mission_type)
 
     def reply(self, msg, version):
         kind = msg.get_type()
@@ -194,9 +193,6 @@ class FenceKind(MissionKind):
 
     name = "fence"
     mission_type = dialect.MAV_MISSION_TYPE_FENCE
-
-    def send_count(self, conn, target, version, count):
-        conn.mav.mission_count_send(target[0], target[1], count, self.mission_type)
 
     def send_item(self, conn, target, version, seq, item: FenceItem):
         conn.mav.mission_item_int_send(

@@ -63,6 +63,23 @@ def start_hub(cwd: Path) -> tuple[subprocess.Popen, int]:
     return proc, port
 
 
+def start_fsw_by_hand(cwd: Path) -> tuple[subprocess.Popen, subprocess.Popen, int, Path]:
+    """The CAN hub and a signed flight software started as the README's "by hand" section does:
+    (hub, fsw, the fsw's ground UDP port, the key file). Stop both with :func:`stop`."""
+    from links.can.bus import hub_channel
+
+    hub, hub_port = start_hub(cwd)
+    ground = free_port()
+    key = cwd / "k.key"
+    if run(gcs("keygen", str(key)), cwd).returncode != 0:
+        stop(hub)
+        raise RuntimeError("parafoil-gcs keygen failed")
+    fsw = start([sys.executable, "-m", "flightsw.app", "--sensors", f"udpin:127.0.0.1:{free_port()}",
+                 "--ground", f"udpin:127.0.0.1:{ground}", "--key", str(key),
+                 "--can-channel", hub_channel(hub_port)], cwd, "fsw.log")
+    return hub, fsw, ground, key
+
+
 def project_processes() -> list[int]:
     """Pids of running processes of this project (hub, fsw, sim) started by this test session."""
     pids = []

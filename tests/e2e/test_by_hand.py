@@ -1,20 +1,12 @@
 """The processes started by hand as the README says: hub, flight software, ground CLI uploads."""
 
-import sys
-
-from links.can.bus import hub_channel
-from tests.e2e.helpers import free_port, gcs, run, start, start_hub, stop
+from tests.e2e.helpers import gcs, run, start_fsw_by_hand, stop
 
 CSV = "altitude_m,wind_north_mps,wind_east_mps\n0,0,0\n3000,0,0\n"
 
 
 def test_uploads_and_monitor_against_a_flight_software_started_by_hand(tmp_path):
-    hub, hub_port = start_hub(tmp_path)
-    ground = free_port()
-    assert run(gcs("keygen", str(tmp_path / "k.key")), tmp_path).returncode == 0
-    fsw = start([sys.executable, "-m", "flightsw.app", "--sensors", f"udpin:127.0.0.1:{free_port()}",
-                 "--ground", f"udpin:127.0.0.1:{ground}", "--key", str(tmp_path / "k.key"),
-                 "--can-channel", hub_channel(hub_port)], tmp_path, "fsw.log")
+    hub, fsw, ground, _ = start_fsw_by_hand(tmp_path)
     (tmp_path / "w.csv").write_text(CSV)
     target = ["--target", f"udpout:127.0.0.1:{ground}", "--key", str(tmp_path / "k.key")]
     try:

@@ -4,33 +4,25 @@ the no_fly_zone scenario flown lockstep through ``parafoil-gcs launch``, its pla
 from the real rerun recording."""
 
 import json
-import sys
 
 import numpy as np
-import pytest
 from rerun.chunk import RrdReader
 
 from flightsw.guidance.problem import PolygonZone
 from flightsw.guidance.zones import crosses_any_zone
 from links import scenario as scenario_mod
-from links.can.bus import hub_channel
 from links.fence import fence_from_ne, fence_items
 from links.mavlink.connection import COMPID_FSW, SYSID_GCS, SYSID_VEHICLE, open_link, read_key
 from links.mavlink.transfer import FenceKind, UploadError, upload
 from links.messages import LandingPoint
-from tests.e2e.helpers import free_port, gcs, project_processes, run, start, start_hub, stop
+from tests.e2e.helpers import gcs, project_processes, run, start_fsw_by_hand, stop
 
 # a triangle around the landing point (43.6, 1.37), about 300 m across
 FENCE_CSV = "zone,lat_deg,lon_deg\nfield,43.5985,1.3680\nfield,43.5985,1.3720\nfield,43.6020,1.3700\n"
 
 
 def test_fence_uploads_to_a_flight_software_started_by_hand(tmp_path):
-    hub, hub_port = start_hub(tmp_path)
-    ground = free_port()
-    assert run(gcs("keygen", str(tmp_path / "k.key")), tmp_path).returncode == 0
-    fsw = start([sys.executable, "-m", "flightsw.app", "--sensors", f"udpin:127.0.0.1:{free_port()}",
-                 "--ground", f"udpin:127.0.0.1:{ground}", "--key", str(tmp_path / "k.key"),
-                 "--can-channel", hub_channel(hub_port)], tmp_path, "fsw.log")
+    hub, fsw, ground, _ = start_fsw_by_hand(tmp_path)
     (tmp_path / "fence.csv").write_text(FENCE_CSV)
     (tmp_path / "bad.csv").write_text(FENCE_CSV + "field,43.6,north\n")
     target = ["--target", f"udpout:127.0.0.1:{ground}"]

@@ -5,8 +5,6 @@ height, PARAFOIL_GUIDANCE's books), as the launcher's summary keeps it."""
 
 import json
 
-import pytest
-
 from tests.e2e.helpers import gcs, project_processes, run
 
 

@@ -1,10 +1,8 @@
 """The mission's first part on the pure cores: deployment and trim, Waypoint Acquisition, the
 ground-fixed loiter, the loiter's end and the reachability guard (PMNG and the simple law)."""
 
-import dataclasses
 import math
 
-import numpy as np
 import pytest
 
 from flightsw.config import GncConfig

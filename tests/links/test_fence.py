@@ -8,7 +8,7 @@ import pytest
 
 from flightsw.guidance.zones import crosses_any_zone, guidance_zones
 from links import scenario as scenario_mod
-from links.fence import (MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION, NO_FENCE, FenceError, FenceItem, fence_from_items,
+from links.fence import (MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION, NO_FENCE, FenceError, fence_from_items,
                          fence_from_ne, fence_items, make_fence, parse_csv, polygons_ne_m, uplinked,
                          zones_around_origin)
 from links.messages import LandingPoint
