@@ -34,6 +34,8 @@ Shipped scenarios live in groundstation/scenarios/ and are named by file stem
     east_mps = [0.0, 0.0]
     [gnc]                           # optional: GNC parameters of the flight software
     h_final_m = 350.0               # (flightsw/config.py GncConfig keys, numbers only)
+    [faults]                        # optional: what the simulator does wrong on purpose
+    gps_dropouts = [[120.0, 5.0]]   # [start s, duration s] of flight time without GPS fixes
     [[no_fly_zone]]                 # optional, repeatable: a polygon the ground uploads as fence
     north_m = [300.0, 300.0, 500.0] # vertices NED from the landing point (m), in order around it
     east_m = [-400.0, 200.0, 0.0]
@@ -83,7 +85,7 @@ _SCHEMA: dict[str, dict[str, type | tuple[type, ...]]] = {
 _TOP = {"name": str, "seed": int, "description": str, "realtime_duration_s": float}
 _OPTIONAL = {"description", "realtime_duration_s"}
 _OPTIONAL_IN = {"wind_truth": {"turbulence", "shear"}, "vehicle": {"dof"}, "start": {"roll_deg"}}
-_OPTIONAL_TABLES = {"gnc"}
+_OPTIONAL_TABLES = {"gnc", "faults"}
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 """A vehicle model or a gnc key: letters, digits, underscores (no path, no quoting needed)."""
 START_HEIGHT_MIN_M = 10.0
@@ -144,6 +146,9 @@ class Scenario:
     gnc: tuple[tuple[str, int | float], ...] = ()
     """The ``[gnc]`` table as (key, number) pairs in file order, not validated against the
     flight software's keys (see the module doc); ``dict(scn.gnc)`` for a mapping."""
+    gps_dropouts: tuple[tuple[float, float], ...] = ()
+    """``[faults] gps_dropouts``: (start s, duration s) windows of flight time in which the
+    simulator sends no GPS fix (the receiver loses lock; the other sensors go on)."""
     start_roll_deg: float = 0.0
     """Bank added to the trimmed start (deg): the deployment transient the flight software trims out (DEPLOY)."""
     no_fly_zones_ne_m: tuple[tuple[tuple[float, float], ...], ...] = ()
@@ -236,6 +241,8 @@ def to_toml(scn: "Scenario") -> str:
                                     "(letters, digits and underscores)")
             text = str(int(value)) if isinstance(value, int) and not isinstance(value, bool) else _toml_float(value)
             lines.append(f"{key} = {text}")
+    if scn.gps_dropouts:
+        lines += ["", "[faults]", "gps_dropouts = [" + ", ".join(_toml_floats(w) for w in scn.gps_dropouts) + "]"]
     for zone in scn.no_fly_zones_ne_m:
         lines += ["", "[[no_fly_zone]]", f"north_m = {_toml_floats(n for n, _ in zone)}",
                   f"east_m = {_toml_floats(e for _, e in zone)}"]
@@ -353,6 +360,7 @@ def load(name_or_path: str) -> Scenario:
             raise ScenarioError(f"{path}: realtime_duration_s = {duration!r} s is outside (0, {REALTIME_DURATION_MAX_S:g}] s")
     gnc = tuple((key, _gnc_value(path, key, value)) for key, value in tables.get("gnc", {}).items())
     zones = _no_fly_zones(path, zones_raw, landing_point)
+    dropouts = _gps_dropouts(path, tables.get("faults", {}))
     return Scenario(
         path=path, name=_number(path, "name", top["name"], str), seed=seed,
         model=values["vehicle"]["model"], dof=dof, start_ned_m=(start["north_m"], start["east_m"], -start["altitude_m"]),
@@ -361,8 +369,31 @@ def load(name_or_path: str) -> Scenario:
         wind_table_version=table["version"], wind_table=layers,
         turbulence=turbulence, shear=truth.get("shear", True),
         description=_number(path, "description", top.get("description", ""), str),
-        realtime_duration_s=duration, gnc=gnc, no_fly_zones_ne_m=zones,
+        realtime_duration_s=duration, gnc=gnc, no_fly_zones_ne_m=zones, gps_dropouts=dropouts,
     )
+
+
+GPS_DROPOUT_MAX_S = 600.0
+"""Longest GPS dropout a scenario may ask for (s)."""
+
+
+def _gps_dropouts(path: Path, faults: dict) -> tuple[tuple[float, float], ...]:
+    """The ``[faults]`` table's GPS dropout windows, checked: [start s >= 0, 0 < duration s <= max]."""
+    _check_keys(path, "[faults]", faults, {"gps_dropouts": list}, {"gps_dropouts"})
+    raw = faults.get("gps_dropouts", [])
+    if not isinstance(raw, list):
+        raise ScenarioError(f"{path}: faults.gps_dropouts must be a list of [start_s, duration_s] pairs")
+    out = []
+    for k, window in enumerate(raw):
+        where = f"faults.gps_dropouts[{k}]"
+        if not isinstance(window, list) or len(window) != 2:
+            raise ScenarioError(f"{path}: {where} must be a [start_s, duration_s] pair, got {window!r}")
+        start, length = (_number(path, f"{where}[{i}]", v, float) for i, v in enumerate(window))
+        _in_range(path, f"{where}[0]", start, 0.0, REALTIME_DURATION_MAX_S, "s")
+        if not 0.0 < length <= GPS_DROPOUT_MAX_S:
+            raise ScenarioError(f"{path}: {where}[1] = {length!r} s is outside (0, {GPS_DROPOUT_MAX_S:g}] s")
+        out.append((start, length))
+    return tuple(out)
 
 
 def _no_fly_zones(path: Path, raw: Any, landing_point: LandingPoint) -> tuple[tuple[tuple[float, float], ...], ...]:

@@ -154,6 +154,8 @@ class World:
         """This frame's sensor samples (noise drawn once per frame)."""
         t = self.t_s + self.stamp_offset_s
         gps = self.sensors.gps(t, truth) if self.k % GPS_DIVIDER == 0 else None
+        if gps is not None and any(start <= self.t_s < start + length for start, length in self.scn.gps_dropouts):
+            gps = None  # the receiver lost lock (drawn and dropped: the rest of the flight's noise is unchanged)
         return Samples(gps, self.sensors.radalt(t, truth), self.sensors.imu(t, truth))
 
     def step(self, command: LineDeflection, neutral: bool = False) -> None:
