@@ -30,6 +30,7 @@ from flightsw.config import GncConfig
 from flightsw.guidance.dubins import lengthened_path, shortest_path
 from flightsw.guidance.interface import IDLE, GuidanceInput, GuidanceOutput, bias_correlation_m, wind_bias_ne_mps
 from flightsw.guidance.wind_frame import descent_drift_ne_m
+from flightsw.guidance.zones import crosses_any_zone, detour_point_ne_m
 from flightsw.modes.submode import Submode
 from links.angles import angle_diff_rad
 from links.messages import NavState
@@ -77,7 +78,29 @@ class SimpleGuidance:
         aim = (-drift[0], -drift[1])
         if inp.submode in (Submode.WPACQ, Submode.LOITER):
             return replace(self._waypoints(inp, h_avail, aim), drift_ne_m=drift)
-        return replace(self._guide(inp, h_avail, aim), drift_ne_m=drift)
+        out = replace(self._guide(inp, h_avail, aim), drift_ne_m=drift)
+        if inp.submode == Submode.HOMING and inp.no_fly_zones:
+            out = self._around_zones(inp, out, aim)
+        return out
+
+    def _around_zones(self, inp: GuidanceInput, out: GuidanceOutput, goal) -> GuidanceOutput:
+        """``out``, or, when the straight leg to ``goal`` crosses a no-fly zone, the ground course
+        to the next corner of the shortest way round (flightsw/guidance/zones.py), the air heading
+        from the wind triangle; when only the law's own path (a Dubins path) crosses one, the
+        straight leg to the goal. The goal is where the leg ends: WP1 (ground-fixed), or for HOMING
+        the landing point's air position, taken as the ground point under it now."""
+        nav = inp.nav
+        n, e, _ = nav.pos_ned_m
+        corner = detour_point_ne_m((n, e), goal, inp.no_fly_zones)
+        if corner is None:
+            path = out.planned_path_ne_m
+            if len(path) < 2 or not crosses_any_zone([p[0] for p in path], [p[1] for p in path], inp.no_fly_zones):
+                return out
+            corner = (float(goal[0]), float(goal[1]))  # the law's curved path crosses, the straight leg does not
+        course = math.atan2(corner[1] - e, corner[0] - n)
+        heading = air_heading_for_course(course, nav.wind_ne_mps, self.config.airspeed_mps)
+        return replace(out, hdg_cmd_rad=heading, hdr_ff_rad_s=0.0, target_ne_m=None,
+                       planned_path_ne_m=((n, e), corner, (float(goal[0]), float(goal[1]))))
 
     def _waypoints(self, inp: GuidanceInput, h_avail: float, aim: tuple[float, float]) -> GuidanceOutput:
         """WPACQ: the ground course to WP1; LOITER: the ground-fixed circle about it (right-hand).
@@ -115,8 +138,9 @@ class SimpleGuidance:
             angles = [2.0 * math.pi * k / (PATH_SAMPLES - 1) for k in range(PATH_SAMPLES)]
             path = tuple((wp[0] + radius * math.cos(a), wp[1] + radius * math.sin(a)) for a in angles)
         heading = air_heading_for_course(course, nav.wind_ne_mps, c.airspeed_mps)
-        return GuidanceOutput(heading, hdr_ff, None, nav.t_s, nav.wind_ne_mps, float("nan"), to_circle, aim,
-                              path, loiter_excess_m=loiter_excess, reach_margin_m=reach)
+        out = GuidanceOutput(heading, hdr_ff, None, nav.t_s, nav.wind_ne_mps, float("nan"), to_circle, aim,
+                             path, loiter_excess_m=loiter_excess, reach_margin_m=reach)
+        return self._around_zones(inp, out, wp) if inp.submode == Submode.WPACQ and inp.no_fly_zones else out
 
     def _guide(self, inp: GuidanceInput, h_avail: float, aim: tuple[float, float]) -> GuidanceOutput:
         """The output for the aim point ``aim`` (the landing point's air position, -drift)."""

@@ -94,8 +94,9 @@ def test_the_no_fly_zone_flight_over_the_hil_stack(tmp_path):
     paths, truth = _recorded_paths(tmp_path / "flight.rrd")
     plans = [(t, label, p) for t, label, p in paths if label.split(" ")[0] in ("optimal", "suboptimal")]
     assert len(plans) > 100  # the plan in force, drawn at every guidance cycle from TERGUID to the flare
-    crossing = [(t, label) for t, label, p in plans if crosses_any_zone(p[:, 0], p[:, 1], [zone])]
-    assert crossing == []
+    assert any(label == "simple law" for _, label, _ in paths)  # HOMING's, before the first plan
+    crossing = [(t, label) for t, label, p in paths if crosses_any_zone(p[:, 0], p[:, 1], [zone])]
+    assert crossing == []  # no path in force, the simple law's included
     assert truth is not None and len(truth) > 200
     assert not crosses_any_zone(truth[:, 0], truth[:, 1], [zone])
     assert not any(label == "backup" for _, label, _ in paths)

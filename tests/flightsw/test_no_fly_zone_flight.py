@@ -50,3 +50,15 @@ def test_without_the_fence_the_same_flight_goes_through_the_zone(flights):
     assert result.touchdown is not None
     assert crosses_any_zone(plans[0].north_m, plans[0].east_m, [zone])
     assert crosses_any_zone(track[:, 0], track[:, 1], [zone])
+
+
+def test_waypoint_acquisition_goes_round_a_zone_across_its_leg():
+    """The deployment flight's leg to WP1 runs east along 1.5 km north; a zone across it: the
+    simple law's straight leg goes round by its corners, and the flight still lands."""
+    scn = scenario_mod.load("deployment")
+    zone = ((1200.0, -3500.0), (1200.0, -2500.0), (1800.0, -2500.0), (1800.0, -3500.0))
+    with_zone = dataclasses.replace(scn, no_fly_zones_ne_m=(zone,))
+    result, _, track = _fly(with_zone)
+    assert result.touchdown is not None and result.touchdown["miss_m"] < 150.0
+    assert not crosses_any_zone(track[:, 0], track[:, 1], [PolygonZone(zone)])
+    assert [m for _, m in result.submodes][:3] == ["DEPLOY", "WPACQ", "LOITER"]
