@@ -122,6 +122,9 @@ class GncConfig:
     neutral. A start already trimmed skips DEPLOY."""
     trim_roll_max_deg: float = 10.0
     """Deployment and trim: largest bank of a trimmed vehicle (deg; the straight glide's is 0)."""
+    deploy_max_s: float = 30.0
+    """Deployment and trim: DEPLOY ends after this long even if the rates have not settled (s;
+    turbulence that keeps them up must not keep the lines neutral for the whole flight)."""
     h_waypoints_min_m: float = 2500.0
     """Waypoint Acquisition and Loiter only from above this height (m): lower down the flight
     goes from trim straight to HOMING (there is not enough height for a loiter to be worth it)."""

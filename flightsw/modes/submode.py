@@ -4,7 +4,7 @@ Transitions (each condition a named GncConfig parameter):
 
     STANDBY  -> DEPLOY   navigation valid (GPS fix, IMU, landing point uploaded), not yet trimmed
     STANDBY/DEPLOY -> WPACQ  navigation valid and trimmed (body rates within trim_rate_max, bank
-                         within trim_roll_max),
+                         within trim_roll_max; DEPLOY ends after deploy_max_s in any case),
                          above h_waypoints_min; -> HOMING lower down
     WPACQ    -> LOITER   within the capture distance of the loiter circle about WP1
     WPACQ/LOITER -> HOMING   the loiter's end height is reached, or the reachability guard trips
@@ -59,6 +59,8 @@ class SubmodeManager:
         self.submode = Submode.STANDBY
         self._candidate: Submode | None = None
         self._confirmations = 0
+        self._deploy_t0_s: float | None = None
+        """When DEPLOY started (s of navigation time)."""
         self._below_final_frames = 0
         """Consecutive TERGUID frames below h_ThrsT2FC (the once-only gate decides on the confirmed count)."""
         self.final_declined = False
@@ -80,6 +82,8 @@ class SubmodeManager:
         if self._confirmations >= self.config.transition_confirm_frames:
             self.submode = wanted
             self.reset_confirmations()
+            if wanted == Submode.DEPLOY:
+                self._deploy_t0_s = inp.nav.t_s
         return self.submode
 
     def _wanted(self, inp: ModeInput) -> Submode:
@@ -95,7 +99,9 @@ class SubmodeManager:
             mode = Submode.FLARE
         elif mode in (Submode.STANDBY, Submode.DEPLOY):
             rate_deg_s = math.degrees(max(abs(w) for w in nav.omega_body_rad_s))
-            if rate_deg_s > c.trim_rate_max_deg_s or abs(math.degrees(nav.euler_rad[0])) > c.trim_roll_max_deg:
+            untrimmed = rate_deg_s > c.trim_rate_max_deg_s or abs(math.degrees(nav.euler_rad[0])) > c.trim_roll_max_deg
+            timed_out = mode == Submode.DEPLOY and nav.t_s - self._deploy_t0_s >= c.deploy_max_s
+            if untrimmed and not timed_out:
                 mode = Submode.DEPLOY
             else:
                 mode = Submode.WPACQ if h > c.h_waypoints_min_m else Submode.HOMING

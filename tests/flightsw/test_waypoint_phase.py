@@ -1,6 +1,7 @@
 """The mission's first part on the pure cores: deployment and trim, Waypoint Acquisition, the
 ground-fixed loiter, the loiter's end and the reachability guard (PMNG and the simple law)."""
 
+import dataclasses
 import math
 
 import pytest
@@ -51,6 +52,21 @@ def test_deployment_trim_waypoints_loiter_homing():
                                reach_margin_m=4000.0)) == Submode.LOITER
     assert _modes(m, ModeInput(nav(2500.0), 0.0, math.nan, 0.0, loiter_excess_m=-1.0,
                                reach_margin_m=4000.0)) == Submode.HOMING
+
+
+def test_deploy_ends_after_its_time_even_if_the_rates_never_settle():
+    m = SubmodeManager(C)
+
+    def rough(t_s):
+        return ModeInput(dataclasses.replace(nav(4000.0, rate_deg_s=20.0), t_s=t_s), 0.0, math.nan, math.nan)
+
+    for k in range(C.transition_confirm_frames):
+        m.update(rough(0.04 * k))
+    assert m.submode == Submode.DEPLOY
+    t = [0.04 * k for k in range(3, int(C.deploy_max_s / 0.04) + 10)]
+    modes = [m.update(rough(s)) for s in t]
+    first = next(s for s, mode in zip(t, modes) if mode != Submode.DEPLOY)
+    assert modes[-1] == Submode.WPACQ and C.deploy_max_s <= first <= C.deploy_max_s + 0.2
 
 
 def test_the_reachability_guard_ends_the_waypoint_phase_at_once():
