@@ -22,7 +22,7 @@ from pathlib import Path
 from links.mavlink.connection import (COMPID_GCS_MONITOR, COMPID_GCS_UPLOADER, COMPID_FSW, SYSID_GCS, SYSID_VEHICLE,
                                       LinkError, dialect, generate_key, open_link, read_key, write_key)
 from links import scenario as scenario_mod
-from links.fence import Fence, FenceError, fence_items
+from links.fence import NO_FENCE, FenceError, fence_items
 from links.fence import parse_csv as parse_fence_csv
 from links.mavlink.transfer import FenceKind, MissionKind, UploadError, WindTableKind, upload
 from links.messages import LandingPoint
@@ -145,19 +145,19 @@ def cmd_upload_fence(args: argparse.Namespace) -> int:
         if len(sources) != 1:
             raise ValueError("give one of FILE, --scenario or --clear" + (f" (got {' and '.join(sources)})" if sources else ""))
         if args.clear:
-            polygons = ()
+            fence = NO_FENCE
         elif args.scenario:
             scn = scenario_mod.load(args.scenario)
-            polygons = scn.fence.polygons
-            if not polygons:
+            fence = scn.fence
+            if not fence.polygons:
                 raise ValueError(f"scenario {scn.name!r} has no [[no_fly_zone]]; use --clear to remove the fence")
         else:
-            polygons = parse_fence_csv(args.file).polygons
+            fence = parse_fence_csv(args.file)
         conn = _ground_link(args.target, args.key, COMPID_GCS_UPLOADER)
     except (scenario_mod.ScenarioError, FenceError, ValueError, LinkError) as exc:
         print(f"parafoil-gcs upload-fence: {exc}", file=sys.stderr)
         return 2
-    items = fence_items(Fence(polygons))
+    items = fence_items(fence)
     try:
         result = _upload(conn, FenceKind(), 0, items)
     except UploadError as exc:
@@ -165,7 +165,7 @@ def cmd_upload_fence(args: argparse.Namespace) -> int:
         return 1
     finally:
         conn.close()
-    what = f"fence of {len(polygons)} no-fly zones ({len(items)} vertices)" if polygons else "fence clearing"
+    what = f"fence of {len(fence.polygons)} no-fly zones ({len(items)} vertices)" if fence.polygons else "fence clearing"
     print(f"{what} accepted in {result.round_trip_s * 1e3:.1f} ms ({result.retries} retries)")
     return 0
 

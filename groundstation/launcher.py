@@ -388,8 +388,7 @@ class _Flight:
             "sim_time_s": round(state.time_usec / 1e6, 2) if state else None,
             "can": {"valid": state.can_valid, "bad_crc": state.can_bad_crc, "stale": state.can_stale} if state else None,
             "recording_id": self.recording_id,
-            "submodes": [{"t_s": round(t, 2), "submode": name, "height_m": round(h, 1)}
-                         for (t, name), h in zip(tm.modes, tm.mode_heights_m)],
+            "submodes": [{"t_s": round(t, 2), "submode": name, "height_m": round(h, 1)} for t, name, h in tm.modes],
             "guidance": guidance_summary(tm.guidance) if tm.guidance is not None else None,
         }
         if summary["sim_time_s"]:
@@ -475,9 +474,8 @@ class Telemetry:
     flying_since: float | None = None
     """Wall time of the simulator's first state: its start-up is over."""
     track: list[tuple[float, float, float, float]] = field(default_factory=list)
-    modes: list[tuple[float, str]] = field(default_factory=list)
-    mode_heights_m: list[float] = field(default_factory=list)
-    """The navigation height of each submode change in ``modes`` (m above the landing point)."""
+    modes: list[tuple[float, str, float]] = field(default_factory=list)
+    """The submode changes: (sample time s, submode name, navigation height above the landing point m)."""
     guidance: Any = None
     """The newest PARAFOIL_GUIDANCE: the terminal guidance's state and cumulative books."""
 
@@ -486,8 +484,8 @@ class Telemetry:
             if self.books.take(msg):
                 continue
             if msg.get_type() == "PARAFOIL_SUBMODE_CHANGE":
-                self.modes.append((msg.time_usec / 1e6, SUBMODE_NAMES.get(msg.submode, str(msg.submode))))
-                self.mode_heights_m.append(msg.height_agl_m)
+                self.modes.append((msg.time_usec / 1e6, SUBMODE_NAMES.get(msg.submode, str(msg.submode)),
+                                   msg.height_agl_m))
             elif msg.get_type() == "PARAFOIL_GUIDANCE":
                 self.guidance = msg
             elif msg.get_type() == "STATUSTEXT":
@@ -557,7 +555,7 @@ def plot_flight(path: Path, scn, track, modes, touchdown) -> None:
     ax_map.grid(alpha=0.3)
     ax_map.legend(loc="best", fontsize=8)
     ax_map.set_title(f"scenario {scn.name}: ground track")
-    for t_mode, name in modes:
+    for t_mode, name, _ in modes:
         ax_alt.axvline(t_mode, color="gray", lw=0.8, ls="--")
         ax_alt.text(t_mode, ax_alt.get_ylim()[1], name, rotation=90, va="top", ha="right", fontsize=8)
     ax_alt.set_xlabel("simulation time (s)")

@@ -114,12 +114,16 @@ def validate_polygon(vertices_deg, where: str) -> None:
                          "give the vertices in order around the zone")
 
 
-def make_fence(polygons) -> Fence:
-    """A validated fence from polygons of (lat_deg, lon_deg) vertices (FenceError otherwise)."""
+def make_fence(polygons, names=None) -> Fence:
+    """A validated fence from polygons of (lat_deg, lon_deg) vertices; FenceError otherwise,
+    ``index`` the offending polygon, named in the message by ``names`` (else its number)."""
     out = []
     for z, vertices in enumerate(polygons):
         vertices = tuple((float(lat), float(lon)) for lat, lon in vertices)
-        validate_polygon(vertices, f"zone {z}")
+        try:
+            validate_polygon(vertices, f"zone {names[z]!r}" if names else f"zone {z}")
+        except FenceError as exc:
+            raise FenceError(str(exc), z) from None
         out.append(ExclusionPolygon(vertices))
     fence = Fence(tuple(out))
     if fence.vertex_count > MAX_FENCE_ITEMS:
@@ -228,12 +232,9 @@ def parse_csv(path: Path | str) -> Fence:
         last_label = label
     if not zones:
         raise FenceError(f"{path}: no zones (to remove the fence, use --clear)")
-    for label, vertices in zones.items():
-        try:
-            validate_polygon(tuple(vertices), f"zone {label!r}")
-        except FenceError as exc:
-            raise FenceError(f"{path}:{first_line[label]}: {exc}") from None
+    labels = list(zones)
     try:
-        return make_fence(zones.values())
+        return make_fence(zones.values(), labels)
     except FenceError as exc:
-        raise FenceError(f"{path}: {exc}") from None
+        where = f"{path}:{first_line[labels[exc.index]]}" if exc.index is not None else str(path)
+        raise FenceError(f"{where}: {exc}") from None

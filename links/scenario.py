@@ -96,6 +96,8 @@ atmosphere both processes fly (links/atmosphere.py; its temperature turns negati
 START_DISTANCE_MAX_M = 100000.0
 """Farthest horizontal start from the landing point (m); a glide from the start ceiling at
 the Space-Rider-class glide ratio (3.75) covers about 41 km in still air."""
+GPS_DROPOUT_MAX_S = 600.0
+"""Longest GPS dropout a scenario may ask for (s)."""
 START_ROLL_MAX_DEG = 60.0
 """Largest bank at the start (deg): a deployment transient, not an upset."""
 HEADING_MAX_DEG = 360.0
@@ -371,10 +373,6 @@ def load(name_or_path: str) -> Scenario:
         description=_number(path, "description", top.get("description", ""), str),
         realtime_duration_s=duration, gnc=gnc, no_fly_zones_ne_m=zones, gps_dropouts=dropouts,
     )
-
-
-GPS_DROPOUT_MAX_S = 600.0
-"""Longest GPS dropout a scenario may ask for (s)."""
 
 
 def _gps_dropouts(path: Path, faults: dict) -> tuple[tuple[float, float], ...]:
