@@ -32,7 +32,7 @@ class ConfigError(ValueError):
     """A configuration key is unknown, mistyped or out of range (the message names it)."""
 
 
-_MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "terminal_guidance", "terminal_time_margin", "fault_hold_s",
+_MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "terguid_excess_max_m", "terminal_guidance", "terminal_time_margin", "fault_hold_s",
                           "radalt_gps_tolerance_fraction", "tracker", "tracker_hdr", "guidance_fallback", "final_corrections",
                           "tracker_model", "h_preflare_m", "preflare_delta_a_max",
                           "k_hdr_rate", "nav_filter", "nav_air_data", "final_law",
@@ -152,6 +152,12 @@ class GncConfig:
     """1: TERGUID flies the direct-method plan (thesis ch. 4 and 6); 0: the simple Dubins approach."""
     h_terguid_m: float = 1500.0
     """h_ThrsE2T: no terminal guidance above this height (m), thesis eq. 228."""
+    terguid_excess_max_m: float = 0.0
+    """Above h_LimE2T, ENEMNG hands over to TERGUID only when the air path the height still
+    allows exceeds the simple law's shortest approach path by at most this (m); until then the
+    vehicle orbits the landing point's air position. 0: off, the thesis' condition alone (an optimal
+    plan below h_ThrsE2T), whose plans spend a large excess on loops that carry the vehicle far
+    from the target, where an error in the sink or the wind below leaves it out of reach."""
     h_lim_e2t_m: float = 800.0
     """h_LimE2T: TERGUID is forced below this height even without an optimal plan (m), eq. 229."""
     terminal_time_margin: float = 0.10

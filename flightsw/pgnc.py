@@ -219,6 +219,9 @@ class Pgnc:
         if self.terminal is None:
             return out, NO_STATUS
         if mode in (Submode.HOMING, Submode.ENEMNG) and nav.valid and nav.height_agl_m <= self.config.h_terguid_m:
+            excess_max = self.config.terguid_excess_max_m
+            if excess_max and out.energy_excess_m > excess_max:
+                return out, self.terminal.not_searching()  # PMNG would not take a plan yet: save the search
             return out, self.terminal.search_only(inp)
         return out, self.terminal.status
 

@@ -181,6 +181,12 @@ class TerminalGuidance:
                                      plan.method, 0, 0, False, plan.solve_ms, **self._books)
         return self.status
 
+    def not_searching(self) -> TerminalStatus:
+        """ENEMNG with more energy than TERGUID may start with: no search this cycle, so no
+        optimal plan on offer (the books unchanged)."""
+        self.status = replace(self.status, optimal_available=False)
+        return self.status
+
     def update(self, inp: GuidanceInput) -> tuple[GuidanceOutput, TerminalStatus]:
         """One PGUI cycle in TERGUID (section 6.3)."""
         c = self.config

@@ -11,7 +11,8 @@ Transitions (each condition a named GncConfig parameter):
                          (the landing point's air position nearly out of the glide's reach)
     WPACQ/LOITER -> TERGUID  forced below h_LimE2T
     HOMING   -> ENEMNG   within the loiter radius of the aim point
-    HOMING/ENEMNG -> TERGUID   below h_ThrsE2T with an optimal terminal plan, or forced below
+    HOMING/ENEMNG -> TERGUID   below h_ThrsE2T with an optimal terminal plan (and an energy
+                         excess of at most terguid_excess_max_m), or forced below
                          h_LimE2T (eqs. 228-229); with the simple approach instead: air-path
                          length left <= planned path + margin
     TERGUID  -> FINAL    h <= h_ThrsT2FC and |heading - approach heading| <= DeltaHDG_ThrsT2FC,
@@ -114,7 +115,9 @@ class SubmodeManager:
                 mode = Submode.LOITER
         elif mode in (Submode.HOMING, Submode.ENEMNG):
             if c.terminal_guidance:
-                enter = (h <= c.h_terguid_m and inp.optimal_plan_available) or h <= c.h_lim_e2t_m
+                enter = (h <= c.h_terguid_m and inp.optimal_plan_available
+                         and not (c.terguid_excess_max_m and inp.energy_excess_m > c.terguid_excess_max_m)) \
+                    or h <= c.h_lim_e2t_m
             else:
                 enter = h <= c.h_terguid_m and inp.energy_excess_m <= c.energy_margin_m
             if enter:

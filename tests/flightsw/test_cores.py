@@ -91,6 +91,29 @@ def test_the_terguid_exit_gate_at_400_m(once, after_gate):
     assert forced.update(ModeInput(nav(790), 0.0, 5000.0, 100.0, False)) == Submode.TERGUID  # h_LimE2T
 
 
+def test_terguid_waits_for_the_energy_excess_when_asked_and_is_forced_at_h_lim_e2t():
+    """With ``terguid_excess_max_m`` an optimal plan below h_ThrsE2T is not enough: ENEMNG goes
+    on until the simple law's energy excess is within the limit; h_LimE2T still forces TERGUID."""
+    c = GncConfig(terguid_excess_max_m=800.0)
+
+    def fly(steps):
+        m = SubmodeManager(c)
+        m.submode = Submode.ENEMNG
+        for h, excess in steps:
+            for _ in range(c.transition_confirm_frames):
+                mode = m.update(ModeInput(nav(h), 0.0, excess, 0.0, True))
+        return mode
+
+    assert fly([(1400, 2500.0), (1000, 801.0)]) == Submode.ENEMNG
+    assert fly([(1400, 2500.0), (1000, 799.0)]) == Submode.TERGUID
+    assert fly([(1400, 2500.0), (799, 2500.0)]) == Submode.TERGUID  # forced below h_LimE2T
+    off = SubmodeManager(GncConfig())  # 0: the thesis' condition alone
+    off.submode = Submode.ENEMNG
+    for _ in range(c.transition_confirm_frames):
+        mode = off.update(ModeInput(nav(1400), 0.0, 2500.0, 0.0, True))
+    assert mode == Submode.TERGUID
+
+
 def test_one_low_height_sample_never_latches_the_flare():
     c = GncConfig()
     m = SubmodeManager(c)
@@ -104,6 +127,14 @@ def test_one_low_height_sample_never_latches_the_flare():
 
 def _inp(h, t_s):
     return GuidanceInput(nav(h, heading_deg=30.0, t_s=t_s), Submode.TERGUID, 0.0, NO_TABLE)
+
+
+def test_an_enemng_cycle_without_a_search_offers_no_plan_and_keeps_the_books():
+    tg = TerminalGuidance(GncConfig())
+    found = tg.search_only(_inp(1200.0, 0.0))
+    assert found.optimal_available and found.searches == 1
+    held = tg.not_searching()
+    assert not held.optimal_available and held.searches == 1 and held.plan_status == found.plan_status
 
 
 def test_terguid_recomputes_only_on_active_cycles():
