@@ -36,8 +36,8 @@ from flightsw.pgnc import FrameInputs, FrameOutputs, Pgnc
 from links import timebase
 from links.can import codec as can_codec
 from links.can.bus import CanBusError, CanConfig, open_bus
-from links.mavlink.connection import (COMPID_FSW, SYSID_VEHICLE, LinkError, SignedGroundLink, dialect,
-                                      one_datagram, open_link, read_key, recv_datagram)
+from links.mavlink.connection import (COMPID_FSW, GROUND_REFUSAL_REASONS, SYSID_VEHICLE, LinkError, SignedGroundLink,
+                                      dialect, one_datagram, open_link, read_key, recv_datagram)
 from links.mavlink.transfer import Complete, Failed, ListReceiver, Request
 from links.fence import MAX_FENCE_ITEMS, NO_FENCE, FenceError, fence_from_items, polygons_ne_m, zones_around_origin
 from links.messages import REFUSAL_REASONS, LandingPoint
@@ -57,6 +57,9 @@ LOCKSTEP_IDLE_POLL_S = 0.05
 """Lockstep: after this long without a sample the flight software sends its full books."""
 FAULT_TEXT_PERIOD_S = 1.0
 """At most one STATUSTEXT per task about its core faults this often (wall s)."""
+REFUSAL_TEXT_PERIOD_S = 1.0
+"""At most one STATUSTEXT (and one log line) about refused ground packets this often (wall s):
+a flood of bad packets must not become a flood of replies; the counts are in PARAFOIL_STATUS."""
 REALTIME_NICE = -10
 """Niceness increment in real time (negative raises priority; needs root or CAP_SYS_NICE)."""
 GIL_SWITCH_INTERVAL_S = 0.0005
@@ -79,6 +82,8 @@ class FlightSoftware:
         self.intake = SensorIntake(self.config)
         self.faults_told: dict[str, tuple[int, float]] = {}
         """Per task: the fault count last reported by STATUSTEXT, and when (wall s)."""
+        self.refusals_told = (0, -math.inf)
+        """The ground refusals' total last reported by STATUSTEXT, and when (wall s)."""
         self.books_sent_frames = -1
         self.task_cursor = 0
         self.landing_point: LandingPoint | None = None
@@ -124,9 +129,7 @@ class FlightSoftware:
     def handle_ground(self, msg, now_s: float) -> None:
         kind = msg.get_type()
         if kind == "BAD_DATA":
-            if self.signing and self.signing.last_refusal:
-                self.text(f"refused {self.signing.last_refusal}", dialect.MAV_SEVERITY_WARNING)
-                self.signing.last_refusal = ""
+            self.report_refusals()
             return
         if kind == "WIND_TABLE_COUNT":
             if msg.version <= self.wind_table.version:
@@ -246,6 +249,7 @@ class FlightSoftware:
             self.send_heartbeat(now_s)  # also while no frames run (before the flight, a paused simulator)
 
     def send_heartbeat(self, now_s: float) -> None:
+        self.report_refusals()  # the refusals of the last second, if any
         self.last_heartbeat_wall = now_s
         base = dialect.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | dialect.MAV_MODE_FLAG_AUTO_ENABLED
         status = dialect.MAV_STATE_STANDBY if self.submode in (Submode.STANDBY, Submode.LANDED) else dialect.MAV_STATE_ACTIVE
@@ -308,6 +312,25 @@ class FlightSoftware:
         now = time.monotonic()
         if now - self.last_heartbeat_wall >= self.heartbeat_period_s:
             self.send_heartbeat(now)
+
+    def report_refusals(self) -> None:
+        """One STATUSTEXT for the ground packets refused since the last one, at most every
+        REFUSAL_TEXT_PERIOD_S: the refusal itself when it is the only one, else the count by
+        reason and the last refused message."""
+        if self.signing is None:
+            return
+        total, (told, told_wall) = self.signing.refused_total, self.refusals_told
+        now = time.monotonic()
+        if total == told or now - told_wall < REFUSAL_TEXT_PERIOD_S:
+            return
+        self.refusals_told = (total, now)
+        if total - told == 1:
+            self.text(f"refused {self.signing.last_refusal}", dialect.MAV_SEVERITY_WARNING)
+        else:
+            self.text(f"refused {total - told}, last {self.signing.last_refusal}",
+                      dialect.MAV_SEVERITY_WARNING)
+            counts = ", ".join(f"{n} {reason}" for reason, n in self.signing.refused.items() if n)
+            print(f"[fsw] ground refusals since start: {counts}", flush=True)
 
     def _io_rerun(self) -> None:
         out, t_s, _ = self._frame
@@ -373,8 +396,9 @@ class FlightSoftware:
         self.ground.mav.parafoil_status_send(
             int(t_s * 1e6), stats.count, stats.overruns, stats.p50_ms, stats.p99_ms, stats.max_ms,
             self.wind_table.version, len(self.wind_table.layers), int(self.submode), int(self.landing_point is not None),
-            hdg_cmd, hdr_cmd, left, right, self.signing.unsigned_refused if self.signing else 0,
-            self.signing.badsig_refused if self.signing else 0)
+            hdg_cmd, hdr_cmd, left, right,
+            *((self.signing.refused[r] for r in GROUND_REFUSAL_REASONS) if self.signing
+              else (0,) * len(GROUND_REFUSAL_REASONS)))
 
     def send_task_timing(self, t_s: float, index: int | None = None) -> None:
         """PARAFOIL_TASK_TIMING of one task: the next in round robin, or ``index``."""

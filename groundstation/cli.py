@@ -20,7 +20,8 @@ import time
 from pathlib import Path
 
 from links.mavlink.connection import (COMPID_GCS_MONITOR, COMPID_GCS_UPLOADER, COMPID_FSW, SYSID_GCS, SYSID_VEHICLE,
-                                      LinkError, dialect, generate_key, open_link, read_key, write_key)
+                                      LinkError, dialect, generate_key, open_link, read_key, sign_ground_session,
+                                      write_key)
 from links import scenario as scenario_mod
 from links.fence import NO_FENCE, FenceError, fence_items
 from links.fence import parse_csv as parse_fence_csv
@@ -52,7 +53,7 @@ def _seed_arg(text: str) -> int:
 def _ground_link(target: str, key_path: str | None, component: int):
     conn = open_link(target, SYSID_GCS, component)
     if key_path:
-        conn.setup_signing(read_key(Path(key_path)), sign_outgoing=True)
+        sign_ground_session(conn, read_key(Path(key_path)))
     conn.mav.heartbeat_send(dialect.MAV_TYPE_GCS, dialect.MAV_AUTOPILOT_INVALID, 0, 0, dialect.MAV_STATE_ACTIVE)
     return conn
 

@@ -38,7 +38,7 @@ from pathlib import Path
 
 from links.can.bus import hub_channel
 from links.mavlink.connection import (COMPID_FSW, COMPID_GCS_LAUNCHER, SYSID_GCS, SYSID_VEHICLE, LinkError, dialect,
-                                      generate_key, open_link, read_key, write_key)
+                                      generate_key, open_link, read_key, sign_ground_session, write_key)
 from links.fence import fence_items
 from links.mavlink.transfer import FenceKind, MissionKind, UploadError, WindTableKind, upload
 from links.messages import REFUSAL_REASONS
@@ -276,7 +276,7 @@ class _Flight:
             "--ground", f"udpin:127.0.0.1:{self.ground_port}", "--key", str(self.key_path),
             "--can-channel", self.channel, *self.clock, *gnc_args, *self._rerun_args("fsw.rrd")], work)
         self.gcs = gcs = open_link(f"udpout:127.0.0.1:{self.ground_port}", SYSID_GCS, COMPID_GCS_LAUNCHER)
-        gcs.setup_signing(read_key(self.key_path), sign_outgoing=True)
+        sign_ground_session(gcs, read_key(self.key_path))
         deadline = time.monotonic() + FSW_START_TIMEOUT_S
         while gcs.recv_match(type="HEARTBEAT", blocking=True, timeout=0.2) is None:
             self._heartbeat()
@@ -382,7 +382,8 @@ class _Flight:
             "uploads_ms": {"landing_point": round(self.lp_result.round_trip_s * 1e3, 2),
                            "wind_table": round(self.wind_result.round_trip_s * 1e3, 2),
                            **({"fence": round(self.fence_result.round_trip_s * 1e3, 2)} if self.fence_result else {})},
-            "ground_refused": {"unsigned": status.gnd_unsigned_refused, "bad_signature": status.gnd_badsig_refused},
+            "ground_refused": {"unsigned": status.gnd_unsigned_refused, "bad_signature": status.gnd_badsig_refused,
+                               "stale": status.gnd_stale_refused, "future": status.gnd_future_refused},
             "wall_time_s": round(self.wall_s, 2),
             "flight_wall_s": round(self.flight_wall_s, 2),
             "sim_time_s": round(state.time_usec / 1e6, 2) if state else None,

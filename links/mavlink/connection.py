@@ -13,10 +13,14 @@ ground station without the key still shows up; refusals are counted by kind.
 from __future__ import annotations
 
 import errno
+import hashlib
+import hmac
 import os
 import secrets
 import socket
 import sys
+import time
+from collections.abc import Callable
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -197,33 +201,105 @@ def read_key(path: Path) -> bytes:
     return key
 
 
+SIGNING_EPOCH_UNIX_S = 1420070400
+"""MAVLink signing timestamps count 10 us units from 2015-01-01 00:00 UTC (the signing spec)."""
+SIGNING_TICKS_PER_S = 100_000
+SIGNING_WINDOW_S = 60.0
+"""The signing spec's window (s): a new stream may start at most this far behind the vehicle's
+clock; the vehicle also refuses any timestamp more than this far ahead of it."""
+GROUND_REFUSAL_REASONS = ("unsigned", "wrong_key", "stale", "future")
+"""Why a ground packet was refused: no signature; a signature not made with the key; a signed
+timestamp not after its stream's last (a replay) or a new stream starting over a minute behind
+the clock; a timestamp over a minute ahead of the clock."""
+
+
+def signing_timestamp(unix_s: float) -> int:
+    """The MAVLink signing timestamp (10 us units since 2015-01-01) of a Unix time (s)."""
+    return int((max(unix_s, SIGNING_EPOCH_UNIX_S) - SIGNING_EPOCH_UNIX_S) * SIGNING_TICKS_PER_S)
+
+
+def fresh_link_id() -> int:
+    """A random signing link id (1-255) for one ground session, so that each session signs on a
+    stream of its own (a stream is link id, system, component)."""
+    return 1 + secrets.randbelow(255)
+
+
+def sign_ground_session(conn: mavutil.mavfile, key: bytes) -> None:
+    """Sign everything ``conn`` (a ground tool's link) sends with ``key``, on a fresh stream
+    (:func:`fresh_link_id`) stamped from the wall clock."""
+    conn.setup_signing(key, sign_outgoing=True, link_id=fresh_link_id())
+
+
 class SignedGroundLink:
-    """Signing policy of the flight software's ground link, with refusal counters.
+    """Signing policy of the flight software's ground link, with refusal counters by reason.
 
     Signed packets with the right key pass; HEARTBEAT passes unsigned (presence only, it
-    commands nothing); everything else is refused and counted as ``unsigned_refused`` or
-    ``badsig_refused``. ``last_refusal`` names the last refused message for operators.
+    commands nothing); everything else is refused and counted in ``refused`` by reason
+    (:data:`GROUND_REFUSAL_REASONS`). ``last_refusal`` names the last refused message for operators.
+
+    The signature is checked before its timestamp is looked at, and a timestamp is adopted
+    only from a packet whose signature verifies and that is within :data:`SIGNING_WINDOW_S`
+    ahead of the vehicle's clock (``clock``, Unix s): pymavlink 2.4's own check stores a
+    stream's timestamp first and keeps the largest timestamp it ever saw, so one forged packet
+    could lock a stream out and one keyed far-future packet could lock out every new one.
     """
 
     ALLOWED_UNSIGNED = frozenset({dialect.MAVLINK_MSG_ID_HEARTBEAT, dialect.MAVLINK_MSG_ID_RADIO_STATUS})
 
-    def __init__(self, conn: mavutil.mavfile, key: bytes) -> None:
-        self.unsigned_refused = 0
-        self.badsig_refused = 0
+    def __init__(self, conn: mavutil.mavfile, key: bytes, clock: Callable[[], float] = time.time) -> None:
+        self.refused = dict.fromkeys(GROUND_REFUSAL_REASONS, 0)
         self.last_refusal = ""
-        self._badsig_seen = 0
-        conn.setup_signing(key, sign_outgoing=True, allow_unsigned_callback=self._allow_unsigned)
+        self._key = key
+        self._clock = clock
+        self._reason: str | None = None
+        """Why the signed packet being decoded failed (None: it had no signature)."""
+        conn.setup_signing(key, sign_outgoing=True, allow_unsigned_callback=self._allow_unsigned,
+                           initial_timestamp=signing_timestamp(clock()))
+        self._signing = conn.mav.signing
+        conn.mav.check_signature = self.check_signature  # the instance's, in place of pymavlink's
+
+    @property
+    def refused_total(self) -> int:
+        return sum(self.refused.values())
+
+    @property
+    def unsigned_refused(self) -> int:
+        return self.refused["unsigned"]
+
+    @property
+    def badsig_refused(self) -> int:
+        """Refused for a signature not made with the key."""
+        return self.refused["wrong_key"]
+
+    def check_signature(self, msgbuf: bytearray, src_system: int, src_component: int) -> bool:
+        """True if the signed packet ``msgbuf`` is to be accepted (then its stream's timestamp
+        is adopted); else False, with the reason kept for :meth:`_allow_unsigned`."""
+        link_id = msgbuf[-13]
+        timestamp = int.from_bytes(msgbuf[-12:-6], "little")
+        digest = hashlib.sha256(self._key + bytes(msgbuf[:-6])).digest()[:6]
+        if not hmac.compare_digest(digest, bytes(msgbuf[-6:])):
+            self._reason = "wrong_key"
+            return False
+        now = signing_timestamp(self._clock())
+        window = int(SIGNING_WINDOW_S * SIGNING_TICKS_PER_S)
+        if timestamp > now + window:
+            self._reason = "future"
+            return False
+        stream = (link_id, src_system, src_component)
+        last = self._signing.stream_timestamps.get(stream)
+        if (timestamp <= last) if last is not None else (timestamp + window < now):
+            self._reason = "stale"
+            return False
+        self._signing.stream_timestamps[stream] = timestamp
+        self._signing.timestamp = max(self._signing.timestamp, timestamp)
+        return True
 
     def _allow_unsigned(self, mav, msg_id: int) -> bool:
-        bad_signature = mav.signing.badsig_count != self._badsig_seen
-        self._badsig_seen = mav.signing.badsig_count
+        reason, self._reason = self._reason or "unsigned", None
         if msg_id in self.ALLOWED_UNSIGNED:
             return True
         name = dialect.mavlink_map[msg_id].msgname if msg_id in dialect.mavlink_map else f"id {msg_id}"
-        if bad_signature:
-            self.badsig_refused += 1
-            self.last_refusal = f"{name} with a wrong signature"
-        else:
-            self.unsigned_refused += 1
-            self.last_refusal = f"unsigned {name}"
+        self.refused[reason] += 1
+        self.last_refusal = {"unsigned": f"unsigned {name}", "wrong_key": f"{name} with a wrong signature",
+                             "stale": f"{name} with an old timestamp", "future": f"{name} timestamped ahead"}[reason]
         return False

@@ -74,7 +74,10 @@
       <field type="float" name="line_left" units="norm">Commanded left line, fraction of maximum stroke [0, 1].</field>
       <field type="float" name="line_right" units="norm">Commanded right line, fraction of maximum stroke [0, 1].</field>
       <field type="uint32_t" name="gnd_unsigned_refused">Ground packets refused for having no signature.</field>
-      <field type="uint32_t" name="gnd_badsig_refused">Ground packets refused for a wrong signature.</field>
+      <field type="uint32_t" name="gnd_badsig_refused">Ground packets refused for a signature not made with the vehicle's key.</field>
+      <extensions/>
+      <field type="uint32_t" name="gnd_stale_refused">Ground packets refused for a signed timestamp not after their stream's last (a replay), or a new stream starting over a minute behind the vehicle's clock.</field>
+      <field type="uint32_t" name="gnd_future_refused">Ground packets refused for a signed timestamp over a minute ahead of the vehicle's clock.</field>
     </message>
     <message id="52101" name="PARAFOIL_RADALT">
       <description>Radar altimeter sample. DISTANCE_SENSOR carries cm in a uint16 (655.35 m maximum) and the radar is valid up to 1500 m, so the project carries it here as float metres with a validity flag.</description>
