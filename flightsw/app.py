@@ -25,7 +25,9 @@ import os
 import select
 import sys
 import time
+from pathlib import Path
 
+from flightsw import store
 from flightsw.config import ConfigError, GncConfig
 from flightsw.executive import RealTimeClock, ThreadRunner
 from flightsw.modes.submode import Submode
@@ -33,6 +35,7 @@ from flightsw.hostwatch import HostWatch
 from flightsw.intake import SensorIntake
 from flightsw.nav.sample_check import Verdict
 from flightsw.pgnc import FrameInputs, FrameOutputs, Pgnc
+from flightsw.store import STATE_FILE
 from links import timebase
 from links.can import codec as can_codec
 from links.can.bus import CanBusError, CanConfig, open_bus
@@ -98,12 +101,17 @@ class FlightSoftware:
         self.host_watch: HostWatch | None = None
         """Real time: tells a frame that ran long because the machine stopped (flightsw/hostwatch.py)."""
         self.submode = Submode.STANDBY
+        self.flying = False
+        """The flight has passed deployment (kept in the store: a restart resumes the flight)."""
         self.last_outputs: FrameOutputs | None = None
         self.last_heartbeat_wall = 0.0
         self.running = True
         self.sensors = open_link(args.sensors, SYSID_VEHICLE, COMPID_FSW)
         self.ground = open_link(args.ground, SYSID_VEHICLE, COMPID_FSW)
         self.signing = SignedGroundLink(self.ground, read_key(args.key)) if args.key else None
+        self.store_path = Path(args.state_dir) / STATE_FILE if args.state_dir else None
+        if self.store_path is not None:
+            self.store_path.parent.mkdir(parents=True, exist_ok=True)
         self.bus = open_bus(CanConfig(args.can_interface, args.can_channel))
         self.rec = open_recording("fsw", args.recording_id, args.rrd, args.rerun_connect)
         self.io = {"lines": self._io_lines, "tlm": self._io_telemetry, "integ": self._io_integrity,
@@ -114,6 +122,7 @@ class FlightSoftware:
             self.rec_frames = FswFrameLog(self.rec)
         self.text(f"parafoil-fsw up ({'real time' if args.realtime else 'lockstep'}), "
                   f"{'signed' if self.signing else 'UNSIGNED'} ground link")
+        self.restore()
         if args.gnc:
             print(f"[fsw] GNC configuration from {args.gnc}", flush=True)
 
@@ -171,6 +180,7 @@ class FlightSoftware:
                     self.text(f"wind v{action.version} refused: {exc}", dialect.MAV_SEVERITY_WARNING)
                     continue
                 self.wind_table = table  # one assignment: the next frame sees the whole new table
+                self.persist()
                 self.ground.mav.wind_table_ack_send(*action.peer, action.version, dialect.WIND_TABLE_ACCEPTED,
                                                     len(table.layers))
                 self.text(f"wind table v{table.version} active, {len(table.layers)} layers")
@@ -194,6 +204,7 @@ class FlightSoftware:
                     self.text(f"landing point refused: {exc}", dialect.MAV_SEVERITY_WARNING)
                     continue
                 self.landing_point = lp
+                self.persist()
                 if self.rec is not None:
                     log_landing_point(self.rec, lp.approach_heading_rad)
                 self.ground.mav.mission_ack_send(*action.peer, dialect.MAV_MISSION_ACCEPTED,
@@ -222,6 +233,7 @@ class FlightSoftware:
     def _set_fence(self, fence, peer) -> None:
         """Replace the fence in one assignment (the next guidance snapshot sees all of it) and ack."""
         self.fence = fence
+        self.persist()
         self.ground.mav.mission_ack_send(*peer, dialect.MAV_MISSION_ACCEPTED, dialect.MAV_MISSION_TYPE_FENCE)
         self.text(f"fence set, {len(fence.polygons)} no-fly zones" if fence.polygons else "fence cleared")
         self._fence_in_place()
@@ -236,6 +248,47 @@ class FlightSoftware:
             log_no_fly_zones(self.rec, zones)
         for k in zones_around_origin(zones):
             self.text(f"landing point inside no-fly zone {k}", dialect.MAV_SEVERITY_WARNING)
+
+    # ------------------------------------------------------------------ persistent store
+
+    def restore(self) -> None:
+        """Take back what the store kept (flightsw/store.py): the uploads, the signing streams
+        (a replay of an upload seen before the restart stays refused) and, if the flight was
+        under way, resume it. A store that fails validation is set aside as ``state.json.bad``
+        and the flight software starts empty, saying so."""
+        if self.store_path is None:
+            return
+        try:
+            stored = store.load(self.store_path)
+        except store.StoreError as exc:
+            self.store_path.replace(self.store_path.with_name(self.store_path.name + ".bad"))
+            self.text(f"store refused: {exc}", dialect.MAV_SEVERITY_ERROR)
+            return
+        if stored is None:
+            return
+        self.wind_table, self.landing_point, self.fence = stored.wind_table, stored.landing_point, stored.fence
+        if self.signing is not None:
+            self.ground.mav.signing.stream_timestamps.update(stored.signing_streams)
+        if stored.flying:
+            self.flying = True
+            self.pgnc.modes.resume()
+        if self.landing_point is not None and self.rec is not None:
+            log_landing_point(self.rec, self.landing_point.approach_heading_rad)
+        self._fence_in_place()
+        self.text(f"restored wind v{self.wind_table.version}, landing point "
+                  f"{'set' if self.landing_point else 'none'}, {len(self.fence.polygons)} zones"
+                  + (", flight resumed" if stored.flying else ""))
+
+    def persist(self) -> None:
+        """Write the store (after an accepted upload, and once the flight is under way)."""
+        if self.store_path is None:
+            return
+        streams = dict(self.ground.mav.signing.stream_timestamps) if self.signing is not None else {}
+        try:
+            store.save(self.store_path, store.Stored(self.wind_table, self.landing_point, self.fence, streams,
+                                                     self.flying))
+        except OSError as exc:
+            self.text(f"store not written: {exc.strerror}", dialect.MAV_SEVERITY_ERROR)
 
     def poll_ground(self) -> None:
         now_s = time.monotonic()
@@ -274,6 +327,9 @@ class FlightSoftware:
                 self.report_faults()
             if out.submode != self.submode:
                 previous, self.submode = self.submode, out.submode
+                if not self.flying and out.submode not in (Submode.STANDBY, Submode.DEPLOY):
+                    self.flying = True
+                    self.persist()
                 self.ground.mav.parafoil_submode_change_send(int(t_s * 1e6), int(out.submode), int(previous),
                                                              out.nav.height_agl_m)
                 self.text(f"submode {out.submode.name} at h={out.nav.height_agl_m:.0f} m")
@@ -511,6 +567,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--sensors", default="udpin:127.0.0.1:14600", help="sensor link URL (default %(default)s)")
     p.add_argument("--ground", default="udpin:127.0.0.1:14550", help="ground link URL (default %(default)s)")
     p.add_argument("--key", help="signing key file (parafoil-gcs keygen); without it the ground link is unsigned")
+    p.add_argument("--state-dir", metavar="DIR", help="keep the accepted uploads, the signing streams and whether "
+                   "the flight is under way in DIR/state.json (written atomically) and resume from it at start; "
+                   "without it nothing survives a restart")
     p.add_argument("--gnc", metavar="FILE", help="TOML file of GNC parameters (flightsw/config.py GncConfig keys; "
                    "unknown keys are errors); default: the built-in values")
     mode = p.add_mutually_exclusive_group()

@@ -63,9 +63,10 @@ def start_hub(cwd: Path) -> tuple[subprocess.Popen, int]:
     return proc, port
 
 
-def start_fsw_by_hand(cwd: Path) -> tuple[subprocess.Popen, subprocess.Popen, int, Path]:
-    """The CAN hub and a signed flight software started as the README's "by hand" section does:
-    (hub, fsw, the fsw's ground UDP port, the key file). Stop both with :func:`stop`."""
+def start_fsw_by_hand(cwd: Path, *extra: str) -> tuple[subprocess.Popen, subprocess.Popen, int, Path]:
+    """The CAN hub and a signed flight software started as the README's "by hand" section does
+    (``extra``: more fsw arguments): (hub, fsw, the fsw's ground UDP port, the key file). Stop
+    both with :func:`stop`; ``start(fsw.args, ...)`` starts the same flight software again."""
     from links.can.bus import hub_channel
 
     hub, hub_port = start_hub(cwd)
@@ -76,7 +77,7 @@ def start_fsw_by_hand(cwd: Path) -> tuple[subprocess.Popen, subprocess.Popen, in
         raise RuntimeError("parafoil-gcs keygen failed")
     fsw = start([sys.executable, "-m", "flightsw.app", "--sensors", f"udpin:127.0.0.1:{free_port()}",
                  "--ground", f"udpin:127.0.0.1:{ground}", "--key", str(key),
-                 "--can-channel", hub_channel(hub_port)], cwd, "fsw.log")
+                 "--can-channel", hub_channel(hub_port), *extra], cwd, "fsw.log")
     return hub, fsw, ground, key
 
 

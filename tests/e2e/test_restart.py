@@ -1,0 +1,64 @@
+"""Restart without loss (issue 12, item 2), over the real links against a flight software
+started by hand with ``--state-dir``: killed with SIGKILL and started again, it comes back with
+the wind table, landing point and fence it had accepted, and a signed upload captured before
+the kill, replayed byte for byte after it, is refused as stale."""
+
+import signal
+import time
+
+from links.mavlink.connection import COMPID_FSW, SYSID_GCS, SYSID_VEHICLE, open_link, read_key
+from links.mavlink.transfer import UploadError, WindTableKind, upload
+from links.wind_table import WindLayer
+from tests.e2e.helpers import gcs, run, start, start_fsw_by_hand, stop
+from tests.e2e.test_fence import FENCE_CSV
+from tests.e2e.test_signing_attacks import status
+
+
+def test_a_killed_flight_software_comes_back_with_its_uploads_and_refuses_their_replay(tmp_path):
+    hub, fsw, ground, key_path = start_fsw_by_hand(tmp_path, "--state-dir", str(tmp_path / "state"))
+    target, key = ["--target", f"udpout:127.0.0.1:{ground}"], ["--key", str(key_path)]
+    (tmp_path / "fence.csv").write_text(FENCE_CSV)
+    again = None
+    try:
+        status(ground, 20.0)
+        uploads = [run(gcs("upload-landing", *target, *key, "--lat", "43.6", "--lon", "1.37", "--alt", "150",
+                           "--approach", "90"), tmp_path),
+                   run(gcs("upload-fence", str(tmp_path / "fence.csv"), *target, *key), tmp_path)]
+        capture = open_link(f"udpout:127.0.0.1:{ground}", SYSID_GCS, 191)
+        capture.setup_signing(read_key(key_path), sign_outgoing=True, link_id=33)
+        sent = []
+        write = capture.write
+        capture.write = lambda buf: (sent.append(bytes(buf)), write(buf))[1]
+        upload(capture, WindTableKind(), (SYSID_VEHICLE, COMPID_FSW), 4, [WindLayer(0.0, 2.0, 1.0)])
+        capture.close()
+        before = status(ground)
+        fsw.send_signal(signal.SIGKILL)
+        fsw.wait(timeout=10)
+        again = start(fsw.args, tmp_path, "fsw2.log")
+        restored = status(ground, 20.0)
+        replay = open_link(f"udpout:127.0.0.1:{ground}", SYSID_GCS, 191)
+        for buf in sent:
+            replay.write(buf)
+        replay.close()
+        time.sleep(0.5)
+        after_replay = status(ground)
+        conn = open_link(f"udpout:127.0.0.1:{ground}", SYSID_GCS, 191)
+        conn.setup_signing(read_key(key_path), sign_outgoing=True, link_id=34)
+        try:
+            upload(conn, WindTableKind(), (SYSID_VEHICLE, COMPID_FSW), 5, [WindLayer(0.0, 3.0, 1.0)])
+            fresh = "accepted"
+        except UploadError as exc:
+            fresh = str(exc)
+        conn.close()
+        last = status(ground)
+    finally:
+        stop(fsw)
+        if again is not None:
+            stop(again)
+        stop(hub)
+    assert all(u.returncode == 0 for u in uploads), [u.stderr for u in uploads]
+    assert (before.wind_table_version, before.landing_point_set) == (4, 1)
+    assert (restored.wind_table_version, restored.wind_table_layers, restored.landing_point_set) == (4, 1, 1)
+    assert "restored wind v4, landing point set, 1 zones" in (tmp_path / "fsw2.log").read_text()
+    assert after_replay.gnd_stale_refused >= len(sent) - 1 and after_replay.wind_table_version == 4
+    assert fresh == "accepted" and last.wind_table_version == 5
