@@ -101,8 +101,6 @@ class FlightSoftware:
         self.host_watch: HostWatch | None = None
         """Real time: tells a frame that ran long because the machine stopped (flightsw/hostwatch.py)."""
         self.submode = Submode.STANDBY
-        self.flying = False
-        """The flight has passed deployment (kept in the store: a restart resumes the flight)."""
         self.last_outputs: FrameOutputs | None = None
         self.last_heartbeat_wall = 0.0
         self.running = True
@@ -269,24 +267,24 @@ class FlightSoftware:
         self.wind_table, self.landing_point, self.fence = stored.wind_table, stored.landing_point, stored.fence
         if self.signing is not None:
             self.ground.mav.signing.stream_timestamps.update(stored.signing_streams)
-        if stored.flying:
-            self.flying = True
-            self.pgnc.modes.resume()
+        flying = stored.submode not in (Submode.STANDBY, Submode.DEPLOY, Submode.LANDED)
+        if flying:
+            self.pgnc.modes.resume(stored.submode)
         if self.landing_point is not None and self.rec is not None:
             log_landing_point(self.rec, self.landing_point.approach_heading_rad)
         self._fence_in_place()
         self.text(f"restored wind v{self.wind_table.version}, landing point "
                   f"{'set' if self.landing_point else 'none'}, {len(self.fence.polygons)} zones"
-                  + (", flight resumed" if stored.flying else ""))
+                  + (f", flight resumed from {stored.submode.name}" if flying else ""))
 
     def persist(self) -> None:
-        """Write the store (after an accepted upload, and once the flight is under way)."""
+        """Write the store (after an accepted upload and a submode change)."""
         if self.store_path is None:
             return
         streams = dict(self.ground.mav.signing.stream_timestamps) if self.signing is not None else {}
         try:
             store.save(self.store_path, store.Stored(self.wind_table, self.landing_point, self.fence, streams,
-                                                     self.flying))
+                                                     self.submode))
         except OSError as exc:
             self.text(f"store not written: {exc.strerror}", dialect.MAV_SEVERITY_ERROR)
 
@@ -327,9 +325,7 @@ class FlightSoftware:
                 self.report_faults()
             if out.submode != self.submode:
                 previous, self.submode = self.submode, out.submode
-                if not self.flying and out.submode not in (Submode.STANDBY, Submode.DEPLOY):
-                    self.flying = True
-                    self.persist()
+                self.persist()
                 self.ground.mav.parafoil_submode_change_send(int(t_s * 1e6), int(out.submode), int(previous),
                                                              out.nav.height_agl_m)
                 self.text(f"submode {out.submode.name} at h={out.nav.height_agl_m:.0f} m")

@@ -1,7 +1,7 @@
-"""The flight software's persistent store: what the ground uploaded, and the signing streams,
-kept across a restart (a flight software killed mid-flight comes back with the same wind table,
-landing point and fence, refuses the replay of an upload it had already seen, and resumes the
-flight instead of waiting for a deployment).
+"""The flight software's persistent store: what the ground uploaded, the signing streams and
+the submode, kept across a restart (a flight software killed mid-flight comes back with the
+same wind table, landing point and fence, refuses the replay of an upload it had already seen,
+and resumes the flight instead of waiting for a deployment).
 
 One JSON file, written atomically: a temporary file in the same folder, fsync, rename over the
 old one, fsync the folder. A crash at any point leaves the old file or the new one, never half
@@ -23,6 +23,7 @@ from pathlib import Path
 
 from links.fence import NO_FENCE, Fence, FenceError, make_fence
 from links.messages import LandingPoint
+from links.submodes import Submode
 from links.wind_table import NO_TABLE, WindLayer, WindTable, WindTableError, make_table
 
 STORE_FORMAT = 1
@@ -44,8 +45,8 @@ class Stored:
     fence: Fence = NO_FENCE
     signing_streams: dict[tuple[int, int, int], int] = field(default_factory=dict)
     """Last accepted signing timestamp (10 us units since 2015) per stream (link id, system, component)."""
-    flying: bool = False
-    """The flight had passed deployment: a restart resumes it (no trim wait)."""
+    submode: Submode = Submode.STANDBY
+    """The last submode (kept at each change): past DEPLOY, a restart resumes the flight."""
 
 
 def encode(stored: Stored) -> str:
@@ -59,7 +60,7 @@ def encode(stored: Stored) -> str:
                                                   "approach_heading_deg": lp.approach_heading_deg},
         "fence": [[list(v) for v in p.vertices_deg] for p in stored.fence.polygons],
         "signing_streams": [[*stream, ts] for stream, ts in sorted(stored.signing_streams.items())],
-        "flying": stored.flying,
+        "submode": stored.submode.name,
     }
     return json.dumps(doc, indent=1) + "\n"
 
@@ -90,7 +91,7 @@ def decode(text: str, where: str) -> Stored:
         raise StoreError(f"{where}: not JSON ({exc})") from None
     if not isinstance(doc, dict):
         raise StoreError(f"{where}: expected an object")
-    expected = {"format", "wind_table", "landing_point", "fence", "signing_streams", "flying"}
+    expected = {"format", "wind_table", "landing_point", "fence", "signing_streams", "submode"}
     if set(doc) != expected:
         raise StoreError(f"{where}: keys {sorted(doc)}, expected {sorted(expected)}")
     if doc["format"] != STORE_FORMAT:
@@ -143,9 +144,9 @@ def decode(text: str, where: str) -> Stored:
             raise StoreError(f"{where}: signing_streams[{k}]: expected [link_id, system, component, timestamp]")
         link, system, component = (_integer(x, f"{where}: signing_streams[{k}]", 0, 255) for x in row[:3])
         streams[(link, system, component)] = _integer(row[3], f"{where}: signing_streams[{k}]", 0, 2**48 - 1)
-    if not isinstance(doc["flying"], bool):
-        raise StoreError(f"{where}: flying: expected true or false, got {doc['flying']!r}")
-    return Stored(table, lp, fence, streams, doc["flying"])
+    if doc["submode"] not in Submode.__members__:
+        raise StoreError(f"{where}: submode {doc['submode']!r}: expected one of {', '.join(Submode.__members__)}")
+    return Stored(table, lp, fence, streams, Submode[doc["submode"]])
 
 
 def save(path: Path, stored: Stored) -> None:

@@ -49,6 +49,8 @@ HUB_START_TIMEOUT_S = 15.0
 FSW_START_TIMEOUT_S = 20.0
 PROGRESS_PERIOD_S = 2.0
 STOP_GRACE_S = 5.0
+FSW_RESTARTS_MAX = 3
+"""The supervisor starts a flight software that stopped during the flight again at most this often."""
 
 
 class LaunchError(RuntimeError):
@@ -73,8 +75,10 @@ class Processes:
     cpus: set[int] | None = None
     """CPUs the processes are pinned to (None: wherever the OS puts them)."""
 
-    def start(self, name: str, argv: list[str], log_dir: Path) -> subprocess.Popen:
-        log = open(log_dir / f"{name}.log", "w")
+    def start(self, name: str, argv: list[str], log_dir: Path, again: bool = False) -> subprocess.Popen:
+        """Start ``argv`` as process ``name``, its output to ``name.log`` (appended to ``again``:
+        a restart)."""
+        log = open(log_dir / f"{name}.log", "a" if again else "w")
         env = dict(os.environ, PYTHONUNBUFFERED="1", RERUN_ANALYTICS="false")
         proc = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=env)
         self.procs[name] = proc
@@ -253,6 +257,10 @@ class _Flight:
         self.channel = hub_channel(self.hub_port)
         self.clock = ["--realtime"] if args.realtime else []
         self.tm = Telemetry(self.say)
+        self.fsw_killed_at_m: float | None = None
+        """Height (m) at which ``[faults] kill_fsw_below_m`` killed the flight software (None: not yet)."""
+        self.fsw_restarts: list[dict[str, Any]] = []
+        """Each restart by the supervisor: the exit code, and the height (m) it was seen at."""
 
     def _rerun_args(self, part: str) -> list[str]:
         a = self.args
@@ -271,10 +279,12 @@ class _Flight:
         hub = self.procs.start("hub", [py, "-m", "links.can.hub", "--port", str(self.hub_port)], work)
         wait_for_tcp(self.hub_port, HUB_START_TIMEOUT_S, hub, "the CAN hub")
         self.truth = open_link(f"udpin:127.0.0.1:{self.truth_port}", SYSID_GCS, COMPID_GCS_LAUNCHER)
-        self.fsw = fsw = self.procs.start("fsw", [
+        self.fsw_argv = [
             py, "-m", "flightsw.app", "--sensors", f"udpin:127.0.0.1:{self.sensor_port}",
             "--ground", f"udpin:127.0.0.1:{self.ground_port}", "--key", str(self.key_path),
-            "--can-channel", self.channel, *self.clock, *gnc_args, *self._rerun_args("fsw.rrd")], work)
+            "--state-dir", str(work / "state"), "--can-channel", self.channel, *self.clock, *gnc_args,
+            *self._rerun_args("fsw.rrd")]
+        self.fsw = fsw = self.procs.start("fsw", self.fsw_argv, work)
         self.gcs = gcs = open_link(f"udpout:127.0.0.1:{self.ground_port}", SYSID_GCS, COMPID_GCS_LAUNCHER)
         sign_ground_session(gcs, read_key(self.key_path))
         deadline = time.monotonic() + FSW_START_TIMEOUT_S
@@ -289,6 +299,29 @@ class _Flight:
                                   + (f": {said}" if said else ""))
             if time.monotonic() > deadline:
                 raise LaunchError(f"no heartbeat from the flight software within {FSW_START_TIMEOUT_S:.0f} s")
+
+    def _inject_kill(self, state) -> None:
+        """``[faults] kill_fsw_below_m``: SIGKILL the flight software once, at that height."""
+        below = self.scn.kill_fsw_below_m
+        if below is None or self.fsw_killed_at_m is not None or state is None or state.altitude_m > below:
+            return
+        self.fsw_killed_at_m = round(state.altitude_m, 1)
+        self.fsw.send_signal(signal.SIGKILL)
+        self.fsw.wait()
+        self.say(f"  fault: flight software killed (SIGKILL) at {state.altitude_m:.0f} m")
+
+    def _restart_fsw(self) -> None:
+        """The supervisor: a flight software that stopped during the flight is started again with
+        the same arguments (its store brings back the uploads and the flight), at most
+        FSW_RESTARTS_MAX times."""
+        code = self.fsw.returncode
+        if len(self.fsw_restarts) >= FSW_RESTARTS_MAX:
+            raise LaunchError(f"the flight software stopped during the flight (code {code}) and has been "
+                              f"restarted {FSW_RESTARTS_MAX} times already")
+        self.fsw = self.procs.start("fsw", self.fsw_argv, self.work, again=True)
+        height = self.tm.state.altitude_m if self.tm.state is not None else None
+        self.fsw_restarts.append({"code": code, "altitude_m": None if height is None else round(height, 1)})
+        self.say(f"  the flight software stopped (code {code}); restarted")
 
     def _heartbeat(self) -> None:
         self.gcs.mav.heartbeat_send(dialect.MAV_TYPE_GCS, dialect.MAV_AUTOPILOT_INVALID, 0, 0,
@@ -339,8 +372,9 @@ class _Flight:
                          f"pos ({state.north_m:7.1f}, {state.east_m:7.1f}) m")
             if self.sim.poll() is not None:
                 break
+            self._inject_kill(state)
             if self.fsw.poll() is not None:
-                raise LaunchError(f"the flight software stopped during the flight (code {self.fsw.returncode})")
+                self._restart_fsw()
             if now - self.started > self.args.timeout:
                 raise LaunchError(f"no touchdown within {self.args.timeout:.0f} s of wall time")
             time.sleep(0.01)
@@ -384,6 +418,8 @@ class _Flight:
                            **({"fence": round(self.fence_result.round_trip_s * 1e3, 2)} if self.fence_result else {})},
             "ground_refused": {"unsigned": status.gnd_unsigned_refused, "bad_signature": status.gnd_badsig_refused,
                                "stale": status.gnd_stale_refused, "future": status.gnd_future_refused},
+            "fsw_killed_at_m": self.fsw_killed_at_m,
+            "fsw_restarts": self.fsw_restarts,
             "wall_time_s": round(self.wall_s, 2),
             "flight_wall_s": round(self.flight_wall_s, 2),
             "sim_time_s": round(state.time_usec / 1e6, 2) if state else None,

@@ -34,8 +34,9 @@ Shipped scenarios live in groundstation/scenarios/ and are named by file stem
     east_mps = [0.0, 0.0]
     [gnc]                           # optional: GNC parameters of the flight software
     h_final_m = 350.0               # (flightsw/config.py GncConfig keys, numbers only)
-    [faults]                        # optional: what the simulator does wrong on purpose
-    gps_dropouts = [[120.0, 5.0]]   # [start s, duration s] of flight time without GPS fixes
+    [faults]                        # optional: what goes wrong on purpose
+    gps_dropouts = [[120.0, 5.0]]   # [start s, duration s] of flight time without GPS fixes (simulator)
+    kill_fsw_below_m = 1000.0       # the launcher kills the flight software (SIGKILL) once, here (m)
     [[no_fly_zone]]                 # optional, repeatable: a polygon the ground uploads as fence
     north_m = [300.0, 300.0, 500.0] # vertices NED from the landing point (m), in order around it
     east_m = [-400.0, 200.0, 0.0]
@@ -151,6 +152,10 @@ class Scenario:
     gps_dropouts: tuple[tuple[float, float], ...] = ()
     """``[faults] gps_dropouts``: (start s, duration s) windows of flight time in which the
     simulator sends no GPS fix (the receiver loses lock; the other sensors go on)."""
+    kill_fsw_below_m: float | None = None
+    """``[faults] kill_fsw_below_m``: ``parafoil-gcs launch`` kills the flight software with
+    SIGKILL once, when the vehicle first reports this height or less (m above the landing
+    point), and its supervisor starts it again; None: never."""
     start_roll_deg: float = 0.0
     """Bank added to the trimmed start (deg): the deployment transient the flight software trims out (DEPLOY)."""
     no_fly_zones_ne_m: tuple[tuple[tuple[float, float], ...], ...] = ()
@@ -243,8 +248,12 @@ def to_toml(scn: "Scenario") -> str:
                                     "(letters, digits and underscores)")
             text = str(int(value)) if isinstance(value, int) and not isinstance(value, bool) else _toml_float(value)
             lines.append(f"{key} = {text}")
+    if scn.gps_dropouts or scn.kill_fsw_below_m is not None:
+        lines += ["", "[faults]"]
     if scn.gps_dropouts:
-        lines += ["", "[faults]", "gps_dropouts = [" + ", ".join(_toml_floats(w) for w in scn.gps_dropouts) + "]"]
+        lines.append("gps_dropouts = [" + ", ".join(_toml_floats(w) for w in scn.gps_dropouts) + "]")
+    if scn.kill_fsw_below_m is not None:
+        lines.append(f"kill_fsw_below_m = {_toml_float(scn.kill_fsw_below_m)}")
     for zone in scn.no_fly_zones_ne_m:
         lines += ["", "[[no_fly_zone]]", f"north_m = {_toml_floats(n for n, _ in zone)}",
                   f"east_m = {_toml_floats(e for _, e in zone)}"]
@@ -362,7 +371,14 @@ def load(name_or_path: str) -> Scenario:
             raise ScenarioError(f"{path}: realtime_duration_s = {duration!r} s is outside (0, {REALTIME_DURATION_MAX_S:g}] s")
     gnc = tuple((key, _gnc_value(path, key, value)) for key, value in tables.get("gnc", {}).items())
     zones = _no_fly_zones(path, zones_raw, landing_point)
-    dropouts = _gps_dropouts(path, tables.get("faults", {}))
+    faults = tables.get("faults", {})
+    _check_keys(path, "[faults]", faults, {"gps_dropouts": list, "kill_fsw_below_m": float},
+                {"gps_dropouts", "kill_fsw_below_m"})
+    dropouts = _gps_dropouts(path, faults)
+    kill_below = faults.get("kill_fsw_below_m")
+    if kill_below is not None:
+        kill_below = _number(path, "faults.kill_fsw_below_m", kill_below, float)
+        _in_range(path, "faults.kill_fsw_below_m", kill_below, 0.0, START_ALTITUDE_MAX_AMSL_M, "m")
     return Scenario(
         path=path, name=_number(path, "name", top["name"], str), seed=seed,
         model=values["vehicle"]["model"], dof=dof, start_ned_m=(start["north_m"], start["east_m"], -start["altitude_m"]),
@@ -372,12 +388,12 @@ def load(name_or_path: str) -> Scenario:
         turbulence=turbulence, shear=truth.get("shear", True),
         description=_number(path, "description", top.get("description", ""), str),
         realtime_duration_s=duration, gnc=gnc, no_fly_zones_ne_m=zones, gps_dropouts=dropouts,
+        kill_fsw_below_m=kill_below,
     )
 
 
 def _gps_dropouts(path: Path, faults: dict) -> tuple[tuple[float, float], ...]:
     """The ``[faults]`` table's GPS dropout windows, checked: [start s >= 0, 0 < duration s <= max]."""
-    _check_keys(path, "[faults]", faults, {"gps_dropouts": list}, {"gps_dropouts"})
     raw = faults.get("gps_dropouts", [])
     if not isinstance(raw, list):
         raise ScenarioError(f"{path}: faults.gps_dropouts must be a list of [start_s, duration_s] pairs")

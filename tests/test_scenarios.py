@@ -22,6 +22,8 @@ def test_shipped_scenarios_load(name):
     (lambda t: t.replace("[wind_truth]\n", '[wind_truth]\nturbulence = "storm"\n'), "turbulence 'storm'"),
     (lambda t: t.replace("lat_deg = 43.6", "lat_deg = 143.6"), "lat/lon out of range"),
     (lambda t: t.replace('model = "space_rider_class"', 'model = "space_rider_class"\ndof = 5'), "vehicle.dof 5"),
+    (lambda t: t + "\n[faults]\nkill_fsw_below_m = -5.0\n", r"faults.kill_fsw_below_m = -5.0 m is outside"),
+    (lambda t: t + "\n[faults]\nkill_fsw = 5.0\n", r"unknown key\(s\) in \[faults\]: kill_fsw"),
 ])
 def test_malformed_scenarios_are_refused(tmp_path, edit, words):
     path = tmp_path / "bad.toml"

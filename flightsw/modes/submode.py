@@ -3,7 +3,8 @@
 Transitions (each condition a named GncConfig parameter):
 
     STANDBY  -> DEPLOY   navigation valid (GPS fix, IMU, landing point uploaded), not yet trimmed
-                         (not after a restart in flight: :meth:`SubmodeManager.resume`)
+                         (after a restart in flight, :meth:`SubmodeManager.resume`: TERGUID if
+                         the flight was in its terminal phase, else by height)
     STANDBY/DEPLOY -> WPACQ  navigation valid and trimmed (body rates within trim_rate_max, bank
                          within trim_roll_max; DEPLOY ends after deploy_max_s in any case),
                          above h_waypoints_min; -> HOMING lower down
@@ -67,13 +68,15 @@ class SubmodeManager:
         """Consecutive TERGUID frames below h_ThrsT2FC (the once-only gate decides on the confirmed count)."""
         self.final_declined = False
         """The TERGUID exit gate was passed with the heading off: no Final Corrections, on to the flare."""
-        self.resumed = False
-        """Restarted in flight (:meth:`resume`): DEPLOY is skipped."""
+        self.resumed: Submode | None = None
+        """Restarted in flight (:meth:`resume`): the submode before; DEPLOY is skipped."""
 
-    def resume(self) -> None:
-        """A restart in flight (the flight software came back after deployment): no trim wait;
-        from STANDBY the height picks the submode (WPACQ or HOMING, then on as usual)."""
-        self.resumed = True
+    def resume(self, last: Submode) -> None:
+        """A restart in flight, ``last`` the submode before it (past DEPLOY): no trim wait; from
+        STANDBY, once the navigation is valid, back to TERGUID if the flight was in its terminal
+        phase (TERGUID, FINAL, FLARE: the plan is searched afresh, and the 400 m gate and the
+        flare height decide again), else the height picks WPACQ or HOMING as at a deployment."""
+        self.resumed = last
 
     def reset_confirmations(self) -> None:
         """Forget a transition being confirmed (after a fault); the submode is kept."""
@@ -110,7 +113,9 @@ class SubmodeManager:
             rate_deg_s = math.degrees(max(abs(w) for w in nav.omega_body_rad_s))
             untrimmed = rate_deg_s > c.trim_rate_max_deg_s or abs(math.degrees(nav.euler_rad[0])) > c.trim_roll_max_deg
             timed_out = mode == Submode.DEPLOY and nav.t_s - self._deploy_t0_s >= c.deploy_max_s
-            if untrimmed and not timed_out and not self.resumed:
+            if self.resumed in (Submode.TERGUID, Submode.FINAL, Submode.FLARE) and c.terminal_guidance:
+                mode = Submode.TERGUID
+            elif untrimmed and not timed_out and self.resumed is None:
                 mode = Submode.DEPLOY
             else:
                 mode = Submode.WPACQ if h > c.h_waypoints_min_m else Submode.HOMING

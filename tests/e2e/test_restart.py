@@ -3,13 +3,14 @@ started by hand with ``--state-dir``: killed with SIGKILL and started again, it 
 the wind table, landing point and fence it had accepted, and a signed upload captured before
 the kill, replayed byte for byte after it, is refused as stale."""
 
+import json
 import signal
 import time
 
 from links.mavlink.connection import COMPID_FSW, SYSID_GCS, SYSID_VEHICLE, open_link, read_key
 from links.mavlink.transfer import UploadError, WindTableKind, upload
 from links.wind_table import WindLayer
-from tests.e2e.helpers import gcs, run, start, start_fsw_by_hand, stop
+from tests.e2e.helpers import gcs, project_processes, run, start, start_fsw_by_hand, stop
 from tests.e2e.test_fence import FENCE_CSV
 from tests.e2e.test_signing_attacks import status
 
@@ -62,3 +63,19 @@ def test_a_killed_flight_software_comes_back_with_its_uploads_and_refuses_their_
     assert "restored wind v4, landing point set, 1 zones" in (tmp_path / "fsw2.log").read_text()
     assert after_replay.gnd_stale_refused >= len(sent) - 1 and after_replay.wind_table_version == 4
     assert fresh == "accepted" and last.wind_table_version == 5
+
+
+def test_the_windy_flight_survives_a_flight_software_killed_at_1000_m(tmp_path):
+    """``[faults] kill_fsw_below_m = 1000``: the launcher kills the fsw with SIGKILL, its
+    supervisor starts it again, the store brings back the table and the landing point, and the
+    flight resumes in TERGUID and lands within the 150 m requirement."""
+    result = run(gcs("launch", "--scenario", "fsw_restart", "--summary", str(tmp_path / "s.json"), "--keep-logs",
+                     str(tmp_path / "logs"), "--quiet"), tmp_path)
+    assert result.returncode == 0, result.stderr
+    summary = json.loads((tmp_path / "s.json").read_text())
+    log = (tmp_path / "logs" / "fsw.log").read_text()
+    assert 900.0 < summary["fsw_killed_at_m"] <= 1000.0
+    assert [r["code"] for r in summary["fsw_restarts"]] == [-signal.SIGKILL]
+    assert "restored wind v1, landing point set, 0 zones, flight resumed from TERGUID" in log
+    assert summary["wind_table"]["version"] == 1 and summary["touchdown"]["miss_m"] < 150.0, summary["touchdown"]
+    assert project_processes() == []

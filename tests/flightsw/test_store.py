@@ -8,12 +8,13 @@ import pytest
 from flightsw.store import STATE_FILE, Stored, StoreError, decode, encode, load, save
 from links.fence import make_fence
 from links.messages import LandingPoint
+from links.submodes import Submode
 from links.wind_table import make_table, WindLayer
 
 STORED = Stored(make_table(7, [WindLayer(0.0, 1.0, -2.0), WindLayer(900.0, 4.5, 3.25)]),
                 LandingPoint(43.6, 1.37, 150.0, 270.0),
                 make_fence([[(43.5985, 1.368), (43.5985, 1.372), (43.602, 1.37)]]),
-                {(0, 255, 191): 123456789, (17, 255, 190): 2**40}, True)
+                {(0, 255, 191): 123456789, (17, 255, 190): 2**40}, Submode.TERGUID)
 
 
 def test_a_store_reads_back_as_written_and_leaves_no_temporary_file(tmp_path):
@@ -32,7 +33,7 @@ def test_a_store_reads_back_as_written_and_leaves_no_temporary_file(tmp_path):
     (lambda d: d["landing_point"].__setitem__("lat_deg", 123.0), "landing_point"),
     (lambda d: d["fence"][0].pop(), "fence: zone 0: 2 vertices"),
     (lambda d: d["signing_streams"][0].__setitem__(3, -1), "signing_streams[0]"),
-    (lambda d: d.__setitem__("flying", "yes"), "flying"),
+    (lambda d: d.__setitem__("submode", "CRUISE"), "submode 'CRUISE'"),
     (lambda d: d.__setitem__("format", 2), "format 2"),
     (lambda d: d.pop("fence"), "keys"),
 ])
