@@ -38,7 +38,7 @@ from flightsw.pgnc import FrameInputs, FrameOutputs, Pgnc
 from flightsw.store import STATE_FILE
 from links import timebase
 from links.can import codec as can_codec
-from links.can.bus import CanBusError, CanConfig, open_bus
+from links.can.bus import CanBusError, CanConfig, ReconnectingBus
 from links.mavlink.connection import (COMPID_FSW, GROUND_REFUSAL_REASONS, SYSID_VEHICLE, LinkError, SignedGroundLink,
                                       dialect, one_datagram, open_link, read_key, recv_datagram)
 from links.mavlink.transfer import Complete, Failed, ListReceiver, Request
@@ -110,7 +110,8 @@ class FlightSoftware:
         self.store_path = Path(args.state_dir) / STATE_FILE if args.state_dir else None
         if self.store_path is not None:
             self.store_path.parent.mkdir(parents=True, exist_ok=True)
-        self.bus = open_bus(CanConfig(args.can_interface, args.can_channel))
+        self.bus = ReconnectingBus(CanConfig(args.can_interface, args.can_channel),
+                                   lambda text: self.text(text, dialect.MAV_SEVERITY_WARNING))
         self.rec = open_recording("fsw", args.recording_id, args.rrd, args.rerun_connect)
         self.io = {"lines": self._io_lines, "tlm": self._io_telemetry, "integ": self._io_integrity,
                    "hbeat": self._io_heartbeat}

@@ -49,8 +49,9 @@ HUB_START_TIMEOUT_S = 15.0
 FSW_START_TIMEOUT_S = 20.0
 PROGRESS_PERIOD_S = 2.0
 STOP_GRACE_S = 5.0
-FSW_RESTARTS_MAX = 3
-"""The supervisor starts a flight software that stopped during the flight again at most this often."""
+RESTARTS_MAX = 3
+"""The supervisor starts a process that stopped during the flight again at most this often."""
+PROCESS_NAMES = {"hub": "CAN hub", "fsw": "flight software", "sim": "simulator"}
 
 
 class LaunchError(RuntimeError):
@@ -257,10 +258,12 @@ class _Flight:
         self.channel = hub_channel(self.hub_port)
         self.clock = ["--realtime"] if args.realtime else []
         self.tm = Telemetry(self.say)
-        self.fsw_killed_at_m: float | None = None
-        """Height (m) at which ``[faults] kill_fsw_below_m`` killed the flight software (None: not yet)."""
-        self.fsw_restarts: list[dict[str, Any]] = []
-        """Each restart by the supervisor: the exit code, and the height (m) it was seen at."""
+        self.argv: dict[str, list[str]] = {}
+        """How the supervised processes (``hub``, ``fsw``) were started: a restart starts them so again."""
+        self.killed_at_m: dict[str, float] = {}
+        """Process name -> height (m) at which ``[faults] kill_*_below_m`` killed it."""
+        self.restarts: list[dict[str, Any]] = []
+        """Each restart by the supervisor: the process, its exit code, and the height (m) then."""
 
     def _rerun_args(self, part: str) -> list[str]:
         a = self.args
@@ -276,15 +279,16 @@ class _Flight:
         if scn.gnc:
             gnc_path.write_text(scenario_mod.gnc_toml(scn))
             gnc_args = ["--gnc", str(gnc_path)]
-        hub = self.procs.start("hub", [py, "-m", "links.can.hub", "--port", str(self.hub_port)], work)
+        self.argv["hub"] = [py, "-m", "links.can.hub", "--port", str(self.hub_port)]
+        hub = self.procs.start("hub", self.argv["hub"], work)
         wait_for_tcp(self.hub_port, HUB_START_TIMEOUT_S, hub, "the CAN hub")
         self.truth = open_link(f"udpin:127.0.0.1:{self.truth_port}", SYSID_GCS, COMPID_GCS_LAUNCHER)
-        self.fsw_argv = [
+        self.argv["fsw"] = [
             py, "-m", "flightsw.app", "--sensors", f"udpin:127.0.0.1:{self.sensor_port}",
             "--ground", f"udpin:127.0.0.1:{self.ground_port}", "--key", str(self.key_path),
             "--state-dir", str(work / "state"), "--can-channel", self.channel, *self.clock, *gnc_args,
             *self._rerun_args("fsw.rrd")]
-        self.fsw = fsw = self.procs.start("fsw", self.fsw_argv, work)
+        fsw = self.procs.start("fsw", self.argv["fsw"], work)
         self.gcs = gcs = open_link(f"udpout:127.0.0.1:{self.ground_port}", SYSID_GCS, COMPID_GCS_LAUNCHER)
         sign_ground_session(gcs, read_key(self.key_path))
         deadline = time.monotonic() + FSW_START_TIMEOUT_S
@@ -300,28 +304,38 @@ class _Flight:
             if time.monotonic() > deadline:
                 raise LaunchError(f"no heartbeat from the flight software within {FSW_START_TIMEOUT_S:.0f} s")
 
-    def _inject_kill(self, state) -> None:
-        """``[faults] kill_fsw_below_m``: SIGKILL the flight software once, at that height."""
-        below = self.scn.kill_fsw_below_m
-        if below is None or self.fsw_killed_at_m is not None or state is None or state.altitude_m > below:
-            return
-        self.fsw_killed_at_m = round(state.altitude_m, 1)
-        self.fsw.send_signal(signal.SIGKILL)
-        self.fsw.wait()
-        self.say(f"  fault: flight software killed (SIGKILL) at {state.altitude_m:.0f} m")
+    @property
+    def fsw(self) -> subprocess.Popen:
+        return self.procs.procs["fsw"]
 
-    def _restart_fsw(self) -> None:
-        """The supervisor: a flight software that stopped during the flight is started again with
-        the same arguments (its store brings back the uploads and the flight), at most
-        FSW_RESTARTS_MAX times."""
-        code = self.fsw.returncode
-        if len(self.fsw_restarts) >= FSW_RESTARTS_MAX:
-            raise LaunchError(f"the flight software stopped during the flight (code {code}) and has been "
-                              f"restarted {FSW_RESTARTS_MAX} times already")
-        self.fsw = self.procs.start("fsw", self.fsw_argv, self.work, again=True)
-        height = self.tm.state.altitude_m if self.tm.state is not None else None
-        self.fsw_restarts.append({"code": code, "altitude_m": None if height is None else round(height, 1)})
-        self.say(f"  the flight software stopped (code {code}); restarted")
+    def _inject_kills(self, state) -> None:
+        """``[faults] kill_fsw_below_m`` / ``kill_hub_below_m``: SIGKILL that process once, at that height."""
+        for name, below in (("fsw", self.scn.kill_fsw_below_m), ("hub", self.scn.kill_hub_below_m)):
+            if below is None or name in self.killed_at_m or state is None or state.altitude_m > below:
+                continue
+            self.killed_at_m[name] = round(state.altitude_m, 1)
+            proc = self.procs.procs[name]
+            proc.send_signal(signal.SIGKILL)
+            proc.wait()
+            self.say(f"  fault: {PROCESS_NAMES[name]} killed (SIGKILL) at {state.altitude_m:.0f} m")
+
+    def _supervise(self) -> None:
+        """The supervisor: the CAN hub or the flight software, stopped during the flight, is
+        started again with the same arguments (the fsw's store brings back its uploads and its
+        flight; both ends of the bus reconnect by themselves), at most RESTARTS_MAX times each."""
+        for name in ("hub", "fsw"):
+            proc = self.procs.procs[name]
+            if proc.poll() is None:
+                continue
+            before = sum(r["process"] == name for r in self.restarts)
+            if before >= RESTARTS_MAX:
+                raise LaunchError(f"the {PROCESS_NAMES[name]} stopped during the flight (code {proc.returncode}) "
+                                  f"and has been restarted {RESTARTS_MAX} times already")
+            self.procs.start(name, self.argv[name], self.work, again=True)
+            height = self.tm.state.altitude_m if self.tm.state is not None else None
+            self.restarts.append({"process": name, "code": proc.returncode,
+                                  "altitude_m": None if height is None else round(height, 1)})
+            self.say(f"  the {PROCESS_NAMES[name]} stopped (code {proc.returncode}); restarted")
 
     def _heartbeat(self) -> None:
         self.gcs.mav.heartbeat_send(dialect.MAV_TYPE_GCS, dialect.MAV_AUTOPILOT_INVALID, 0, 0,
@@ -372,9 +386,8 @@ class _Flight:
                          f"pos ({state.north_m:7.1f}, {state.east_m:7.1f}) m")
             if self.sim.poll() is not None:
                 break
-            self._inject_kill(state)
-            if self.fsw.poll() is not None:
-                self._restart_fsw()
+            self._inject_kills(state)
+            self._supervise()
             if now - self.started > self.args.timeout:
                 raise LaunchError(f"no touchdown within {self.args.timeout:.0f} s of wall time")
             time.sleep(0.01)
@@ -418,8 +431,8 @@ class _Flight:
                            **({"fence": round(self.fence_result.round_trip_s * 1e3, 2)} if self.fence_result else {})},
             "ground_refused": {"unsigned": status.gnd_unsigned_refused, "bad_signature": status.gnd_badsig_refused,
                                "stale": status.gnd_stale_refused, "future": status.gnd_future_refused},
-            "fsw_killed_at_m": self.fsw_killed_at_m,
-            "fsw_restarts": self.fsw_restarts,
+            "killed_at_m": self.killed_at_m,
+            "restarts": self.restarts,
             "wall_time_s": round(self.wall_s, 2),
             "flight_wall_s": round(self.flight_wall_s, 2),
             "sim_time_s": round(state.time_usec / 1e6, 2) if state else None,

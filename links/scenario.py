@@ -37,6 +37,7 @@ Shipped scenarios live in groundstation/scenarios/ and are named by file stem
     [faults]                        # optional: what goes wrong on purpose
     gps_dropouts = [[120.0, 5.0]]   # [start s, duration s] of flight time without GPS fixes (simulator)
     kill_fsw_below_m = 1000.0       # the launcher kills the flight software (SIGKILL) once, here (m)
+    kill_hub_below_m = 900.0        # and the CAN hub (m); its supervisor starts each again
     [[no_fly_zone]]                 # optional, repeatable: a polygon the ground uploads as fence
     north_m = [300.0, 300.0, 500.0] # vertices NED from the landing point (m), in order around it
     east_m = [-400.0, 200.0, 0.0]
@@ -156,6 +157,8 @@ class Scenario:
     """``[faults] kill_fsw_below_m``: ``parafoil-gcs launch`` kills the flight software with
     SIGKILL once, when the vehicle first reports this height or less (m above the landing
     point), and its supervisor starts it again; None: never."""
+    kill_hub_below_m: float | None = None
+    """``[faults] kill_hub_below_m``: the same for the CAN hub (the line commands' bus)."""
     start_roll_deg: float = 0.0
     """Bank added to the trimmed start (deg): the deployment transient the flight software trims out (DEPLOY)."""
     no_fly_zones_ne_m: tuple[tuple[tuple[float, float], ...], ...] = ()
@@ -248,12 +251,13 @@ def to_toml(scn: "Scenario") -> str:
                                     "(letters, digits and underscores)")
             text = str(int(value)) if isinstance(value, int) and not isinstance(value, bool) else _toml_float(value)
             lines.append(f"{key} = {text}")
-    if scn.gps_dropouts or scn.kill_fsw_below_m is not None:
+    if scn.gps_dropouts or scn.kill_fsw_below_m is not None or scn.kill_hub_below_m is not None:
         lines += ["", "[faults]"]
     if scn.gps_dropouts:
         lines.append("gps_dropouts = [" + ", ".join(_toml_floats(w) for w in scn.gps_dropouts) + "]")
-    if scn.kill_fsw_below_m is not None:
-        lines.append(f"kill_fsw_below_m = {_toml_float(scn.kill_fsw_below_m)}")
+    for name in ("kill_fsw_below_m", "kill_hub_below_m"):
+        if getattr(scn, name) is not None:
+            lines.append(f"{name} = {_toml_float(getattr(scn, name))}")
     for zone in scn.no_fly_zones_ne_m:
         lines += ["", "[[no_fly_zone]]", f"north_m = {_toml_floats(n for n, _ in zone)}",
                   f"east_m = {_toml_floats(e for _, e in zone)}"]
@@ -372,13 +376,16 @@ def load(name_or_path: str) -> Scenario:
     gnc = tuple((key, _gnc_value(path, key, value)) for key, value in tables.get("gnc", {}).items())
     zones = _no_fly_zones(path, zones_raw, landing_point)
     faults = tables.get("faults", {})
-    _check_keys(path, "[faults]", faults, {"gps_dropouts": list, "kill_fsw_below_m": float},
-                {"gps_dropouts", "kill_fsw_below_m"})
+    kills = ("kill_fsw_below_m", "kill_hub_below_m")
+    _check_keys(path, "[faults]", faults, {"gps_dropouts": list, **dict.fromkeys(kills, float)},
+                {"gps_dropouts", *kills})
     dropouts = _gps_dropouts(path, faults)
-    kill_below = faults.get("kill_fsw_below_m")
-    if kill_below is not None:
-        kill_below = _number(path, "faults.kill_fsw_below_m", kill_below, float)
-        _in_range(path, "faults.kill_fsw_below_m", kill_below, 0.0, START_ALTITUDE_MAX_AMSL_M, "m")
+    kill_below = {}
+    for name in kills:
+        if (value := faults.get(name)) is not None:
+            value = _number(path, f"faults.{name}", value, float)
+            _in_range(path, f"faults.{name}", value, 0.0, START_ALTITUDE_MAX_AMSL_M, "m")
+        kill_below[name] = value
     return Scenario(
         path=path, name=_number(path, "name", top["name"], str), seed=seed,
         model=values["vehicle"]["model"], dof=dof, start_ned_m=(start["north_m"], start["east_m"], -start["altitude_m"]),
@@ -388,7 +395,7 @@ def load(name_or_path: str) -> Scenario:
         turbulence=turbulence, shear=truth.get("shear", True),
         description=_number(path, "description", top.get("description", ""), str),
         realtime_duration_s=duration, gnc=gnc, no_fly_zones_ne_m=zones, gps_dropouts=dropouts,
-        kill_fsw_below_m=kill_below,
+        **kill_below,
     )
 
 

@@ -38,7 +38,7 @@ import sys
 import time
 
 from links.can import codec as can_codec
-from links.can.bus import CanBusError, CanConfig, open_bus
+from links.can.bus import CanBusError, CanConfig, ReconnectingBus
 from links.deflection import NEUTRAL
 from links.mavlink.connection import COMPID_SIMULATOR, SYSID_SIMULATOR, LinkError, dialect, open_link
 from links.process import add_bus_and_recording_arguments, int_at_least, stop_on_signals
@@ -99,7 +99,7 @@ class Simulator:
         self.neutral = False
         self.sensors = open_link(args.sensors, SYSID_SIMULATOR, COMPID_SIMULATOR)
         self.truth_link = open_link(args.truth, SYSID_SIMULATOR, COMPID_SIMULATOR) if args.truth else None
-        self.bus = open_bus(CanConfig(args.can_interface, args.can_channel))
+        self.bus = ReconnectingBus(CanConfig(args.can_interface, args.can_channel), self.say)
         self.rec = open_recording("truth", args.recording_id, args.rrd, args.rerun_connect)
         self.truth_log: TruthFrameLog | None = None
         self.running = True

@@ -47,7 +47,7 @@ def test_every_optional_field_and_awkward_values_round_trip(tmp_path):
         truth_north_mps=tuple(v + 1.0 / 3.0 for v in base.truth_north_mps),
         wind_table=tuple(WindLayer(l.altitude_m, l.wind_north_mps + math.pi, l.wind_east_mps - 1e-300)
                          for l in base.wind_table),
-        wind_table_version=4294967295, kill_fsw_below_m=987.5,
+        wind_table_version=4294967295, kill_fsw_below_m=987.5, kill_hub_below_m=0.5,
         gnc=(("h_final_m", 350.0), ("recompute_cycles", 15), ("tiny", 5e-324), ("big", 1e16)))
     back = round_trip(scn, tmp_path)
     assert_same(back, scn)

@@ -74,8 +74,28 @@ def test_the_windy_flight_survives_a_flight_software_killed_at_1000_m(tmp_path):
     assert result.returncode == 0, result.stderr
     summary = json.loads((tmp_path / "s.json").read_text())
     log = (tmp_path / "logs" / "fsw.log").read_text()
-    assert 900.0 < summary["fsw_killed_at_m"] <= 1000.0
-    assert [r["code"] for r in summary["fsw_restarts"]] == [-signal.SIGKILL]
+    assert 900.0 < summary["killed_at_m"]["fsw"] <= 1000.0
+    assert [(r["process"], r["code"]) for r in summary["restarts"]] == [("fsw", -signal.SIGKILL)]
     assert "restored wind v1, landing point set, 0 zones, flight resumed from TERGUID" in log
     assert summary["wind_table"]["version"] == 1 and summary["touchdown"]["miss_m"] < 150.0, summary["touchdown"]
+    assert project_processes() == []
+
+
+def test_a_can_hub_killed_at_900_m_is_restarted_and_both_ends_reconnect(tmp_path):
+    """``[faults] kill_hub_below_m = 900``: the fsw and the simulator lose the bus, keep running,
+    and reconnect once the supervisor has started the hub again; the lockstep barrier holds the
+    simulator until the frame's command comes, so the flight is the in-process one, bit for bit."""
+    from links.scenario import load
+    from simulator.campaign.inprocess import InProcessFlight
+
+    result = run(gcs("launch", "--scenario", "hub_restart", "--summary", str(tmp_path / "s.json"), "--keep-logs",
+                     str(tmp_path / "logs"), "--quiet"), tmp_path)
+    assert result.returncode == 0, result.stderr
+    summary = json.loads((tmp_path / "s.json").read_text())
+    assert 800.0 < summary["killed_at_m"]["hub"] <= 900.0
+    assert [(r["process"], r["code"]) for r in summary["restarts"]] == [("hub", -signal.SIGKILL)]
+    for name in ("fsw", "sim"):
+        log = (tmp_path / "logs" / f"{name}.log").read_text()
+        assert log.count("CAN bus lost") == 1 and log.count("CAN bus back after") == 1, log[-2000:]
+    assert summary["touchdown"] == InProcessFlight(load("hub_restart")).run().touchdown
     assert project_processes() == []
