@@ -41,7 +41,7 @@ from links.can import codec as can_codec
 from links.can.bus import CanBusError, CanConfig, ReconnectingBus
 from links.mavlink.connection import (COMPID_FSW, GROUND_REFUSAL_REASONS, SYSID_VEHICLE, LinkError, SignedGroundLink,
                                       dialect, one_datagram, open_link, read_key, recv_datagram)
-from links.mavlink.transfer import Complete, Failed, ListReceiver, Request
+from links.mavlink.transfer import AnswerAgain, Complete, Failed, ListReceiver, Request
 from links.fence import MAX_FENCE_ITEMS, NO_FENCE, FenceError, fence_from_items, polygons_ne_m, zones_around_origin
 from links.messages import REFUSAL_REASONS, LandingPoint
 from links.process import add_bus_and_recording_arguments, stop_on_signals
@@ -174,15 +174,26 @@ class FlightSoftware:
                 try:
                     table = make_table(action.version, action.items)
                 except WindTableError as exc:
-                    self.ground.mav.wind_table_ack_send(*action.peer, action.version, dialect.WIND_TABLE_ERROR_INVALID,
-                                                        exc.index or 0)
+                    self._wind_ack(action.peer, (action.version, dialect.WIND_TABLE_ERROR_INVALID, exc.index or 0))
                     self.text(f"wind v{action.version} refused: {exc}", dialect.MAV_SEVERITY_WARNING)
                     continue
                 self.wind_table = table  # one assignment: the next frame sees the whole new table
                 self.persist()
-                self.ground.mav.wind_table_ack_send(*action.peer, action.version, dialect.WIND_TABLE_ACCEPTED,
-                                                    len(table.layers))
+                self._wind_ack(action.peer, (action.version, dialect.WIND_TABLE_ACCEPTED, len(table.layers)))
                 self.text(f"wind table v{table.version} active, {len(table.layers)} layers")
+            elif isinstance(action, AnswerAgain):
+                self.ground.mav.wind_table_ack_send(*action.peer, *action.answer)
+
+    def _wind_ack(self, peer, answer: tuple[int, int, int]) -> None:
+        """WIND_TABLE_ACK (version, result, item) of a complete upload, kept for a repeated last item."""
+        self.ground.mav.wind_table_ack_send(*peer, *answer)
+        self.wind_rx.answered(answer)
+
+    def _mission_ack(self, peer, result: int, mission_type: int) -> None:
+        """MISSION_ACK of a complete mission or fence upload, kept for a repeated last item."""
+        self.ground.mav.mission_ack_send(*peer, result, mission_type)
+        rx = self.fence_rx if mission_type == dialect.MAV_MISSION_TYPE_FENCE else self.mission_rx
+        rx.answered((result, mission_type))
 
     def _mission_actions(self, actions) -> None:
         for action in actions:
@@ -198,18 +209,18 @@ class FlightSoftware:
                         raise ValueError(f"item 0 is command {item.command}, expected MAV_CMD_NAV_LAND")
                     lp = LandingPoint(item.x * 1e-7, item.y * 1e-7, float(item.z), float(item.param4))
                 except ValueError as exc:
-                    self.ground.mav.mission_ack_send(*action.peer, dialect.MAV_MISSION_INVALID,
-                                                     dialect.MAV_MISSION_TYPE_MISSION)
+                    self._mission_ack(action.peer, dialect.MAV_MISSION_INVALID, dialect.MAV_MISSION_TYPE_MISSION)
                     self.text(f"landing point refused: {exc}", dialect.MAV_SEVERITY_WARNING)
                     continue
                 self.landing_point = lp
                 self.persist()
                 if self.rec is not None:
                     log_landing_point(self.rec, lp.approach_heading_rad)
-                self.ground.mav.mission_ack_send(*action.peer, dialect.MAV_MISSION_ACCEPTED,
-                                                 dialect.MAV_MISSION_TYPE_MISSION)
+                self._mission_ack(action.peer, dialect.MAV_MISSION_ACCEPTED, dialect.MAV_MISSION_TYPE_MISSION)
                 self.text(f"landing point set, approach {lp.approach_heading_deg:.0f} deg")
                 self._fence_in_place()
+            elif isinstance(action, AnswerAgain):
+                self.ground.mav.mission_ack_send(*action.peer, *action.answer)
 
     def _fence_actions(self, actions) -> None:
         fence_type = dialect.MAV_MISSION_TYPE_FENCE
@@ -225,15 +236,20 @@ class FlightSoftware:
                 except FenceError as exc:
                     # the reason first: the uploader reports the last text it heard with the refusal
                     self.text(f"fence refused: {exc}", dialect.MAV_SEVERITY_WARNING)
-                    self.ground.mav.mission_ack_send(*action.peer, dialect.MAV_MISSION_INVALID, fence_type)
+                    self._mission_ack(action.peer, dialect.MAV_MISSION_INVALID, fence_type)
                     continue
-                self._set_fence(fence, action.peer)
+                self._set_fence(fence, action.peer, uploaded=True)
+            elif isinstance(action, AnswerAgain):
+                self.ground.mav.mission_ack_send(*action.peer, *action.answer)
 
-    def _set_fence(self, fence, peer) -> None:
+    def _set_fence(self, fence, peer, uploaded: bool = False) -> None:
         """Replace the fence in one assignment (the next guidance snapshot sees all of it) and ack."""
         self.fence = fence
         self.persist()
-        self.ground.mav.mission_ack_send(*peer, dialect.MAV_MISSION_ACCEPTED, dialect.MAV_MISSION_TYPE_FENCE)
+        if uploaded:  # the ACK of a list: kept for a repeated last item
+            self._mission_ack(peer, dialect.MAV_MISSION_ACCEPTED, dialect.MAV_MISSION_TYPE_FENCE)
+        else:  # a clear (count 0, MISSION_CLEAR_ALL): no items to repeat
+            self.ground.mav.mission_ack_send(*peer, dialect.MAV_MISSION_ACCEPTED, dialect.MAV_MISSION_TYPE_FENCE)
         self.text(f"fence set, {len(fence.polygons)} no-fly zones" if fence.polygons else "fence cleared")
         self._fence_in_place()
 

@@ -39,6 +39,7 @@ from pathlib import Path
 from links.can.bus import hub_channel
 from links.mavlink.connection import (COMPID_FSW, COMPID_GCS_LAUNCHER, SYSID_GCS, SYSID_VEHICLE, LinkError, dialect,
                                       generate_key, open_link, read_key, sign_ground_session, write_key)
+from links.faultrelay import UdpRelay
 from links.fence import fence_items
 from links.mavlink.transfer import FenceKind, MissionKind, UploadError, WindTableKind, upload
 from links.messages import REFUSAL_REASONS
@@ -230,10 +231,13 @@ def _said_at_start(log: Path, prog: str) -> str:
 def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
     """One launched flight: start the processes, upload, follow to touchdown, report."""
     flight = _Flight(args, scn, work, procs)
-    flight.start_hub_and_fsw()
-    flight.upload_mission()
-    flight.start_simulator()
-    flight.follow()
+    try:
+        flight.start_hub_and_fsw()
+        flight.upload_mission()
+        flight.start_simulator()
+        flight.follow()
+    finally:
+        flight.stop_relays()
     summary = flight.summary()
     _write_outputs(args, scn, work, flight.tm, summary)
     if flight.tm.touchdown is None and not (args.realtime and scn.realtime_duration_s):
@@ -251,6 +255,21 @@ class _Flight:
         self.hub_port = args.hub_port or free_port(socket.SOCK_STREAM)
         self.sensor_port, self.truth_port = args.sensor_port or free_port(), free_port()
         self.ground_port = args.ground_port or free_port()
+        """The ground port users attach to (the fault relay's when [faults.ground_link] asks for one)."""
+        seed = args.seed if args.seed is not None else scn.seed
+        self.relays: dict[str, UdpRelay] = {}
+        """[faults.<link>]: the relay in that link (links/faultrelay.py), keyed by link."""
+        self.sim_sensor_port = self.fsw_ground_port = None
+        if scn.sensor_link_faults.any:  # the simulator sends to the relay, the relay to the fsw
+            self.sim_sensor_port = free_port()
+            self.relays["sensor_link"] = UdpRelay(self.sim_sensor_port, self.sensor_port, scn.sensor_link_faults,
+                                                  scn.sensor_link_faults, seed)
+        if scn.ground_link_faults.any:  # the fsw listens behind the relay, the ground talks to the relay
+            self.fsw_ground_port = free_port()
+            self.relays["ground_link"] = UdpRelay(self.ground_port, self.fsw_ground_port, scn.ground_link_faults,
+                                                  scn.ground_link_faults, seed + 1)
+        for relay in self.relays.values():
+            relay.start()
         self.key_path = Path(args.key) if args.key else work / "flight.key"
         if not args.key:
             write_key(self.key_path, generate_key())
@@ -285,8 +304,8 @@ class _Flight:
         self.truth = open_link(f"udpin:127.0.0.1:{self.truth_port}", SYSID_GCS, COMPID_GCS_LAUNCHER)
         self.argv["fsw"] = [
             py, "-m", "flightsw.app", "--sensors", f"udpin:127.0.0.1:{self.sensor_port}",
-            "--ground", f"udpin:127.0.0.1:{self.ground_port}", "--key", str(self.key_path),
-            "--state-dir", str(work / "state"), "--can-channel", self.channel, *self.clock, *gnc_args,
+            "--ground", f"udpin:127.0.0.1:{self.fsw_ground_port or self.ground_port}",
+            "--key", str(self.key_path), "--state-dir", str(work / "state"), "--can-channel", self.channel, *self.clock, *gnc_args,
             *self._rerun_args("fsw.rrd")]
         fsw = self.procs.start("fsw", self.argv["fsw"], work)
         self.gcs = gcs = open_link(f"udpout:127.0.0.1:{self.ground_port}", SYSID_GCS, COMPID_GCS_LAUNCHER)
@@ -303,6 +322,10 @@ class _Flight:
                                   + (f": {said}" if said else ""))
             if time.monotonic() > deadline:
                 raise LaunchError(f"no heartbeat from the flight software within {FSW_START_TIMEOUT_S:.0f} s")
+
+    def stop_relays(self) -> None:
+        for relay in self.relays.values():
+            relay.stop()
 
     @property
     def fsw(self) -> subprocess.Popen:
@@ -357,7 +380,8 @@ class _Flight:
 
     def start_simulator(self) -> None:
         argv = [sys.executable, "-m", "simulator.app", "--scenario", str(self.scn.path),
-                "--sensors", f"udpout:127.0.0.1:{self.sensor_port}", "--truth", f"udpout:127.0.0.1:{self.truth_port}",
+                "--sensors", f"udpout:127.0.0.1:{self.sim_sensor_port or self.sensor_port}",
+                "--truth", f"udpout:127.0.0.1:{self.truth_port}",
                 "--can-channel", self.channel, *self.clock, *self._rerun_args("sim.rrd")]
         if self.args.seed is not None:
             argv += ["--seed", str(self.args.seed)]
@@ -431,6 +455,8 @@ class _Flight:
                            **({"fence": round(self.fence_result.round_trip_s * 1e3, 2)} if self.fence_result else {})},
             "ground_refused": {"unsigned": status.gnd_unsigned_refused, "bad_signature": status.gnd_badsig_refused,
                                "stale": status.gnd_stale_refused, "future": status.gnd_future_refused},
+            "link_faults": {link: {"forward": dict(r.forward.counts), "back": dict(r.back.counts)}
+                            for link, r in self.relays.items()},
             "killed_at_m": self.killed_at_m,
             "restarts": self.restarts,
             "wall_time_s": round(self.wall_s, 2),

@@ -38,6 +38,9 @@ Shipped scenarios live in groundstation/scenarios/ and are named by file stem
     gps_dropouts = [[120.0, 5.0]]   # [start s, duration s] of flight time without GPS fixes (simulator)
     kill_fsw_below_m = 1000.0       # the launcher kills the flight software (SIGKILL) once, here (m)
     kill_hub_below_m = 900.0        # and the CAN hub (m); its supervisor starts each again
+    [faults.sensor_link]            # optional: a relay the launcher puts in the link (both ways)
+    loss = 0.2                      # probability per datagram (also duplicate, reorder, corrupt)
+    latency_s = 0.0                 # added delay (s); [faults.ground_link] likewise
     [[no_fly_zone]]                 # optional, repeatable: a polygon the ground uploads as fence
     north_m = [300.0, 300.0, 500.0] # vertices NED from the landing point (m), in order around it
     east_m = [-400.0, 200.0, 0.0]
@@ -70,6 +73,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from links.faultrelay import FAULT_NAMES, NO_FAULTS, FaultError, LinkFaults
 from links.fence import NO_FENCE, Fence, FenceError, fence_from_ne
 from links.messages import LandingPoint
 from links.textfile import TextFileError, read_toml, shipped_or_path
@@ -88,6 +92,8 @@ _TOP = {"name": str, "seed": int, "description": str, "realtime_duration_s": flo
 _OPTIONAL = {"description", "realtime_duration_s"}
 _OPTIONAL_IN = {"wind_truth": {"turbulence", "shear"}, "vehicle": {"dof"}, "start": {"roll_deg"}}
 _OPTIONAL_TABLES = {"gnc", "faults"}
+LINKS_WITH_FAULTS = ("sensor_link", "ground_link")
+"""The MAVLink links a scenario's ``[faults.<link>]`` may put a fault relay in."""
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 """A vehicle model or a gnc key: letters, digits, underscores (no path, no quoting needed)."""
 START_HEIGHT_MIN_M = 10.0
@@ -159,6 +165,11 @@ class Scenario:
     point), and its supervisor starts it again; None: never."""
     kill_hub_below_m: float | None = None
     """``[faults] kill_hub_below_m``: the same for the CAN hub (the line commands' bus)."""
+    sensor_link_faults: LinkFaults = NO_FAULTS
+    """``[faults.sensor_link]``: what a relay the launcher puts in the sensor link does wrong
+    (both directions; links/faultrelay.py)."""
+    ground_link_faults: LinkFaults = NO_FAULTS
+    """``[faults.ground_link]``: the same on the ground link (uploads and telemetry)."""
     start_roll_deg: float = 0.0
     """Bank added to the trimmed start (deg): the deployment transient the flight software trims out (DEPLOY)."""
     no_fly_zones_ne_m: tuple[tuple[tuple[float, float], ...], ...] = ()
@@ -252,12 +263,16 @@ def to_toml(scn: "Scenario") -> str:
             text = str(int(value)) if isinstance(value, int) and not isinstance(value, bool) else _toml_float(value)
             lines.append(f"{key} = {text}")
     if scn.gps_dropouts or scn.kill_fsw_below_m is not None or scn.kill_hub_below_m is not None:
-        lines += ["", "[faults]"]
+        lines += ["", "[faults]"]  # before its sub-tables
     if scn.gps_dropouts:
         lines.append("gps_dropouts = [" + ", ".join(_toml_floats(w) for w in scn.gps_dropouts) + "]")
     for name in ("kill_fsw_below_m", "kill_hub_below_m"):
         if getattr(scn, name) is not None:
             lines.append(f"{name} = {_toml_float(getattr(scn, name))}")
+    for link in LINKS_WITH_FAULTS:
+        faults = getattr(scn, f"{link}_faults")
+        if faults.any:
+            lines += ["", f"[faults.{link}]"] + [f"{n} = {_toml_float(getattr(faults, n))}" for n in FAULT_NAMES]
     for zone in scn.no_fly_zones_ne_m:
         lines += ["", "[[no_fly_zone]]", f"north_m = {_toml_floats(n for n, _ in zone)}",
                   f"east_m = {_toml_floats(e for _, e in zone)}"]
@@ -377,8 +392,10 @@ def load(name_or_path: str) -> Scenario:
     zones = _no_fly_zones(path, zones_raw, landing_point)
     faults = tables.get("faults", {})
     kills = ("kill_fsw_below_m", "kill_hub_below_m")
-    _check_keys(path, "[faults]", faults, {"gps_dropouts": list, **dict.fromkeys(kills, float)},
-                {"gps_dropouts", *kills})
+    links = LINKS_WITH_FAULTS
+    _check_keys(path, "[faults]", faults, {"gps_dropouts": list, **dict.fromkeys(kills, float),
+                                           **dict.fromkeys(links, dict)}, {"gps_dropouts", *kills, *links})
+    link_faults = {f"{link}_faults": _link_faults(path, link, faults.get(link, {})) for link in links}
     dropouts = _gps_dropouts(path, faults)
     kill_below = {}
     for name in kills:
@@ -395,8 +412,20 @@ def load(name_or_path: str) -> Scenario:
         turbulence=turbulence, shear=truth.get("shear", True),
         description=_number(path, "description", top.get("description", ""), str),
         realtime_duration_s=duration, gnc=gnc, no_fly_zones_ne_m=zones, gps_dropouts=dropouts,
-        **kill_below,
+        **kill_below, **link_faults,
     )
+
+
+def _link_faults(path: Path, link: str, raw) -> LinkFaults:
+    """``[faults.<link>]``: the relay's fault settings (links/faultrelay.py), checked."""
+    where = f"[faults.{link}]"
+    if not isinstance(raw, dict):
+        raise ScenarioError(f"{path}: {where} must be a table")
+    _check_keys(path, where, raw, dict.fromkeys(FAULT_NAMES, float), set(FAULT_NAMES))
+    try:
+        return LinkFaults(**{k: _number(path, f"faults.{link}.{k}", v, float) for k, v in raw.items()})
+    except FaultError as exc:
+        raise ScenarioError(f"{path}: faults.{link}.{exc}") from None
 
 
 def _gps_dropouts(path: Path, faults: dict) -> tuple[tuple[float, float], ...]:

@@ -49,8 +49,37 @@ from simulator.world import Samples, World, send_samples
 
 COMMAND_TIMEOUT_S = 0.5
 """No valid line command for this long (simulated time): winches to neutral."""
-LOCKSTEP_RESEND_S = 0.2
-"""Lockstep: re-send a frame's samples after this long (wall) without its command."""
+LOCKSTEP_RESEND_MAX_S = 0.2
+"""Lockstep: re-send a frame's samples after at most this long (wall) without its command."""
+LOCKSTEP_RESEND_MIN_S = 0.002
+"""... and after at least this long (a re-send before the answer could come is wasted)."""
+LOCKSTEP_RESEND_FACTOR = 3.0
+"""... else after this many times the usual answer time (its running mean): a lost datagram
+costs a few answer times, not the whole LOCKSTEP_RESEND_MAX_S (20 % loss would multiply the
+wall time of a flight by ten)."""
+
+
+class ResendTimer:
+    """When to re-send a lockstep frame's samples: ``LOCKSTEP_RESEND_FACTOR`` times the running
+    mean of the answer times of frames answered without a re-send, within
+    [LOCKSTEP_RESEND_MIN_S, LOCKSTEP_RESEND_MAX_S]. Wall time only: the flight itself does not
+    depend on it (the barrier waits for each frame's own command)."""
+
+    SMOOTHING = 0.05
+    """Weight of the newest answer time in the running mean."""
+
+    def __init__(self) -> None:
+        self.mean_answer_s = LOCKSTEP_RESEND_MAX_S / LOCKSTEP_RESEND_FACTOR
+        self.resends = 0
+        """Frames' samples sent again (the caller counts them)."""
+
+    @property
+    def timeout_s(self) -> float:
+        return min(LOCKSTEP_RESEND_MAX_S, max(LOCKSTEP_RESEND_MIN_S, LOCKSTEP_RESEND_FACTOR * self.mean_answer_s))
+
+    def answered(self, after_s: float) -> None:
+        """A frame's command came ``after_s`` (wall s) after its first send, without a re-send."""
+        self.mean_answer_s += self.SMOOTHING * (after_s - self.mean_answer_s)
 FSW_SILENT_LIMIT_S = 30.0
 """Lockstep: give up when the flight software has not answered for this long (wall)."""
 TRUTH_DIVIDER = 5
@@ -97,6 +126,7 @@ class Simulator:
         self.command = NEUTRAL
         self.last_valid_t_s = 0.0
         self.neutral = False
+        self.resend = ResendTimer()
         self.sensors = open_link(args.sensors, SYSID_SIMULATOR, COMPID_SIMULATOR)
         self.truth_link = open_link(args.truth, SYSID_SIMULATOR, COMPID_SIMULATOR) if args.truth else None
         self.bus = ReconnectingBus(CanConfig(args.can_interface, args.can_channel), self.say)
@@ -207,12 +237,17 @@ class Simulator:
             else:
                 # strict barrier: the frame is integrated only with its own command, so a flight
                 # replays bit for bit however slow the machine is; samples are re-sent meanwhile
-                while not self.drain_can(LOCKSTEP_RESEND_S, world.k):
+                sent_at, resent = time.monotonic(), False
+                while not self.drain_can(self.resend.timeout_s, world.k):
                     if time.monotonic() - silent_since > FSW_SILENT_LIMIT_S:
                         raise RuntimeError(f"no line command for frame {world.k} (t={self.t_s:.2f} s) within "
                                            f"{FSW_SILENT_LIMIT_S:.0f} s: is the flight software running?")
                     self.send_samples(samples)
+                    resent = True
+                    self.resend.resends += 1
                 silent_since = time.monotonic()
+                if not resent:
+                    self.resend.answered(silent_since - sent_at)
             before_pos, before_t = truth.pos_ned_m.copy(), self.t_s
             self.integrate()
             if world.on_ground:
@@ -226,6 +261,9 @@ class Simulator:
                             td["t_s"], td["north_m"], td["east_m"], td["miss_m"], td["heading_deg"],
                             td["ground_speed_mps"], td["sink_mps"])
                 self.say("touchdown " + json.dumps(td))
+                if not self.args.realtime:
+                    self.say(f"lockstep: {self.resend.resends} re-sends, answers in {self.resend.mean_answer_s * 1e3:.1f} ms "
+                             f"on average (re-send after {self.resend.timeout_s * 1e3:.1f} ms)")
                 return td
         return None
 

@@ -15,7 +15,8 @@ Third-party modules a room may import (``THIRD_PARTY``, static scan; anything ne
 nor project is third-party):
 
     links          numpy, pymavlink, python-can, cantools, rerun, fastcrc (the
-                   generated dialect's optional CRC); shapely only in fence.py (polygon validity)
+                   generated dialect's optional CRC); shapely only in fence.py (polygon validity);
+                   can_remote only in can/ (python-can-remote's closed-websocket error)
     flightsw       numpy; rerun only in app.py (the process writes the recording);
                    scipy.linalg only in control/ (the trackers' ZOH discretisation, expm, and
                    Riccati terminal weight, solve_discrete_are: computed once per model, never
@@ -77,7 +78,8 @@ CORE_PACKAGES = ("flightsw.nav", "flightsw.modes", "flightsw.guidance", "flights
 EVERYWHERE = None
 THIRD_PARTY: dict[str, dict[str, tuple[str, ...] | None]] = {
     "links": {"numpy": EVERYWHERE, "pymavlink": EVERYWHERE, "can": EVERYWHERE, "cantools": EVERYWHERE,
-              "rerun": EVERYWHERE, "fastcrc": EVERYWHERE, "shapely": ("links/fence.py",)},
+              "rerun": EVERYWHERE, "fastcrc": EVERYWHERE, "shapely": ("links/fence.py",),
+              "can_remote": ("links/can/",)},
     "flightsw": {"numpy": EVERYWHERE, "rerun": ("flightsw/app.py",),
                  "scipy.linalg": ("flightsw/control/",), "shapely": ("flightsw/guidance/zones.py",),
                  "osqp": ("flightsw/control/mpc.py",), "scipy.sparse": ("flightsw/control/mpc.py",)},

@@ -7,7 +7,7 @@ from links.can import codec
 from links.deflection import LineDeflection, SymAsym, to_lines, to_sym_asym
 from links.mavlink import generate
 from links.mavlink.connection import dialect
-from links.mavlink.transfer import Complete, Failed, ListReceiver, Request
+from links.mavlink.transfer import AnswerAgain, Complete, Failed, ListReceiver, Request
 from links.wind_table import WindTableError, parse_csv
 from tests.e2e.helpers import gcs, run
 
@@ -86,6 +86,21 @@ def test_receiver_rerequests_out_of_sequence_and_times_out():
     rx.tick(3.6), rx.tick(4.2)
     failed = rx.tick(4.8)
     assert isinstance(failed[0], Failed) and failed[0].result == dialect.WIND_TABLE_ERROR_TIMEOUT
+
+
+def test_a_repeated_last_item_gets_the_same_answer_again():
+    """The ground's retry when the ACK was lost: its last item again, answered again (and only
+    that item of that list from that peer)."""
+    rx = ListReceiver(max_items=10)
+    peer = (255, 190)
+    rx.on_count(0.0, 4, 2, peer)
+    rx.on_item(0.1, 4, 0, "a", peer)
+    assert rx.on_item(0.2, 4, 1, "b", peer) == [Complete(4, ("a", "b"), peer)]
+    assert rx.on_item(0.3, 4, 1, "b", peer) == []  # not answered yet: nothing to repeat
+    rx.answered((4, dialect.WIND_TABLE_ACCEPTED, 2))
+    assert rx.on_item(1.3, 4, 1, "b", peer) == [AnswerAgain((4, dialect.WIND_TABLE_ACCEPTED, 2), peer)]
+    assert rx.on_item(1.4, 4, 0, "a", peer) == [] and rx.on_item(1.5, 4, 1, "b", (255, 191)) == []
+    assert rx.on_item(1.6, 5, 1, "b", peer) == []
 
 
 def test_a_repeated_or_replayed_can_frame_never_moves_the_receiver_on():

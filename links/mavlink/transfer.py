@@ -7,7 +7,9 @@
                            <---    REQUEST(1)         (re-requested on timeout or
     ...                                                out-of-sequence items)
     ITEM(n-1)              --->
-                           <---    ACK(result)        (after onboard validation)
+                           <---    ACK(result)        (after onboard validation; a repeated
+                                                       ITEM(n-1), the ground's retry when the
+                                                       ACK was lost, gets the same ACK again)
 
 The vehicle side (:class:`ListReceiver`) is a pure state machine fed with decoded messages
 and a clock; it never swaps anything in itself: it hands the complete list to its owner,
@@ -58,7 +60,16 @@ class Failed:
     peer: tuple[int, int]
 
 
-Action = Request | Complete | Failed
+@dataclass(frozen=True, slots=True)
+class AnswerAgain:
+    """The ground repeated the last item of a list already answered (our ACK was lost): send
+    ``answer`` again, what the owner passed to :meth:`ListReceiver.answered`."""
+
+    answer: Any
+    peer: tuple[int, int]
+
+
+Action = Request | Complete | Failed | AnswerAgain
 
 
 @dataclass
@@ -80,6 +91,14 @@ class ListReceiver:
         self.item_timeout_s = item_timeout_s
         self.max_rerequests = max_rerequests
         self._active: _Transfer | None = None
+        self._last: tuple[int, tuple[int, int], int] | None = None
+        """The last completed list: (version, peer, its last item's seq)."""
+        self._answer: Any = None
+        """The owner's answer to it (:meth:`answered`)."""
+
+    def answered(self, answer: Any) -> None:
+        """The owner's answer (its ACK) to the last Complete, sent again on a repeated last item."""
+        self._answer = answer
 
     def on_count(self, now_s: float, version: int, count: int, peer: tuple[int, int]) -> list[Action]:
         t = self._active
@@ -99,6 +118,8 @@ class ListReceiver:
     def on_item(self, now_s: float, version: int, seq: int, item: Any, peer: tuple[int, int]) -> list[Action]:
         t = self._active
         if t is None or t.version != version or t.peer != peer:
+            if self._answer is not None and self._last == (version, peer, seq):
+                return [AnswerAgain(self._answer, peer)]
             return []
         expected = len(t.items)
         t.last_activity_s = now_s
@@ -110,6 +131,7 @@ class ListReceiver:
         if len(t.items) < t.count:
             return [Request(version, len(t.items), peer)]
         self._active = None
+        self._last, self._answer = (version, peer, seq), None
         return [Complete(version, tuple(t.items), peer)]
 
     def tick(self, now_s: float) -> list[Action]:

@@ -121,6 +121,10 @@ def test_forged_future_replayed_and_flooded_packets_are_refused_and_uploads_stil
         [b for b in sent_bytes if b]) - 1
     after = results["after_flood"]
     flood_refused = after.gnd_unsigned_refused - before.gnd_unsigned_refused
+    print(f"\nflood: {results['sent']} unsigned packets in {FLOOD_S:g} s, {flood_refused} refused and counted, "
+          f"{len(results['texts'])} refusal STATUSTEXTs heard, {log.count('[fsw] refused')} log lines; refusals "
+          f"before it: wrong key {before.gnd_badsig_refused}, ahead {before.gnd_future_refused}, "
+          f"stale {before.gnd_stale_refused}")
     assert flood_refused >= 0.9 * results["sent"], (flood_refused, results["sent"])
     # one refusal text (and log line) a second at most, not one per packet
     assert 1 <= len(results["texts"]) <= FLOOD_S + 3, results["texts"]

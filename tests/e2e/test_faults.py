@@ -1,13 +1,14 @@
-"""Restart without loss (issue 12, item 2), over the real links against a flight software
-started by hand with ``--state-dir``: killed with SIGKILL and started again, it comes back with
-the wind table, landing point and fence it had accepted, and a signed upload captured before
-the kill, replayed byte for byte after it, is refused as stale."""
+"""Processes and links that fail and come back (issue 12, items 1-3), over the real links: a
+flight software started by hand with ``--state-dir``, killed with SIGKILL and started again,
+comes back with the wind table, landing point and fence it had accepted and refuses the replay
+of an upload captured before the kill; launched flights survive the flight software or the CAN
+hub killed mid-flight and lossy links; an upload cut in half leaves the old table in force."""
 
 import json
 import signal
 import time
 
-from links.mavlink.connection import COMPID_FSW, SYSID_GCS, SYSID_VEHICLE, open_link, read_key
+from links.mavlink.connection import COMPID_FSW, SYSID_GCS, SYSID_VEHICLE, dialect, open_link, read_key
 from links.mavlink.transfer import UploadError, WindTableKind, upload
 from links.wind_table import WindLayer
 from tests.e2e.helpers import gcs, project_processes, run, start, start_fsw_by_hand, stop
@@ -99,3 +100,56 @@ def test_a_can_hub_killed_at_900_m_is_restarted_and_both_ends_reconnect(tmp_path
         assert log.count("CAN bus lost") == 1 and log.count("CAN bus back after") == 1, log[-2000:]
     assert summary["touchdown"] == InProcessFlight(load("hub_restart")).run().touchdown
     assert project_processes() == []
+
+
+def test_the_windy_flight_through_lossy_links_uploads_and_lands_as_without_loss(tmp_path):
+    """``lossy_links``: 20 % of the sensor datagrams and 30 % of the ground link's, both ways,
+    lost in fault relays. The uploads complete (a lost ACK is answered again), and the lockstep
+    barrier makes the flight the in-process one, bit for bit; the loss costs wall time only
+    (measured by tests/benchmarks/test_bench_lossy_links.py)."""
+    from links.scenario import load
+    from simulator.campaign.inprocess import InProcessFlight
+
+    result = run(gcs("launch", "--scenario", "lossy_links", "--summary", str(tmp_path / "s.json"), "--quiet"),
+                 tmp_path)
+    assert result.returncode == 0, result.stderr
+    summary = json.loads((tmp_path / "s.json").read_text())
+    faults = summary["link_faults"]
+    assert faults["sensor_link"]["forward"]["lost"] > 0.15 * faults["sensor_link"]["forward"]["in"]
+    assert min(faults["ground_link"][way]["lost"] for way in ("forward", "back")) > 0
+    assert summary["wind_table"]["version"] == 1 and summary["uploads_ms"]["landing_point"] > 0
+    assert summary["touchdown"] == InProcessFlight(load("lossy_links")).run().touchdown
+    assert summary["touchdown"]["miss_m"] < 150.0
+
+
+def test_an_upload_cut_in_half_leaves_the_old_table_active(tmp_path):
+    """A signed wind-table upload that stops after half its layers: the vehicle re-requests the
+    missing item, gives up (WIND_TABLE_ERROR_TIMEOUT), and the table in force stays whole."""
+    hub, fsw, ground, key_path = start_fsw_by_hand(tmp_path)
+    kind, target = WindTableKind(), (SYSID_VEHICLE, COMPID_FSW)
+    layers = [WindLayer(100.0 * k, 1.0 + k, 0.5) for k in range(4)]
+    try:
+        status(ground, 20.0)
+        conn = open_link(f"udpout:127.0.0.1:{ground}", SYSID_GCS, 191)
+        conn.setup_signing(read_key(key_path), sign_outgoing=True, link_id=40)
+        upload(conn, kind, target, 2, layers)
+        kind.send_count(conn, target, 3, len(layers))
+        answered, acks, deadline = set(), [], time.monotonic() + 8.0
+        while time.monotonic() < deadline and not acks:
+            msg = conn.recv_match(type=["WIND_TABLE_REQUEST", "WIND_TABLE_ACK"], blocking=True, timeout=0.2)
+            if msg is None:
+                continue
+            if msg.get_type() == "WIND_TABLE_ACK":
+                acks.append(msg)
+            elif msg.seq < len(layers) // 2:
+                kind.send_item(conn, target, 3, msg.seq, layers[msg.seq])
+                answered.add(msg.seq)
+        conn.close()
+        after = status(ground)
+    finally:
+        stop(fsw)
+        stop(hub)
+    assert answered == {0, 1}
+    assert [(a.version, a.result) for a in acks] == [(3, dialect.WIND_TABLE_ERROR_TIMEOUT)]
+    assert (after.wind_table_version, after.wind_table_layers) == (2, 4)
+    assert "wind v3 refused: no item 2" in (tmp_path / "fsw.log").read_text()
