@@ -106,7 +106,9 @@ class FlightSoftware:
         self.running = True
         self.sensors = open_link(args.sensors, SYSID_VEHICLE, COMPID_FSW)
         self.ground = open_link(args.ground, SYSID_VEHICLE, COMPID_FSW)
-        self.signing = SignedGroundLink(self.ground, read_key(args.key)) if args.key else None
+        self.key_at_start = read_key(args.key) if args.key else None
+        """The ``--key`` file's key; a rotated one differs, and is what the store keeps."""
+        self.signing = SignedGroundLink(self.ground, self.key_at_start) if args.key else None
         self.store_path = Path(args.state_dir) / STATE_FILE if args.state_dir else None
         if self.store_path is not None:
             self.store_path.parent.mkdir(parents=True, exist_ok=True)
@@ -160,6 +162,8 @@ class FlightSoftware:
                 self._fence_actions(self.fence_rx.on_count(now_s, 0, msg.count, self._peer(msg)))
         elif kind == "MISSION_ITEM_INT" and msg.mission_type == dialect.MAV_MISSION_TYPE_FENCE:
             self._fence_actions(self.fence_rx.on_item(now_s, 0, msg.seq, msg, self._peer(msg)))
+        elif kind == "SETUP_SIGNING" and (msg.target_system, msg.target_component) == (SYSID_VEHICLE, COMPID_FSW):
+            self.rotate_key(bytes(msg.secret_key))
         elif kind == "MISSION_CLEAR_ALL" and msg.mission_type == dialect.MAV_MISSION_TYPE_FENCE:
             self._set_fence(NO_FENCE, self._peer(msg))
 
@@ -264,6 +268,27 @@ class FlightSoftware:
         for k in zones_around_origin(zones):
             self.text(f"landing point inside no-fly zone {k}", dialect.MAV_SEVERITY_WARNING)
 
+    def rotate_key(self, key: bytes) -> None:
+        """A SETUP_SIGNING that passed the signing policy (signed with the key in force): sign
+        with its key from now on, and keep it in the store (a restart uses it, not ``--key``).
+        Signing is never turned off from the ground: an all-zero key is refused; so is a
+        rotation that the store cannot keep (the key in force stays)."""
+        if self.signing is None:
+            self.text("signing key refused: the ground link is not signed", dialect.MAV_SEVERITY_WARNING)
+            return
+        if not any(key):
+            self.text("signing key refused: signing cannot be turned off", dialect.MAV_SEVERITY_WARNING)
+            return
+        if self.store_path is None:
+            self.text("signing key refused: no --state-dir to keep it in", dialect.MAV_SEVERITY_WARNING)
+            return
+        old = self.signing.key
+        self.signing.rotate(key)
+        if not self.persist():
+            self.signing.rotate(old)
+            return
+        self.text("signing key rotated", dialect.MAV_SEVERITY_NOTICE)
+
     # ------------------------------------------------------------------ persistent store
 
     def restore(self) -> None:
@@ -284,6 +309,9 @@ class FlightSoftware:
         self.wind_table, self.landing_point, self.fence = stored.wind_table, stored.landing_point, stored.fence
         if self.signing is not None:
             self.ground.mav.signing.stream_timestamps.update(stored.signing_streams)
+            if stored.signing_key is not None and stored.signing_key != self.signing.key:
+                self.signing.rotate(stored.signing_key)
+                self.text("signing key from the store (rotated in flight), not --key", dialect.MAV_SEVERITY_NOTICE)
         flying = stored.submode not in (Submode.STANDBY, Submode.DEPLOY, Submode.LANDED)
         if flying:
             self.pgnc.modes.resume(stored.submode)
@@ -294,16 +322,20 @@ class FlightSoftware:
                   f"{'set' if self.landing_point else 'none'}, {len(self.fence.polygons)} zones"
                   + (f", flight resumed from {stored.submode.name}" if flying else ""))
 
-    def persist(self) -> None:
-        """Write the store (after an accepted upload and a submode change)."""
+    def persist(self) -> bool:
+        """Write the store (after an accepted upload, a submode change, a key rotation); False
+        (and said) if it could not be written."""
         if self.store_path is None:
-            return
+            return False
         streams = dict(self.ground.mav.signing.stream_timestamps) if self.signing is not None else {}
+        rotated = self.signing.key if self.signing is not None and self.signing.key != self.key_at_start else None
         try:
             store.save(self.store_path, store.Stored(self.wind_table, self.landing_point, self.fence, streams,
-                                                     self.submode))
+                                                     self.submode, rotated))
         except OSError as exc:
             self.text(f"store not written: {exc.strerror}", dialect.MAV_SEVERITY_ERROR)
+            return False
+        return True
 
     def poll_ground(self) -> None:
         now_s = time.monotonic()

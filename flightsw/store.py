@@ -3,7 +3,7 @@ the submode, kept across a restart (a flight software killed mid-flight comes ba
 same wind table, landing point and fence, refuses the replay of an upload it had already seen,
 and resumes the flight instead of waiting for a deployment).
 
-One JSON file, written atomically: a temporary file in the same folder, fsync, rename over the
+One JSON file (readable by its owner only: it may hold the signing key), written atomically: a temporary file in the same folder, fsync, rename over the
 old one, fsync the folder. A crash at any point leaves the old file or the new one, never half
 of either. At start the file is read back through the same validators an upload passes
 (``make_table``, ``LandingPoint``, ``make_fence``): a file that fails names itself and
@@ -47,6 +47,9 @@ class Stored:
     """Last accepted signing timestamp (10 us units since 2015) per stream (link id, system, component)."""
     submode: Submode = Submode.STANDBY
     """The last submode (kept at each change): past DEPLOY, a restart resumes the flight."""
+    signing_key: bytes | None = None
+    """The ground link's key after a rotation (a signed SETUP_SIGNING): it replaces ``--key``
+    at a restart. None: never rotated."""
 
 
 def encode(stored: Stored) -> str:
@@ -61,6 +64,7 @@ def encode(stored: Stored) -> str:
         "fence": [[list(v) for v in p.vertices_deg] for p in stored.fence.polygons],
         "signing_streams": [[*stream, ts] for stream, ts in sorted(stored.signing_streams.items())],
         "submode": stored.submode.name,
+        "signing_key": None if stored.signing_key is None else stored.signing_key.hex(),
     }
     return json.dumps(doc, indent=1) + "\n"
 
@@ -91,7 +95,7 @@ def decode(text: str, where: str) -> Stored:
         raise StoreError(f"{where}: not JSON ({exc})") from None
     if not isinstance(doc, dict):
         raise StoreError(f"{where}: expected an object")
-    expected = {"format", "wind_table", "landing_point", "fence", "signing_streams", "submode"}
+    expected = {"format", "wind_table", "landing_point", "fence", "signing_streams", "submode", "signing_key"}
     if set(doc) != expected:
         raise StoreError(f"{where}: keys {sorted(doc)}, expected {sorted(expected)}")
     if doc["format"] != STORE_FORMAT:
@@ -146,7 +150,15 @@ def decode(text: str, where: str) -> Stored:
         streams[(link, system, component)] = _integer(row[3], f"{where}: signing_streams[{k}]", 0, 2**48 - 1)
     if doc["submode"] not in Submode.__members__:
         raise StoreError(f"{where}: submode {doc['submode']!r}: expected one of {', '.join(Submode.__members__)}")
-    return Stored(table, lp, fence, streams, Submode[doc["submode"]])
+    key = doc["signing_key"]
+    if key is not None:
+        try:
+            key = bytes.fromhex(key) if isinstance(key, str) else None
+        except ValueError:
+            key = None
+        if key is None or len(key) != 32 or not any(key):
+            raise StoreError(f"{where}: signing_key: expected 64 hex digits, not all zero")
+    return Stored(table, lp, fence, streams, Submode[doc["submode"]], key)
 
 
 def save(path: Path, stored: Stored) -> None:

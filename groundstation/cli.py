@@ -7,6 +7,7 @@
     parafoil-gcs upload-fence (FILE | --scenario NAME | --clear) --target URL --key FILE
     parafoil-gcs monitor --target URL [--duration S]
     parafoil-gcs keygen FILE [--force]
+    parafoil-gcs rotate-key --target URL --key FILE --new-key FILE
 
 Every command answers ``--help``. Errors are one line on stderr, exit code 2 for bad
 input, 1 for a failed operation, 0 for success.
@@ -21,7 +22,7 @@ from pathlib import Path
 
 from links.mavlink.connection import (COMPID_GCS_MONITOR, COMPID_GCS_UPLOADER, COMPID_FSW, SYSID_GCS, SYSID_VEHICLE,
                                       LinkError, dialect, generate_key, open_link, read_key, sign_ground_session,
-                                      write_key)
+                                      signing_timestamp, write_key)
 from links import scenario as scenario_mod
 from links.fence import NO_FENCE, FenceError, fence_items
 from links.fence import parse_csv as parse_fence_csv
@@ -31,6 +32,10 @@ from links.process import int_at_least
 from links.wind_table import VERSION_MAX, WindTableError, check_version, parse_csv
 
 STATUS_WAIT_S = 5.0
+ROTATE_ATTEMPTS = 5
+ROTATE_WAIT_S = 1.5
+"""rotate-key: SETUP_SIGNING is sent up to ROTATE_ATTEMPTS times, each followed by this long
+(s) of listening for a packet signed with the new key (the vehicle's heartbeats are 1 Hz)."""
 """How long a command waits for the vehicle's status before it says none came (s)."""
 
 
@@ -318,7 +323,49 @@ def build_parser() -> argparse.ArgumentParser:
     kg.add_argument("file", help="where to write the key")
     kg.add_argument("--force", action="store_true", help="replace an existing file")
     kg.set_defaults(func=cmd_keygen)
+
+    rk = sub.add_parser("rotate-key", help="replace the vehicle's signing key (SETUP_SIGNING signed with the key "
+                        "in force; the vehicle keeps the new one in its --state-dir)")
+    rk.add_argument("--target", required=True, help="the flight software's ground link, e.g. udpout:127.0.0.1:14550")
+    rk.add_argument("--key", required=True, help="the key file in force")
+    rk.add_argument("--new-key", required=True, help="the new key file (parafoil-gcs keygen)")
+    rk.set_defaults(func=cmd_rotate_key)
     return p
+
+
+def cmd_rotate_key(args: argparse.Namespace) -> int:
+    """Send SETUP_SIGNING with the new key, signed with the old one, until a packet from the
+    vehicle verifies under the new key (its heartbeats are signed): then the rotation is done."""
+    try:
+        old, new = read_key(Path(args.key)), read_key(Path(args.new_key))
+        if old == new:
+            raise LinkError(f"{args.new_key} holds the key in force ({args.key})")
+        conn = _ground_link(args.target, args.key, COMPID_GCS_UPLOADER)
+    except LinkError as exc:
+        print(f"parafoil-gcs rotate-key: {exc}", file=sys.stderr)
+        return 2
+    try:
+        for attempt in range(1, ROTATE_ATTEMPTS + 1):
+            conn.mav.signing.secret_key = old
+            conn.mav.setup_signing_send(SYSID_VEHICLE, COMPID_FSW, list(new), signing_timestamp(time.time()))
+            conn.mav.signing.secret_key = new  # the vehicle answers with the new key
+            verified_before = conn.mav.signing.goodsig_count
+            deadline = time.monotonic() + ROTATE_WAIT_S
+            while time.monotonic() < deadline:
+                msg = conn.recv_match(blocking=True, timeout=0.1)
+                if msg is None or msg.get_type() == "BAD_DATA":
+                    continue
+                if msg.get_type() == "STATUSTEXT" and msg.text.startswith("signing key refused"):
+                    print(f"parafoil-gcs rotate-key: vehicle: {msg.text}", file=sys.stderr)
+                    return 1
+                if msg.get_srcSystem() == SYSID_VEHICLE and conn.mav.signing.goodsig_count > verified_before:
+                    print(f"signing key rotated (attempt {attempt}): use {args.new_key} from now on")
+                    return 0
+        print(f"parafoil-gcs rotate-key: no packet signed with the new key after {ROTATE_ATTEMPTS} attempts; "
+              f"the key in force is still {args.key} (or the vehicle is not there)", file=sys.stderr)
+        return 1
+    finally:
+        conn.close()
 
 
 def main(argv: list[str] | None = None) -> int:

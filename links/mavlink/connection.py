@@ -258,6 +258,18 @@ class SignedGroundLink:
         self._signing = conn.mav.signing
         conn.mav.check_signature = self.check_signature  # the instance's, in place of pymavlink's
 
+    def rotate(self, key: bytes) -> None:
+        """Sign and check with ``key`` from now on (a signed SETUP_SIGNING, or the store's key at
+        start); the streams' timestamps are kept, so no old packet becomes new."""
+        if len(key) != KEY_BYTES or not any(key):
+            raise LinkError(f"a signing key is {KEY_BYTES} bytes, not all zero")
+        self._key = key
+        self._signing.secret_key = key
+
+    @property
+    def key(self) -> bytes:
+        return self._key
+
     @property
     def refused_total(self) -> int:
         return sum(self.refused.values())

@@ -129,3 +129,51 @@ def test_forged_future_replayed_and_flooded_packets_are_refused_and_uploads_stil
     # one refusal text (and log line) a second at most, not one per packet
     assert 1 <= len(results["texts"]) <= FLOOD_S + 3, results["texts"]
     assert log.count("[fsw] refused") <= FLOOD_S + 6 + 4, log[-3000:]
+
+
+def test_the_signing_key_is_rotated_by_a_signed_command_and_survives_a_restart(tmp_path):
+    """``parafoil-gcs rotate-key``: SETUP_SIGNING signed with the key in force. An unsigned one,
+    or one signed with a wrong key, changes nothing; after the rotation only the new key
+    uploads, also after a SIGKILL and a restart with the old ``--key`` (the store keeps it)."""
+    import signal
+
+    from tests.e2e.helpers import start
+
+    hub, fsw, ground, key_path = start_fsw_by_hand(tmp_path, "--state-dir", str(tmp_path / "state"))
+    new_key, wrong_key = tmp_path / "new.key", tmp_path / "wrong.key"
+    target = ["--target", f"udpout:127.0.0.1:{ground}"]
+    landing = ["--lat", "43.6", "--lon", "1.37", "--alt", "150", "--approach", "0"]
+    again = None
+    r = {}
+    try:
+        status(ground, 20.0)
+        assert run(gcs("keygen", str(new_key)), tmp_path).returncode == 0
+        assert run(gcs("keygen", str(wrong_key)), tmp_path).returncode == 0
+        unsigned = open_link(f"udpout:127.0.0.1:{ground}", SYSID_GCS, 191)
+        unsigned.mav.setup_signing_send(SYSID_VEHICLE, COMPID_FSW, list(bytes(range(32))), 0)
+        unsigned.close()
+        r["wrong_rotation"] = run(gcs("rotate-key", *target, "--key", str(wrong_key), "--new-key", str(new_key)),
+                                  tmp_path)
+        r["old_before"] = run(gcs("upload-landing", *target, "--key", str(key_path), *landing), tmp_path)
+        r["rotation"] = run(gcs("rotate-key", *target, "--key", str(key_path), "--new-key", str(new_key)), tmp_path)
+        r["old_after"] = run(gcs("upload-landing", *target, "--key", str(key_path), *landing), tmp_path)
+        r["new_after"] = run(gcs("upload-landing", *target, "--key", str(new_key), *landing), tmp_path)
+        fsw.send_signal(signal.SIGKILL)
+        fsw.wait(timeout=10)
+        again = start(fsw.args, tmp_path, "fsw2.log")  # still --key k.key
+        status(ground, 20.0)
+        r["old_restarted"] = run(gcs("upload-landing", *target, "--key", str(key_path), *landing), tmp_path)
+        r["new_restarted"] = run(gcs("upload-landing", *target, "--key", str(new_key), *landing), tmp_path)
+    finally:
+        stop(fsw)
+        if again is not None:
+            stop(again)
+        stop(hub)
+    assert r["wrong_rotation"].returncode == 1 and "no packet signed with the new key" in r["wrong_rotation"].stderr
+    assert r["old_before"].returncode == 0, r["old_before"].stderr
+    assert r["rotation"].returncode == 0 and "signing key rotated" in r["rotation"].stdout, r["rotation"].stderr
+    assert r["old_after"].returncode == 1 and r["new_after"].returncode == 0, (r["old_after"].stderr,
+                                                                               r["new_after"].stderr)
+    assert "signing key from the store" in (tmp_path / "fsw2.log").read_text()
+    assert r["old_restarted"].returncode == 1 and r["new_restarted"].returncode == 0, r["new_restarted"].stderr
+    assert "refused unsigned SETUP_SIGNING" in (tmp_path / "fsw.log").read_text()
