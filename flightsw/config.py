@@ -281,10 +281,18 @@ class GncConfig:
     gps_speed_max_mps: float = 150.0
     """Largest ground speed a fix may report, and the largest speed between two fixes (m/s)."""
     gps_jump_tolerance_m: float = 50.0
-    """A fix farther than speed x elapsed time plus this from the last one is refused (m)."""
-    gps_jump_reanchor: int = 5
+    """A fix farther than this plus ``gps_velocity_change_max_mps`` x elapsed time from where the
+    last good fix's velocity carries it is refused as a jump (m)."""
+    gps_velocity_change_max_mps: float = 40.0
+    """Largest change of ground velocity between two fixes (m/s): more than twice the airspeed, a
+    full turn in a gust. The bound was once ``gps_speed_max_mps`` (150 m/s) about the last fix
+    itself; with it a 400 m glitch became reachable after 2.7 s and was believed."""
+    gps_jump_reanchor: int = 25
     """After this many fixes in a row refused as jumps, the next consistent pair is believed (-):
-    the last good fix was the wrong one."""
+    the last good fix was the wrong one. 25 fixes are 5 s at 5 Hz, as long as a GPS dropout the
+    navigation dead-reckons through: a glitch shorter than that is refused whole. With 5 (1 s)
+    the ``sensor_faults`` scenario's 3 s, 400 m glitch was believed after 1 s, the navigation
+    jumped 400 m for 2 s, and the flight landed 122.7 m out instead of 75.0 m."""
     altitude_range_m: float = 40000.0
     """GPS altitudes beyond +-this (m above mean sea level) are refused."""
     accel_max_mps2: float = 200.0

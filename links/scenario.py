@@ -36,6 +36,10 @@ Shipped scenarios live in groundstation/scenarios/ and are named by file stem
     h_final_m = 350.0               # (flightsw/config.py GncConfig keys, numbers only)
     [faults]                        # optional: what goes wrong on purpose
     gps_dropouts = [[120.0, 5.0]]   # [start s, duration s] of flight time without GPS fixes (simulator)
+    gps_jumps = [[60.0, 3.0, 400.0, 0.0]]   # [start s, duration s, north m, east m]: GPS position off
+    radalt_spikes = [[250.0, 3.0]]  # [t s, height m]: one radar sample reads that
+    radalt_invalid = [[260.0, 4.0]] # [start s, duration s]: the radar says invalid
+    gyro_bias_steps = [[100.0, 0.0, 0.0, 0.5]]  # [t s, x, y, z deg/s]: gyro bias from then on
     kill_fsw_below_m = 1000.0       # the launcher kills the flight software (SIGKILL) once, here (m)
     kill_hub_below_m = 900.0        # and the CAN hub (m); its supervisor starts each again
     [faults.sensor_link]            # optional: a relay the launcher puts in the link (both ways)
@@ -159,6 +163,15 @@ class Scenario:
     gps_dropouts: tuple[tuple[float, float], ...] = ()
     """``[faults] gps_dropouts``: (start s, duration s) windows of flight time in which the
     simulator sends no GPS fix (the receiver loses lock; the other sensors go on)."""
+    gps_jumps: tuple[tuple[float, float, float, float], ...] = ()
+    """``[faults] gps_jumps``: (start s, duration s, north m, east m): the GPS position is off
+    by that much for that long (a multipath glitch, a spoofer)."""
+    radalt_spikes: tuple[tuple[float, float], ...] = ()
+    """``[faults] radalt_spikes``: (t s, height m): the radar altimeter's next sample reads that."""
+    radalt_invalid: tuple[tuple[float, float], ...] = ()
+    """``[faults] radalt_invalid``: (start s, duration s): the radar altimeter says invalid."""
+    gyro_bias_steps: tuple[tuple[float, float, float, float], ...] = ()
+    """``[faults] gyro_bias_steps``: (t s, x, y, z deg/s): from then on the gyros read that much more."""
     kill_fsw_below_m: float | None = None
     """``[faults] kill_fsw_below_m``: ``parafoil-gcs launch`` kills the flight software with
     SIGKILL once, when the vehicle first reports this height or less (m above the landing
@@ -262,10 +275,11 @@ def to_toml(scn: "Scenario") -> str:
                                     "(letters, digits and underscores)")
             text = str(int(value)) if isinstance(value, int) and not isinstance(value, bool) else _toml_float(value)
             lines.append(f"{key} = {text}")
-    if scn.gps_dropouts or scn.kill_fsw_below_m is not None or scn.kill_hub_below_m is not None:
+    rows = [key for key in SENSOR_FAULT_ROWS if getattr(scn, key)]
+    if rows or scn.kill_fsw_below_m is not None or scn.kill_hub_below_m is not None:
         lines += ["", "[faults]"]  # before its sub-tables
-    if scn.gps_dropouts:
-        lines.append("gps_dropouts = [" + ", ".join(_toml_floats(w) for w in scn.gps_dropouts) + "]")
+    for key in rows:
+        lines.append(f"{key} = [" + ", ".join(_toml_floats(w) for w in getattr(scn, key)) + "]")
     for name in ("kill_fsw_below_m", "kill_hub_below_m"):
         if getattr(scn, name) is not None:
             lines.append(f"{name} = {_toml_float(getattr(scn, name))}")
@@ -393,10 +407,11 @@ def load(name_or_path: str) -> Scenario:
     faults = tables.get("faults", {})
     kills = ("kill_fsw_below_m", "kill_hub_below_m")
     links = LINKS_WITH_FAULTS
-    _check_keys(path, "[faults]", faults, {"gps_dropouts": list, **dict.fromkeys(kills, float),
-                                           **dict.fromkeys(links, dict)}, {"gps_dropouts", *kills, *links})
+    rows = tuple(SENSOR_FAULT_ROWS)
+    _check_keys(path, "[faults]", faults, {**dict.fromkeys(rows, list), **dict.fromkeys(kills, float),
+                                           **dict.fromkeys(links, dict)}, {*rows, *kills, *links})
+    sensor_faults = {key: _fault_rows(path, faults, key) for key in rows}
     link_faults = {f"{link}_faults": _link_faults(path, link, faults.get(link, {})) for link in links}
-    dropouts = _gps_dropouts(path, faults)
     kill_below = {}
     for name in kills:
         if (value := faults.get(name)) is not None:
@@ -411,8 +426,8 @@ def load(name_or_path: str) -> Scenario:
         wind_table_version=table["version"], wind_table=layers,
         turbulence=turbulence, shear=truth.get("shear", True),
         description=_number(path, "description", top.get("description", ""), str),
-        realtime_duration_s=duration, gnc=gnc, no_fly_zones_ne_m=zones, gps_dropouts=dropouts,
-        **kill_below, **link_faults,
+        realtime_duration_s=duration, gnc=gnc, no_fly_zones_ne_m=zones,
+        **sensor_faults, **kill_below, **link_faults,
     )
 
 
@@ -428,21 +443,42 @@ def _link_faults(path: Path, link: str, raw) -> LinkFaults:
         raise ScenarioError(f"{path}: faults.{link}.{exc}") from None
 
 
-def _gps_dropouts(path: Path, faults: dict) -> tuple[tuple[float, float], ...]:
-    """The ``[faults]`` table's GPS dropout windows, checked: [start s >= 0, 0 < duration s <= max]."""
-    raw = faults.get("gps_dropouts", [])
+SENSOR_FAULT_ROWS = {
+    "gps_dropouts": ("start_s", "duration_s"),
+    "gps_jumps": ("start_s", "duration_s", "north_m", "east_m"),
+    "radalt_spikes": ("t_s", "height_m"),
+    "radalt_invalid": ("start_s", "duration_s"),
+    "gyro_bias_steps": ("t_s", "x_deg_s", "y_deg_s", "z_deg_s"),
+}
+"""The simulator's sensor faults of ``[faults]``: key -> the fields of each row (times in s of
+flight, a duration in (0, GPS_DROPOUT_MAX_S], offsets and heights within +-SENSOR_FAULT_MAX)."""
+SENSOR_FAULT_MAX = 10000.0
+"""Largest offset (m) or bias (deg/s) a sensor fault row may give, and largest |height| (m)."""
+
+
+def _fault_rows(path: Path, faults: dict, key: str) -> tuple[tuple[float, ...], ...]:
+    """The ``[faults]`` table's ``key`` rows (SENSOR_FAULT_ROWS), checked field by field."""
+    names = SENSOR_FAULT_ROWS[key]
+    raw = faults.get(key, [])
+    shape = "[" + ", ".join(names) + "]"
     if not isinstance(raw, list):
-        raise ScenarioError(f"{path}: faults.gps_dropouts must be a list of [start_s, duration_s] pairs")
+        raise ScenarioError(f"{path}: faults.{key} must be a list of {shape} rows")
     out = []
-    for k, window in enumerate(raw):
-        where = f"faults.gps_dropouts[{k}]"
-        if not isinstance(window, list) or len(window) != 2:
-            raise ScenarioError(f"{path}: {where} must be a [start_s, duration_s] pair, got {window!r}")
-        start, length = (_number(path, f"{where}[{i}]", v, float) for i, v in enumerate(window))
-        _in_range(path, f"{where}[0]", start, 0.0, REALTIME_DURATION_MAX_S, "s")
-        if not 0.0 < length <= GPS_DROPOUT_MAX_S:
-            raise ScenarioError(f"{path}: {where}[1] = {length!r} s is outside (0, {GPS_DROPOUT_MAX_S:g}] s")
-        out.append((start, length))
+    for k, row in enumerate(raw):
+        where = f"faults.{key}[{k}]"
+        if not isinstance(row, list) or len(row) != len(names):
+            raise ScenarioError(f"{path}: {where} must be {shape}, got {row!r}")
+        values = tuple(_number(path, f"{where}[{i}]", v, float) for i, v in enumerate(row))
+        for i, (name, value) in enumerate(zip(names, values)):
+            if name in ("start_s", "t_s"):
+                _in_range(path, f"{where}[{i}]", value, 0.0, REALTIME_DURATION_MAX_S, "s")
+            elif name == "duration_s":
+                if not 0.0 < value <= GPS_DROPOUT_MAX_S:
+                    raise ScenarioError(f"{path}: {where}[{i}] = {value!r} s is outside (0, {GPS_DROPOUT_MAX_S:g}] s")
+            else:
+                _in_range(path, f"{where}[{i}]", value, -SENSOR_FAULT_MAX, SENSOR_FAULT_MAX,
+                          "deg/s" if name.endswith("deg_s") else "m")
+        out.append(values)
     return tuple(out)
 
 

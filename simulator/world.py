@@ -14,6 +14,7 @@ ground crossing. Every random draw comes from the scenario's seed (or the one gi
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from contextlib import nullcontext
 from dataclasses import dataclass
@@ -151,12 +152,31 @@ class World:
         return self.model.truth(self.x, to_sym_asym(self.winches.position), *self._air_now())
 
     def samples(self, truth) -> Samples:
-        """This frame's sensor samples (noise drawn once per frame)."""
-        t = self.t_s + self.stamp_offset_s
-        gps = self.sensors.gps(t, truth) if self.k % GPS_DIVIDER == 0 else None
-        if gps is not None and any(start <= self.t_s < start + length for start, length in self.scn.gps_dropouts):
-            gps = None  # the receiver lost lock (drawn and dropped: the rest of the flight's noise is unchanged)
-        return Samples(gps, self.sensors.radalt(t, truth), self.sensors.imu(t, truth))
+        """This frame's sensor samples (noise drawn once per frame), with the scenario's sensor
+        faults (``[faults]``: GPS dropouts and jumps, radar spikes and invalid readings, gyro
+        bias steps). A fault changes what a sensor reports, never the noise drawn, so the rest
+        of the flight's noise is the one without it."""
+        t, now, scn = self.t_s + self.stamp_offset_s, self.t_s, self.scn
+        gps = None
+        if self.k % GPS_DIVIDER == 0:
+            jump = [(n, e) for start, length, n, e in scn.gps_jumps if start <= now < start + length]
+            seen = dataclasses.replace(truth, pos_ned_m=truth.pos_ned_m + np.array([*np.sum(jump, axis=0), 0.0])) \
+                if jump else truth
+            gps = self.sensors.gps(t, seen)
+            if any(start <= now < start + length for start, length in scn.gps_dropouts):
+                gps = None  # the receiver lost lock (drawn and dropped)
+        radalt = self.sensors.radalt(t, truth)
+        spike = [h for at, h in scn.radalt_spikes if at <= now < at + self.dt_s]
+        if spike:
+            radalt = dataclasses.replace(radalt, height_agl_m=spike[0])
+        if any(start <= now < start + length for start, length in scn.radalt_invalid):
+            radalt = dataclasses.replace(radalt, valid=False)
+        imu = self.sensors.imu(t, truth)
+        steps = [(x, y, z) for at, x, y, z in scn.gyro_bias_steps if at <= now]
+        if steps:
+            bias = np.radians(np.sum(steps, axis=0))
+            imu = dataclasses.replace(imu, omega_body_rad_s=tuple(float(w + b) for w, b in zip(imu.omega_body_rad_s, bias)))
+        return Samples(gps, radalt, imu)
 
     def step(self, command: LineDeflection, neutral: bool = False) -> None:
         """Integrate one frame with the winches driven to ``command`` (to neutral if ``neutral``)."""

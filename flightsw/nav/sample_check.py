@@ -137,9 +137,14 @@ class SampleCheck:
                 and self._reachable(candidate, s))
 
     def _reachable(self, a: GpsSample, b: GpsSample) -> bool:
+        """``b`` within reach of ``a``: no farther from where ``a``'s velocity carries it in the
+        time between them than the tolerance plus ``gps_velocity_change_max_mps`` times that
+        time (the velocity cannot change by more than that: a turn, a gust)."""
+        c = self.config
         n, e, d = geodetic_to_ned(b.lat_deg, b.lon_deg, b.alt_m, a.lat_deg, a.lon_deg, a.alt_m)
-        dt_s = abs(b.t_s - a.t_s)
-        return math.sqrt(n * n + e * e + d * d) <= self.config.gps_speed_max_mps * dt_s + self.config.gps_jump_tolerance_m
+        dt_s = b.t_s - a.t_s
+        n, e, d = n - a.v_ned_mps[0] * dt_s, e - a.v_ned_mps[1] * dt_s, d - a.v_ned_mps[2] * dt_s
+        return math.sqrt(n * n + e * e + d * d) <= c.gps_velocity_change_max_mps * abs(dt_s) + c.gps_jump_tolerance_m
 
     def radalt(self, s: RadaltSample, frame_t_s: float | None, landing_point: LandingPoint | None) -> Verdict:
         """PARAFOIL_RADALT: in time; a valid height finite, in range and near the GPS height."""
