@@ -45,6 +45,8 @@ Shipped scenarios live in groundstation/scenarios/ and are named by file stem
     [faults.sensor_link]            # optional: a relay the launcher puts in the link (both ways)
     loss = 0.2                      # probability per datagram (also duplicate, reorder, corrupt)
     latency_s = 0.0                 # added delay (s); [faults.ground_link] likewise
+    [faults.can]                    # optional: the line-command frames the simulator reads
+    loss = 0.1                      # (also duplicate, reorder, corrupt; no latency)
     [[no_fly_zone]]                 # optional, repeatable: a polygon the ground uploads as fence
     north_m = [300.0, 300.0, 500.0] # vertices NED from the landing point (m), in order around it
     east_m = [-400.0, 200.0, 0.0]
@@ -96,8 +98,9 @@ _TOP = {"name": str, "seed": int, "description": str, "realtime_duration_s": flo
 _OPTIONAL = {"description", "realtime_duration_s"}
 _OPTIONAL_IN = {"wind_truth": {"turbulence", "shear"}, "vehicle": {"dof"}, "start": {"roll_deg"}}
 _OPTIONAL_TABLES = {"gnc", "faults"}
-LINKS_WITH_FAULTS = ("sensor_link", "ground_link")
-"""The MAVLink links a scenario's ``[faults.<link>]`` may put a fault relay in."""
+LINKS_WITH_FAULTS = ("sensor_link", "ground_link", "can")
+"""The links a scenario's ``[faults.<link>]`` may degrade: the two MAVLink links (a fault relay
+the launcher puts in them) and the line commands' CAN bus (the simulator, as it reads them)."""
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 """A vehicle model or a gnc key: letters, digits, underscores (no path, no quoting needed)."""
 START_HEIGHT_MIN_M = 10.0
@@ -183,6 +186,9 @@ class Scenario:
     (both directions; links/faultrelay.py)."""
     ground_link_faults: LinkFaults = NO_FAULTS
     """``[faults.ground_link]``: the same on the ground link (uploads and telemetry)."""
+    can_faults: LinkFaults = NO_FAULTS
+    """``[faults.can]``: what happens to the line-command frames the simulator reads (loss,
+    duplicates and reordering, whose counters are stale, bit flips; no latency)."""
     start_roll_deg: float = 0.0
     """Bank added to the trimmed start (deg): the deployment transient the flight software trims out (DEPLOY)."""
     no_fly_zones_ne_m: tuple[tuple[tuple[float, float], ...], ...] = ()

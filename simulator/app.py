@@ -37,9 +37,12 @@ import math
 import sys
 import time
 
+import numpy as np
+
 from links.can import codec as can_codec
 from links.can.bus import CanBusError, CanConfig, ReconnectingBus
 from links.deflection import NEUTRAL
+from links.faultrelay import FaultPlan
 from links.mavlink.connection import COMPID_SIMULATOR, SYSID_SIMULATOR, LinkError, dialect, open_link
 from links.process import add_bus_and_recording_arguments, int_at_least, stop_on_signals
 from links.recording import TIMELINE, TruthFrameLog, open_recording
@@ -49,6 +52,9 @@ from simulator.world import Samples, World, send_samples
 
 COMMAND_TIMEOUT_S = 0.5
 """No valid line command for this long (simulated time): winches to neutral."""
+CAN_FAULT_STREAM = 7
+"""The ``[faults.can]`` generator is seeded with (flight seed, this): its own stream, so the CAN
+faults of a flight replay from its seed and change no other draw."""
 LOCKSTEP_RESEND_MAX_S = 0.2
 """Lockstep: re-send a frame's samples after at most this long (wall) without its command."""
 LOCKSTEP_RESEND_MIN_S = 0.002
@@ -123,6 +129,9 @@ class Simulator:
                                sensor_noise=shot.shot.sensor_noise, sensor_bias=shot.shot.sensor_bias,
                                start_perturbation=shot.shot.start_perturbation)
         self.rx = can_codec.LineCommandReceiver()
+        self.can_faults = (FaultPlan(self.scn.can_faults, np.random.default_rng([self.world.seed, CAN_FAULT_STREAM]))
+                           if self.scn.can_faults.any else None)
+        """``[faults.can]``: what happens to each line-command frame read (None: nothing)."""
         self.command = NEUTRAL
         self.last_valid_t_s = 0.0
         self.neutral = False
@@ -167,16 +176,25 @@ class Simulator:
             msg = self.bus.recv(timeout=max(deadline - time.monotonic(), 0.0))
             if msg is None:
                 return got
-            frame = self.rx.accept(msg)
-            if frame is None:
-                continue
-            if want_tag is not None and frame.frame_tag != want_tag % can_codec.FRAME_TAG_MODULO:
-                continue
-            self.command = frame.lines
-            self.last_valid_t_s = self.t_s
-            got = True
-            if want_tag is not None:
-                return True
+            for msg in self._through_can_faults(msg):
+                frame = self.rx.accept(msg)
+                if frame is None:
+                    continue
+                if want_tag is not None and frame.frame_tag != want_tag % can_codec.FRAME_TAG_MODULO:
+                    continue
+                self.command = frame.lines
+                self.last_valid_t_s = self.t_s
+                got = True
+                if want_tag is not None:
+                    return True
+
+    def _through_can_faults(self, msg) -> list:
+        """``msg`` as ``[faults.can]`` delivers it: dropped, doubled, held back behind the next
+        frame (then its counter is stale) or with a bit flipped (then its CRC fails)."""
+        if self.can_faults is None:
+            return [msg]
+        return [type(msg)(arbitration_id=msg.arbitration_id, data=data, is_extended_id=msg.is_extended_id)
+                for _, data in self.can_faults.apply(bytes(msg.data), 0.0)]
 
     def send_truth(self, truth, flags: int) -> None:
         if self.truth_link is None:

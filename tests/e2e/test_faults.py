@@ -153,3 +153,19 @@ def test_an_upload_cut_in_half_leaves_the_old_table_active(tmp_path):
     assert [(a.version, a.result) for a in acks] == [(3, dialect.WIND_TABLE_ERROR_TIMEOUT)]
     assert (after.wind_table_version, after.wind_table_layers) == (2, 4)
     assert "wind v3 refused: no item 2" in (tmp_path / "fsw.log").read_text()
+
+
+def test_degraded_line_commands_are_refused_and_re_sent(tmp_path):
+    """``[faults.can]``: 10 % of the line-command frames lost, 5 % doubled, 5 % held back (stale
+    counters), 5 % with a bit flipped. The simulator's receiver refuses the bad ones (counted in
+    the summary), the lockstep re-send brings the command again, and the flight is the
+    in-process one, bit for bit."""
+    from links.scenario import load
+    from simulator.campaign.inprocess import InProcessFlight
+
+    result = run(gcs("launch", "--scenario", "can_faults", "--summary", str(tmp_path / "s.json"), "--quiet"),
+                 tmp_path)
+    assert result.returncode == 0, result.stderr
+    summary = json.loads((tmp_path / "s.json").read_text())
+    assert summary["can"]["bad_crc"] > 0 and summary["can"]["stale"] > 0
+    assert summary["touchdown"] == InProcessFlight(load("can_faults")).run().touchdown
