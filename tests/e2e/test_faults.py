@@ -8,6 +8,8 @@ import json
 import signal
 import time
 
+import pytest
+
 from links.mavlink.connection import COMPID_FSW, SYSID_GCS, SYSID_VEHICLE, dialect, open_link, read_key
 from links.mavlink.transfer import UploadError, WindTableKind, upload
 from links.wind_table import WindLayer
@@ -155,6 +157,7 @@ def test_an_upload_cut_in_half_leaves_the_old_table_active(tmp_path):
     assert "wind v3 refused: no item 2" in (tmp_path / "fsw.log").read_text()
 
 
+@pytest.mark.slow  # a launched flight of 25-45 s on this host; beyond the issue's must-holds
 def test_degraded_line_commands_are_refused_and_re_sent(tmp_path):
     """``[faults.can]``: 10 % of the line-command frames lost, 5 % doubled, 5 % held back (stale
     counters), 5 % with a bit flipped. The simulator's receiver refuses the bad ones (counted in

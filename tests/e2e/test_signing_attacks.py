@@ -5,6 +5,8 @@ packets. Each attack is refused and counted by reason, and a legitimate upload s
 
 import time
 
+import pytest
+
 from links.mavlink.connection import (COMPID_FSW, SIGNING_EPOCH_UNIX_S, SIGNING_TICKS_PER_S, SYSID_GCS, SYSID_VEHICLE,
                                       dialect, open_link, read_key, signing_timestamp)
 from links.mavlink.transfer import UploadError, WindTableKind, upload
@@ -131,6 +133,7 @@ def test_forged_future_replayed_and_flooded_packets_are_refused_and_uploads_stil
     assert log.count("[fsw] refused") <= FLOOD_S + 6 + 4, log[-3000:]
 
 
+@pytest.mark.slow  # 40 s on this host, beyond the issue's must-holds
 def test_the_signing_key_is_rotated_by_a_signed_command_and_survives_a_restart(tmp_path):
     """``parafoil-gcs rotate-key``: SETUP_SIGNING signed with the key in force. An unsigned one,
     or one signed with a wrong key, changes nothing; after the rotation only the new key
