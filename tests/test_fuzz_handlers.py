@@ -288,8 +288,10 @@ def test_upload_receiver(events):
         now += dt
         peer = (255, 190)
         if kind == "count":
-            counts[version] = number
-            actions = rx.on_count(now, version, number, peer) if number >= 0 else []
+            actions = []
+            if number >= 0:
+                counts[version] = number
+                actions = rx.on_count(now, version, number, peer)
         elif kind == "item":
             actions = rx.on_item(now, version, number, ("item", number), peer)
         else:

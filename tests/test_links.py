@@ -103,6 +103,20 @@ def test_a_repeated_last_item_gets_the_same_answer_again():
     assert rx.on_item(1.6, 5, 1, "b", peer) == []
 
 
+def test_a_new_count_from_the_same_ground_restarts_the_list_and_another_ground_waits():
+    """COUNT repeated as it was: a lost request, asked again. The same ground with another count
+    or version starts over (the hypothesis fuzzer found the old receiver completing a list of
+    the first count after a second COUNT); another ground meanwhile is told busy."""
+    rx = ListReceiver(max_items=10)
+    peer, other = (255, 190), (255, 191)
+    assert rx.on_count(0.0, 0, 2, peer) == [Request(0, 0, peer)]
+    assert rx.on_item(0.1, 0, 0, "a", peer) == [Request(0, 1, peer)]
+    assert rx.on_count(0.2, 0, 2, peer) == [Request(0, 1, peer)]  # a repeat: carries on
+    assert rx.on_count(0.3, 0, 1, other)[0].result == dialect.WIND_TABLE_ERROR_BUSY
+    assert rx.on_count(0.4, 0, 1, peer) == [Request(0, 0, peer)]  # starts over
+    assert rx.on_item(0.5, 0, 0, "z", peer) == [Complete(0, ("z",), peer)]
+
+
 def test_a_repeated_or_replayed_can_frame_never_moves_the_receiver_on():
     rx = codec.LineCommandReceiver()
     frames = [codec.encode(LineDeflection(0.1, 0.2), k, 100 + k) for k in range(8)]

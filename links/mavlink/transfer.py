@@ -102,10 +102,12 @@ class ListReceiver:
 
     def on_count(self, now_s: float, version: int, count: int, peer: tuple[int, int]) -> list[Action]:
         t = self._active
-        if t is not None and t.version == version and t.peer == peer:
+        if t is not None and (t.version, t.count, t.peer) == (version, count, peer):
             # the ground repeated COUNT: our first request was lost
             t.last_activity_s = now_s
             return [Request(version, len(t.items), peer)]
+        if t is not None and t.peer == peer:
+            t = self._active = None  # the same ground starts another list: the one in progress is dropped
         if t is not None and now_s - t.last_activity_s < self.item_timeout_s * self.max_rerequests:
             return [Failed(version, dialect.WIND_TABLE_ERROR_BUSY, 0, "another upload is in progress", peer)]
         if count == 0 or count > self.max_items:
