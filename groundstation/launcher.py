@@ -283,6 +283,10 @@ class _Flight:
         """Process name -> height (m) at which ``[faults] kill_*_below_m`` killed it."""
         self.restarts: list[dict[str, Any]] = []
         """Each restart by the supervisor: the process, its exit code, and the height (m) then."""
+        self.stalls: list[dict[str, Any]] = []
+        """Each ``[faults] fsw_stalls`` stop made: flight time (s) and duration (s)."""
+        self.stalled_until: float | None = None
+        """Wall time (monotonic s) at which the stopped flight software is let go on."""
 
     def _rerun_args(self, part: str) -> list[str]:
         a = self.args
@@ -341,6 +345,22 @@ class _Flight:
             proc.send_signal(signal.SIGKILL)
             proc.wait()
             self.say(f"  fault: {PROCESS_NAMES[name]} killed (SIGKILL) at {state.altitude_m:.0f} m")
+
+    def _inject_stalls(self, state) -> None:
+        """``[faults] fsw_stalls``: SIGSTOP the flight software at each row's flight time, SIGCONT
+        it that long (wall s) later; the loop never waits for it."""
+        now = time.monotonic()
+        if self.stalled_until is not None and now >= self.stalled_until:
+            self.fsw.send_signal(signal.SIGCONT)
+            self.stalled_until = None
+        if self.stalled_until is not None or state is None or len(self.stalls) >= len(self.scn.fsw_stalls):
+            return
+        at_s, duration_s = self.scn.fsw_stalls[len(self.stalls)]
+        if state.time_usec / 1e6 >= at_s and self.fsw.poll() is None:
+            self.fsw.send_signal(signal.SIGSTOP)
+            self.stalled_until = now + duration_s
+            self.stalls.append({"t_s": round(state.time_usec / 1e6, 2), "duration_s": duration_s})
+            self.say(f"  fault: flight software stopped (SIGSTOP) for {duration_s:g} s at t={at_s:g} s")
 
     def _supervise(self) -> None:
         """The supervisor: the CAN hub or the flight software, stopped during the flight, is
@@ -411,10 +431,14 @@ class _Flight:
             if self.sim.poll() is not None:
                 break
             self._inject_kills(state)
+            self._inject_stalls(state)
             self._supervise()
             if now - self.started > self.args.timeout:
                 raise LaunchError(f"no touchdown within {self.args.timeout:.0f} s of wall time")
             time.sleep(0.01)
+        if self.stalled_until is not None:  # the flight ended during a stall: let it send its books
+            self.fsw.send_signal(signal.SIGCONT)
+            self.stalled_until = None
         self.wall_s = time.monotonic() - self.started
         self.flight_wall_s = time.monotonic() - (tm.flying_since or self.started)
         end = time.monotonic() + 0.3  # what the processes sent last
@@ -459,6 +483,7 @@ class _Flight:
                             for link, r in self.relays.items()},
             "killed_at_m": self.killed_at_m,
             "restarts": self.restarts,
+            "stalls": self.stalls,
             "wall_time_s": round(self.wall_s, 2),
             "flight_wall_s": round(self.flight_wall_s, 2),
             "sim_time_s": round(state.time_usec / 1e6, 2) if state else None,

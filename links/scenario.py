@@ -40,6 +40,7 @@ Shipped scenarios live in groundstation/scenarios/ and are named by file stem
     radalt_spikes = [[250.0, 3.0]]  # [t s, height m]: one radar sample reads that
     radalt_invalid = [[260.0, 4.0]] # [start s, duration s]: the radar says invalid
     gyro_bias_steps = [[100.0, 0.0, 0.0, 0.5]]  # [t s, x, y, z deg/s]: gyro bias from then on
+    fsw_stalls = [[20.0, 0.3]]      # [t s, duration s]: the launcher stops the fsw (SIGSTOP) that long
     kill_fsw_below_m = 1000.0       # the launcher kills the flight software (SIGKILL) once, here (m)
     kill_hub_below_m = 900.0        # and the CAN hub (m); its supervisor starts each again
     [faults.sensor_link]            # optional: a relay the launcher puts in the link (both ways)
@@ -175,6 +176,10 @@ class Scenario:
     """``[faults] radalt_invalid``: (start s, duration s): the radar altimeter says invalid."""
     gyro_bias_steps: tuple[tuple[float, float, float, float], ...] = ()
     """``[faults] gyro_bias_steps``: (t s, x, y, z deg/s): from then on the gyros read that much more."""
+    fsw_stalls: tuple[tuple[float, float], ...] = ()
+    """``[faults] fsw_stalls``: (t s, duration s): ``parafoil-gcs launch`` stops the flight
+    software (SIGSTOP) at that flight time for that long, then lets it go on (SIGCONT): a CPU
+    that did not run it, so its frames start late."""
     kill_fsw_below_m: float | None = None
     """``[faults] kill_fsw_below_m``: ``parafoil-gcs launch`` kills the flight software with
     SIGKILL once, when the vehicle first reports this height or less (m above the landing
@@ -281,7 +286,7 @@ def to_toml(scn: "Scenario") -> str:
                                     "(letters, digits and underscores)")
             text = str(int(value)) if isinstance(value, int) and not isinstance(value, bool) else _toml_float(value)
             lines.append(f"{key} = {text}")
-    rows = [key for key in SENSOR_FAULT_ROWS if getattr(scn, key)]
+    rows = [key for key in FAULT_ROWS if getattr(scn, key)]
     if rows or scn.kill_fsw_below_m is not None or scn.kill_hub_below_m is not None:
         lines += ["", "[faults]"]  # before its sub-tables
     for key in rows:
@@ -413,7 +418,7 @@ def load(name_or_path: str) -> Scenario:
     faults = tables.get("faults", {})
     kills = ("kill_fsw_below_m", "kill_hub_below_m")
     links = LINKS_WITH_FAULTS
-    rows = tuple(SENSOR_FAULT_ROWS)
+    rows = tuple(FAULT_ROWS)
     _check_keys(path, "[faults]", faults, {**dict.fromkeys(rows, list), **dict.fromkeys(kills, float),
                                            **dict.fromkeys(links, dict)}, {*rows, *kills, *links})
     sensor_faults = {key: _fault_rows(path, faults, key) for key in rows}
@@ -449,22 +454,24 @@ def _link_faults(path: Path, link: str, raw) -> LinkFaults:
         raise ScenarioError(f"{path}: faults.{link}.{exc}") from None
 
 
-SENSOR_FAULT_ROWS = {
+FAULT_ROWS = {
     "gps_dropouts": ("start_s", "duration_s"),
     "gps_jumps": ("start_s", "duration_s", "north_m", "east_m"),
     "radalt_spikes": ("t_s", "height_m"),
     "radalt_invalid": ("start_s", "duration_s"),
     "gyro_bias_steps": ("t_s", "x_deg_s", "y_deg_s", "z_deg_s"),
+    "fsw_stalls": ("t_s", "duration_s"),
 }
-"""The simulator's sensor faults of ``[faults]``: key -> the fields of each row (times in s of
-flight, a duration in (0, GPS_DROPOUT_MAX_S], offsets and heights within +-SENSOR_FAULT_MAX)."""
+"""The row faults of ``[faults]``: the simulator's sensor faults, and the launcher's stalls of
+the flight software; key -> the fields of each row (times in s of flight, a duration in
+(0, GPS_DROPOUT_MAX_S], offsets and heights within +-SENSOR_FAULT_MAX)."""
 SENSOR_FAULT_MAX = 10000.0
 """Largest offset (m) or bias (deg/s) a sensor fault row may give, and largest |height| (m)."""
 
 
 def _fault_rows(path: Path, faults: dict, key: str) -> tuple[tuple[float, ...], ...]:
-    """The ``[faults]`` table's ``key`` rows (SENSOR_FAULT_ROWS), checked field by field."""
-    names = SENSOR_FAULT_ROWS[key]
+    """The ``[faults]`` table's ``key`` rows (FAULT_ROWS), checked field by field."""
+    names = FAULT_ROWS[key]
     raw = faults.get(key, [])
     shape = "[" + ", ".join(names) + "]"
     if not isinstance(raw, list):

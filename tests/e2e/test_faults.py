@@ -172,3 +172,27 @@ def test_degraded_line_commands_are_refused_and_re_sent(tmp_path):
     summary = json.loads((tmp_path / "s.json").read_text())
     assert summary["can"]["bad_crc"] > 0 and summary["can"]["stale"] > 0
     assert summary["touchdown"] == InProcessFlight(load("can_faults")).run().touchdown
+
+
+@pytest.mark.slow  # a 65 s real-time flight
+def test_a_stopped_flight_software_catches_up_in_real_time(tmp_path):
+    """``[faults] fsw_stalls``: the launcher stops the fsw (SIGSTOP) for 0.3 s and for 2 s of a
+    real-time flight. Its frames start late (counted as late starts), the simulator puts the
+    winches to neutral through the 2 s stall, and the flight goes on to its end."""
+    import dataclasses
+
+    from links.scenario import load, to_toml
+
+    scn = dataclasses.replace(load("short"), name="short_stalls", fsw_stalls=((20.0, 0.3), (40.0, 2.0)))
+    (tmp_path / "short_stalls.toml").write_text(to_toml(scn))
+    result = run(gcs("launch", "--scenario", str(tmp_path / "short_stalls.toml"), "--realtime", "--summary",
+                     str(tmp_path / "s.json"), "--keep-logs", str(tmp_path / "logs"), "--quiet"), tmp_path)
+    assert result.returncode == 0, result.stderr
+    summary = json.loads((tmp_path / "s.json").read_text())
+    frames = summary["frames"]
+    assert [s["duration_s"] for s in summary["stalls"]] == [0.3, 2.0]
+    assert frames["late_start"] > 0
+    assert summary["sim_time_s"] >= scn.realtime_duration_s - 1.0
+    sim_log = (tmp_path / "logs" / "sim.log").read_text()
+    neutral = [line for line in sim_log.splitlines() if "winches to neutral" in line]
+    assert any(f"t={40.0 + k / 100:.2f} s" in line for line in neutral for k in range(0, 100)), neutral

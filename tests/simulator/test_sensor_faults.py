@@ -1,4 +1,4 @@
-"""The simulator's sensor faults (scenario ``[faults]``: links/scenario.py SENSOR_FAULT_ROWS,
+"""The simulator's sensor faults (scenario ``[faults]``: links/scenario.py FAULT_ROWS,
 applied in simulator/world.py, the same World the HIL simulator flies) and what the flight
 software's checks make of them, on the ``sensor_faults`` scenario flown in-process: the 3 s,
 400 m GPS glitch is refused fix by fix and the navigation never follows it, the radar's 3 m
