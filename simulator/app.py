@@ -65,6 +65,14 @@ costs a few answer times, not the whole LOCKSTEP_RESEND_MAX_S (20 % loss would m
 wall time of a flight by ten)."""
 
 
+FSW_SILENT_LIMIT_S = 30.0
+"""Lockstep: give up when the flight software has not answered for this long (wall)."""
+TRUTH_DIVIDER = 5
+TOUCHDOWN_REPEATS = 5
+DEFAULT_SCENARIO = "default"
+"""The scenario flown without --scenario (and without --campaign)."""
+
+
 class ResendTimer:
     """When to re-send a lockstep frame's samples: ``LOCKSTEP_RESEND_FACTOR`` times the running
     mean of the answer times of frames answered without a re-send, within
@@ -86,12 +94,6 @@ class ResendTimer:
     def answered(self, after_s: float) -> None:
         """A frame's command came ``after_s`` (wall s) after its first send, without a re-send."""
         self.mean_answer_s += self.SMOOTHING * (after_s - self.mean_answer_s)
-FSW_SILENT_LIMIT_S = 30.0
-"""Lockstep: give up when the flight software has not answered for this long (wall)."""
-TRUTH_DIVIDER = 5
-TOUCHDOWN_REPEATS = 5
-DEFAULT_SCENARIO = "default"
-"""The scenario flown without --scenario (and without --campaign)."""
 
 
 def campaign_shot(args: argparse.Namespace):

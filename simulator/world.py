@@ -92,6 +92,11 @@ def send_samples(link, samples: Samples) -> None:
         codec.send_imu(link.mav, samples.imu, int(samples.imu.t_s * 1e3) & 0xFFFFFFFF)
 
 
+def _in_window(rows, now_s: float) -> list:
+    """The fault rows ``(start s, duration s, ...)`` in force at flight time ``now_s``."""
+    return [row for row in rows if row[0] <= now_s < row[0] + row[1]]
+
+
 class World:
     """One flight's physics. ``stamp_offset_s`` is added to sample times (the shared monotonic
     clock in real time; 0 in lockstep).
@@ -159,17 +164,17 @@ class World:
         t, now, scn = self.t_s + self.stamp_offset_s, self.t_s, self.scn
         gps = None
         if self.k % GPS_DIVIDER == 0:
-            jump = [(n, e) for start, length, n, e in scn.gps_jumps if start <= now < start + length]
+            jump = [row[2:] for row in _in_window(scn.gps_jumps, now)]
             seen = dataclasses.replace(truth, pos_ned_m=truth.pos_ned_m + np.array([*np.sum(jump, axis=0), 0.0])) \
                 if jump else truth
             gps = self.sensors.gps(t, seen)
-            if any(start <= now < start + length for start, length in scn.gps_dropouts):
+            if _in_window(scn.gps_dropouts, now):
                 gps = None  # the receiver lost lock (drawn and dropped)
         radalt = self.sensors.radalt(t, truth)
         spike = [h for at, h in scn.radalt_spikes if at <= now < at + self.dt_s]
         if spike:
             radalt = dataclasses.replace(radalt, height_agl_m=spike[0])
-        if any(start <= now < start + length for start, length in scn.radalt_invalid):
+        if _in_window(scn.radalt_invalid, now):
             radalt = dataclasses.replace(radalt, valid=False)
         imu = self.sensors.imu(t, truth)
         steps = [(x, y, z) for at, x, y, z in scn.gyro_bias_steps if at <= now]

@@ -84,18 +84,11 @@ class ReconnectingBus:
         self._bus: can.BusABC | None = opener(config)
         self._next_try_s = 0.0
         self._lost_at_s = 0.0
-        self.losses = 0
-        """Times the bus was lost."""
         self.lost_sends = 0
         """Frames not sent because the bus was down."""
 
-    @property
-    def up(self) -> bool:
-        return self._bus is not None
-
     def _lose(self, exc: BaseException) -> None:
         bus, self._bus = self._bus, None
-        self.losses += 1
         self._lost_at_s = self._next_try_s = self.clock()
         try:
             bus.shutdown()

@@ -207,6 +207,7 @@ SIGNING_TICKS_PER_S = 100_000
 SIGNING_WINDOW_S = 60.0
 """The signing spec's window (s): a new stream may start at most this far behind the vehicle's
 clock; the vehicle also refuses any timestamp more than this far ahead of it."""
+_WINDOW_TICKS = int(SIGNING_WINDOW_S * SIGNING_TICKS_PER_S)
 GROUND_REFUSAL_REASONS = ("unsigned", "wrong_key", "stale", "future")
 """Why a ground packet was refused: no signature; a signature not made with the key; a signed
 timestamp not after its stream's last (a replay) or a new stream starting over a minute behind
@@ -274,15 +275,6 @@ class SignedGroundLink:
     def refused_total(self) -> int:
         return sum(self.refused.values())
 
-    @property
-    def unsigned_refused(self) -> int:
-        return self.refused["unsigned"]
-
-    @property
-    def badsig_refused(self) -> int:
-        """Refused for a signature not made with the key."""
-        return self.refused["wrong_key"]
-
     def check_signature(self, msgbuf: bytearray, src_system: int, src_component: int) -> bool:
         """True if the signed packet ``msgbuf`` is to be accepted (then its stream's timestamp
         is adopted); else False, with the reason kept for :meth:`_allow_unsigned`."""
@@ -293,13 +285,12 @@ class SignedGroundLink:
             self._reason = "wrong_key"
             return False
         now = signing_timestamp(self._clock())
-        window = int(SIGNING_WINDOW_S * SIGNING_TICKS_PER_S)
-        if timestamp > now + window:
+        if timestamp > now + _WINDOW_TICKS:
             self._reason = "future"
             return False
         stream = (link_id, src_system, src_component)
         last = self._signing.stream_timestamps.get(stream)
-        if (timestamp <= last) if last is not None else (timestamp + window < now):
+        if (timestamp <= last) if last is not None else (timestamp + _WINDOW_TICKS < now):
             self._reason = "stale"
             return False
         self._signing.stream_timestamps[stream] = timestamp
