@@ -53,6 +53,10 @@ STOP_GRACE_S = 5.0
 RESTARTS_MAX = 3
 """The supervisor starts a process that stopped during the flight again at most this often."""
 PROCESS_NAMES = {"hub": "CAN hub", "fsw": "flight software", "sim": "simulator"}
+SUPERVISED = ("hub", "fsw", "sim")
+"""The processes the supervisor starts again (and ``[faults] kill_<name>_below_m`` may kill)."""
+RECORDED = ("fsw", "sim")
+"""The processes that write rerun parts (``<name>.rrd``, then ``<name>.restart<n>.rrd``)."""
 
 
 class LaunchError(RuntimeError):
@@ -278,7 +282,8 @@ class _Flight:
         self.clock = ["--realtime"] if args.realtime else []
         self.tm = Telemetry(self.say)
         self.argv: dict[str, list[str]] = {}
-        """How the supervised processes (``hub``, ``fsw``) were started: a restart starts them so again."""
+        """How the supervised processes (``hub``, ``fsw``, ``sim``) were started, without their
+        rerun arguments: a restart starts them so again (:meth:`_start`)."""
         self.killed_at_m: dict[str, float] = {}
         """Process name -> height (m) at which ``[faults] kill_*_below_m`` killed it."""
         self.restarts: list[dict[str, Any]] = []
@@ -294,6 +299,16 @@ class _Flight:
                 + (["--rerun-connect", a.rerun_connect] if a.rerun_connect else [])
                 + ["--recording-id", self.recording_id])
 
+    def _start(self, name: str, again: bool = False) -> subprocess.Popen:
+        """Start process ``name`` from :attr:`argv`; the fsw and the simulator with their rerun
+        arguments, a restarted one into a part of its own (``fsw.restart1.rrd``: the first
+        part is not overwritten, and the merge takes every part)."""
+        argv = self.argv[name]
+        if name in RECORDED:
+            n = sum(r["process"] == name for r in self.restarts)
+            argv = argv + self._rerun_args(f"{name}.restart{n + 1}.rrd" if again else f"{name}.rrd")
+        return self.procs.start(name, argv, self.work, again=again)
+
     def start_hub_and_fsw(self) -> None:
         """The CAN hub, then the flight software, until its first heartbeat on the signed ground link."""
         py, work, scn = sys.executable, self.work, self.scn
@@ -303,15 +318,15 @@ class _Flight:
             gnc_path.write_text(scenario_mod.gnc_toml(scn))
             gnc_args = ["--gnc", str(gnc_path)]
         self.argv["hub"] = [py, "-m", "links.can.hub", "--port", str(self.hub_port)]
-        hub = self.procs.start("hub", self.argv["hub"], work)
+        hub = self._start("hub")
         wait_for_tcp(self.hub_port, HUB_START_TIMEOUT_S, hub, "the CAN hub")
         self.truth = open_link(f"udpin:127.0.0.1:{self.truth_port}", SYSID_GCS, COMPID_GCS_LAUNCHER)
         self.argv["fsw"] = [
             py, "-m", "flightsw.app", "--sensors", f"udpin:127.0.0.1:{self.sensor_port}",
             "--ground", f"udpin:127.0.0.1:{self.fsw_ground_port or self.ground_port}",
-            "--key", str(self.key_path), "--state-dir", str(work / "state"), "--can-channel", self.channel, *self.clock, *gnc_args,
-            *self._rerun_args("fsw.rrd")]
-        fsw = self.procs.start("fsw", self.argv["fsw"], work)
+            "--key", str(self.key_path), "--state-dir", str(work / "state"), "--can-channel", self.channel, *self.clock,
+            *gnc_args]
+        fsw = self._start("fsw")
         self.gcs = gcs = open_link(f"udpout:127.0.0.1:{self.ground_port}", SYSID_GCS, COMPID_GCS_LAUNCHER)
         sign_ground_session(gcs, read_key(self.key_path))
         deadline = time.monotonic() + FSW_START_TIMEOUT_S
@@ -335,9 +350,14 @@ class _Flight:
     def fsw(self) -> subprocess.Popen:
         return self.procs.procs["fsw"]
 
+    @property
+    def sim(self) -> subprocess.Popen:
+        return self.procs.procs["sim"]
+
     def _inject_kills(self, state) -> None:
-        """``[faults] kill_fsw_below_m`` / ``kill_hub_below_m``: SIGKILL that process once, at that height."""
-        for name, below in (("fsw", self.scn.kill_fsw_below_m), ("hub", self.scn.kill_hub_below_m)):
+        """``[faults] kill_<process>_below_m``: SIGKILL that process once, at that height."""
+        for name in SUPERVISED:
+            below = getattr(self.scn, f"kill_{name}_below_m")
             if below is None or name in self.killed_at_m or state is None or state.altitude_m > below:
                 continue
             self.killed_at_m[name] = round(state.altitude_m, 1)
@@ -363,18 +383,20 @@ class _Flight:
             self.say(f"  fault: flight software stopped (SIGSTOP) for {duration_s:g} s at t={at_s:g} s")
 
     def _supervise(self) -> None:
-        """The supervisor: the CAN hub or the flight software, stopped during the flight, is
-        started again with the same arguments (the fsw's store brings back its uploads and its
-        flight; both ends of the bus reconnect by themselves), at most RESTARTS_MAX times each."""
-        for name in ("hub", "fsw"):
+        """The supervisor: the CAN hub or the flight software stopped during the flight, or the
+        simulator killed by a signal (its own exit is the flight's end), is started again with
+        the same arguments (the fsw's store brings back its uploads and its flight, the
+        simulator's checkpoint its world; both ends of the bus reconnect by themselves), at
+        most RESTARTS_MAX times each."""
+        for name in SUPERVISED:
             proc = self.procs.procs[name]
-            if proc.poll() is None:
+            if proc.poll() is None or (name == "sim" and proc.returncode >= 0):
                 continue
             before = sum(r["process"] == name for r in self.restarts)
             if before >= RESTARTS_MAX:
                 raise LaunchError(f"the {PROCESS_NAMES[name]} stopped during the flight (code {proc.returncode}) "
                                   f"and has been restarted {RESTARTS_MAX} times already")
-            self.procs.start(name, self.argv[name], self.work, again=True)
+            self._start(name, again=True)
             height = self.tm.state.altitude_m if self.tm.state is not None else None
             self.restarts.append({"process": name, "code": proc.returncode,
                                   "altitude_m": None if height is None else round(height, 1)})
@@ -401,14 +423,15 @@ class _Flight:
     def start_simulator(self) -> None:
         argv = [sys.executable, "-m", "simulator.app", "--scenario", str(self.scn.path),
                 "--sensors", f"udpout:127.0.0.1:{self.sim_sensor_port or self.sensor_port}",
-                "--truth", f"udpout:127.0.0.1:{self.truth_port}",
-                "--can-channel", self.channel, *self.clock, *self._rerun_args("sim.rrd")]
+                "--truth", f"udpout:127.0.0.1:{self.truth_port}", "--state-dir", str(self.work / "sim_state"),
+                "--can-channel", self.channel, *self.clock]
         if self.args.seed is not None:
             argv += ["--seed", str(self.args.seed)]
         if self.args.sim_campaign is not None:
             argv += ["--campaign", str(self.args.sim_campaign), "--shot", str(self.args.sim_shot)]
+        self.argv["sim"] = argv
         self.started = time.monotonic()
-        self.sim = self.procs.start("sim", argv, self.work)
+        self._start("sim")
         self.say(f"flying scenario {self.scn.name} ({'real time' if self.args.realtime else 'lockstep'}); ports: "
                  f"sensors {self.sensor_port}, ground {self.ground_port} (attach with "
                  f"udpout:127.0.0.1:{self.ground_port}), CAN hub {self.hub_port}")
@@ -428,8 +451,8 @@ class _Flight:
                 last_progress = now
                 self.say(f"  t {state.time_usec / 1e6:6.1f} s  alt {state.altitude_m:7.1f} m  "
                          f"pos ({state.north_m:7.1f}, {state.east_m:7.1f}) m")
-            if self.sim.poll() is not None:
-                break
+            if self.sim.poll() is not None and self.sim.returncode >= 0:
+                break  # touchdown, its duration, or a failure of its own (not a kill: restarted below)
             self._inject_kills(state)
             self._inject_stalls(state)
             self._supervise()
@@ -515,7 +538,7 @@ def _write_outputs(args: argparse.Namespace, scn, work: Path, tm: "Telemetry", s
     """The merged rerun recording, the plot and the summary (stdout and ``--summary``)."""
     if args.rrd:
         write_blueprint_part(summary["recording_id"], str(work / "blueprint.rrd"))
-        parts = [str(work / p) for p in ("fsw.rrd", "sim.rrd", "blueprint.rrd") if (work / p).exists()]
+        parts = [str(p) for name in (*RECORDED, "blueprint") for p in sorted(work.glob(f"{name}*.rrd"))]
         merged = subprocess.run([sys.executable, "-m", "rerun", "rrd", "merge", *parts, "-o", str(args.rrd)],
                                 capture_output=True, text=True, env=dict(os.environ, CI="1", RERUN_ANALYTICS="false"))
         if merged.returncode != 0:

@@ -43,6 +43,7 @@ Shipped scenarios live in groundstation/scenarios/ and are named by file stem
     fsw_stalls = [[20.0, 0.3]]      # [t s, duration s]: the launcher stops the fsw (SIGSTOP) that long
     kill_fsw_below_m = 1000.0       # the launcher kills the flight software (SIGKILL) once, here (m)
     kill_hub_below_m = 900.0        # and the CAN hub (m); its supervisor starts each again
+    kill_sim_below_m = 800.0        # and the simulator (m), which goes on from its checkpoint
     [faults.sensor_link]            # optional: a relay the launcher puts in the link (both ways)
     loss = 0.2                      # probability per datagram (also duplicate, reorder, corrupt)
     latency_s = 0.0                 # added delay (s); [faults.ground_link] likewise
@@ -99,6 +100,9 @@ _TOP = {"name": str, "seed": int, "description": str, "realtime_duration_s": flo
 _OPTIONAL = {"description", "realtime_duration_s"}
 _OPTIONAL_IN = {"wind_truth": {"turbulence", "shear"}, "vehicle": {"dof"}, "start": {"roll_deg"}}
 _OPTIONAL_TABLES = {"gnc", "faults"}
+KILL_KEYS = ("kill_fsw_below_m", "kill_hub_below_m", "kill_sim_below_m")
+"""``[faults] kill_<process>_below_m``: the processes ``parafoil-gcs launch`` may SIGKILL once
+at a height (its supervisor starts each again)."""
 LINKS_WITH_FAULTS = ("sensor_link", "ground_link", "can")
 """The links a scenario's ``[faults.<link>]`` may degrade: the two MAVLink links (a fault relay
 the launcher puts in them) and the line commands' CAN bus (the simulator, as it reads them)."""
@@ -186,6 +190,8 @@ class Scenario:
     point), and its supervisor starts it again; None: never."""
     kill_hub_below_m: float | None = None
     """``[faults] kill_hub_below_m``: the same for the CAN hub (the line commands' bus)."""
+    kill_sim_below_m: float | None = None
+    """``[faults] kill_sim_below_m``: the same for the simulator (it goes on from its checkpoint)."""
     sensor_link_faults: LinkFaults = NO_FAULTS
     """``[faults.sensor_link]``: what a relay the launcher puts in the sensor link does wrong
     (both directions; links/faultrelay.py)."""
@@ -287,13 +293,13 @@ def to_toml(scn: "Scenario") -> str:
             text = str(int(value)) if isinstance(value, int) and not isinstance(value, bool) else _toml_float(value)
             lines.append(f"{key} = {text}")
     rows = [key for key in FAULT_ROWS if getattr(scn, key)]
-    if rows or scn.kill_fsw_below_m is not None or scn.kill_hub_below_m is not None:
+    kills = [name for name in KILL_KEYS if getattr(scn, name) is not None]
+    if rows or kills:
         lines += ["", "[faults]"]  # before its sub-tables
     for key in rows:
         lines.append(f"{key} = [" + ", ".join(_toml_floats(w) for w in getattr(scn, key)) + "]")
-    for name in ("kill_fsw_below_m", "kill_hub_below_m"):
-        if getattr(scn, name) is not None:
-            lines.append(f"{name} = {_toml_float(getattr(scn, name))}")
+    for name in kills:
+        lines.append(f"{name} = {_toml_float(getattr(scn, name))}")
     for link in LINKS_WITH_FAULTS:
         faults = getattr(scn, f"{link}_faults")
         if faults.any:
@@ -416,7 +422,7 @@ def load(name_or_path: str) -> Scenario:
     gnc = tuple((key, _gnc_value(path, key, value)) for key, value in tables.get("gnc", {}).items())
     zones = _no_fly_zones(path, zones_raw, landing_point)
     faults = tables.get("faults", {})
-    kills = ("kill_fsw_below_m", "kill_hub_below_m")
+    kills = KILL_KEYS
     links = LINKS_WITH_FAULTS
     rows = tuple(FAULT_ROWS)
     _check_keys(path, "[faults]", faults, {**dict.fromkeys(rows, list), **dict.fromkeys(kills, float),

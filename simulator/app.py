@@ -13,6 +13,10 @@ one frame; it gives up after ``FSW_SILENT_LIMIT_S`` without an answer. Real time
 monotonic deadlines, the newest valid command applies, and with no valid command for
 ``COMMAND_TIMEOUT_S`` the winches go to neutral.
 
+Restart (``--state-dir DIR``): the simulator keeps a checkpoint of each frame's world in DIR
+(simulator/checkpoint.py); killed and started again with the same arguments, it goes on from
+the frame it was about to send, and a lockstep flight lands as if it had never stopped.
+
 A campaign shot (``--campaign DIR --shot K``, simulator/campaign/hil.py): the simulator
 re-draws shot K of the campaign in folder DIR from its stored config and seed and flies it:
 the shot's scenario (dispersed start, wind truth, world seed) and what a scenario file cannot
@@ -36,6 +40,7 @@ import json
 import math
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -47,6 +52,7 @@ from links.mavlink.connection import COMPID_SIMULATOR, SYSID_SIMULATOR, LinkErro
 from links.process import add_bus_and_recording_arguments, int_at_least, stop_on_signals
 from links.recording import TIMELINE, TruthFrameLog, open_recording
 from links import scenario as scenario_mod
+from simulator.checkpoint import Checkpoint, CheckpointError, fingerprint
 from simulator.vehicles.loader import VehicleFileError
 from simulator.world import Samples, World, send_samples
 
@@ -144,6 +150,12 @@ class Simulator:
         self.rec = open_recording("truth", args.recording_id, args.rrd, args.rerun_connect)
         self.truth_log: TruthFrameLog | None = None
         self.running = True
+        self.checkpoint = None
+        """``--state-dir``: the checkpoint written before each frame (simulator/checkpoint.py)."""
+        if args.state_dir:
+            Path(args.state_dir).mkdir(parents=True, exist_ok=True)
+            self.checkpoint = Checkpoint(Path(args.state_dir), fingerprint(
+                scenario_mod.to_toml(self.scn), self.world.seed, args.campaign, args.shot, args.realtime))
         if shot is not None:
             self.say(f"campaign {shot.campaign.config_name} seed {shot.campaign.seed} shot {shot.shot.index} "
                      f"({shot.campaign_dir})")
@@ -152,6 +164,26 @@ class Simulator:
         self.say(f"scenario {self.scn.name}: {self.world.model.name} model, "
                  f"{'real time' if args.realtime else 'lockstep'}, seed {self.world.seed}, "
                  f"turbulence {self.scn.turbulence}")
+        if self.checkpoint is not None and (state := self.checkpoint.load()) is not None:
+            self.resume(state)
+
+    def resume(self, state: dict) -> None:
+        """Go on from a checkpoint: the frame it was written before is sent again (in real time
+        on the monotonic clock of now: the world stood still while the simulator was down)."""
+        self.world.restore_state(state["world"])
+        self.rx, self.can_faults = state["rx"], state["can_faults"]
+        self.command, self.last_valid_t_s, self.neutral = state["command"], state["last_valid_t_s"], state["neutral"]
+        if self.args.realtime:
+            self.world.stamp_offset_s = time.monotonic() - self.world.t_s
+        self.say(f"resumed from {self.checkpoint.path} at frame {self.world.k} (t={self.t_s:.2f} s, "
+                 f"h={-float(self.world.x[2]):.0f} m)")
+
+    def save_checkpoint(self) -> None:
+        """The world of the frame about to be sent (``--state-dir``; simulator/checkpoint.py)."""
+        if self.checkpoint is not None:
+            self.checkpoint.save(self.world.k, {"world": self.world.dynamic_state(), "rx": self.rx, "can_faults": self.can_faults,
+                                  "command": self.command, "last_valid_t_s": self.last_valid_t_s,
+                                  "neutral": self.neutral})
 
     @property
     def t_s(self) -> float:
@@ -239,8 +271,9 @@ class Simulator:
         silent_since = time.monotonic()
         period = self.world.dt_s
         next_deadline = time.monotonic()
-        world = self.world
+        world = self.world  # (after a resume: the checkpoint's)
         while self.running:
+            self.save_checkpoint()
             truth = world.truth()
             samples = world.samples(truth)
             self.send_samples(samples)
@@ -281,6 +314,8 @@ class Simulator:
                             td["t_s"], td["north_m"], td["east_m"], td["miss_m"], td["heading_deg"],
                             td["ground_speed_mps"], td["sink_mps"])
                 self.say("touchdown " + json.dumps(td))
+                if self.checkpoint is not None:
+                    self.checkpoint.clear()
                 if not self.args.realtime:
                     self.say(f"lockstep: {self.resend.resends} re-sends, answers in {self.resend.mean_answer_s * 1e3:.1f} ms "
                              f"on average (re-send after {self.resend.timeout_s * 1e3:.1f} ms)")
@@ -295,6 +330,8 @@ class Simulator:
                 pass
         if self.truth_link is not None:
             self.truth_link.close()
+        if self.checkpoint is not None:
+            self.checkpoint.close()
         if self.rec is not None:
             self.rec.flush()
 
@@ -313,6 +350,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--sensors", default="udpout:127.0.0.1:14600", help="sensor link URL to the flight software")
     p.add_argument("--truth", help="truth link URL to the ground station, e.g. udpout:127.0.0.1:14650")
     p.add_argument("--realtime", action="store_true", help="run on the monotonic clock instead of lockstep")
+    p.add_argument("--state-dir", metavar="DIR", help="keep a checkpoint of each frame here; started again with the "
+                   "same arguments after being killed, the simulator goes on from it (simulator/checkpoint.py)")
     add_bus_and_recording_arguments(p, "flight software")
     return p
 
@@ -342,7 +381,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         sim = Simulator(args)
-    except (scenario_mod.ScenarioError, VehicleFileError, LinkError, CanBusError, OSError, ValueError) as exc:
+    except (scenario_mod.ScenarioError, VehicleFileError, CheckpointError, LinkError, CanBusError, OSError, ValueError) as exc:
         print(f"parafoil-sim: {exc}", file=sys.stderr)
         return 2
 

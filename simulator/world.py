@@ -136,6 +136,19 @@ class World:
         """The state :attr:`_air_at_state` was computed for (wind and density hold while it does)."""
         self._air_at_state: tuple[np.ndarray, float] = (np.zeros(3), 0.0)
 
+    STATIC = ("scn", "model")
+    """What never changes in flight: built again from the scenario (and the shot) at a restart."""
+
+    def dynamic_state(self) -> dict:
+        """Everything that changes in flight (state, time, winches, the sensors' and the gusts'
+        generators), for the simulator's checkpoint (simulator/checkpoint.py)."""
+        return {name: value for name, value in vars(self).items() if name not in self.STATIC}
+
+    def restore_state(self, state: dict) -> None:
+        """Go on from a :meth:`dynamic_state` of this flight (a world built from the same
+        scenario and shot)."""
+        vars(self).update(state)
+
     def _air_now(self) -> tuple[np.ndarray, float]:
         """The true wind at the vehicle now (NED, m/s) and the air density there (kg/m^3):
         computed once per state, since the frame's truth and its integration step ask for them

@@ -1,8 +1,8 @@
 """Processes and links that fail and come back (issue 12, items 1-3), over the real links: a
 flight software started by hand with ``--state-dir``, killed with SIGKILL and started again,
 comes back with the wind table, landing point and fence it had accepted and refuses the replay
-of an upload captured before the kill; launched flights survive the flight software or the CAN
-hub killed mid-flight and lossy links; an upload cut in half leaves the old table in force."""
+of an upload captured before the kill; launched flights survive the flight software, the CAN
+hub or the simulator killed mid-flight and lossy links; an upload cut in half leaves the old table in force."""
 
 import json
 import signal
@@ -101,6 +101,36 @@ def test_a_can_hub_killed_at_900_m_is_restarted_and_both_ends_reconnect(tmp_path
         log = (tmp_path / "logs" / f"{name}.log").read_text()
         assert log.count("CAN bus lost") == 1 and log.count("CAN bus back after") == 1, log[-2000:]
     assert summary["touchdown"] == InProcessFlight(load("hub_restart")).run().touchdown
+    assert project_processes() == []
+
+
+def test_a_simulator_killed_at_900_m_goes_on_from_its_checkpoint_and_lands_as_without_the_kill(tmp_path):
+    """``[faults] kill_sim_below_m = 900``: the supervisor starts the simulator again, it
+    resumes from the checkpoint of the frame it was about to send, the flight software answers
+    that frame again, and the lockstep flight is the one without the kill, bit for bit. The
+    restarted simulator records into a part of its own: the merged recording holds the truth
+    before the kill and after it (a SIGKILL loses what rerun had not yet written, about 2 s)."""
+    import numpy as np
+    from rerun.chunk import RrdReader
+
+    from links.scenario import load
+    from simulator.campaign.inprocess import InProcessFlight
+
+    result = run(gcs("launch", "--scenario", "sim_restart", "--summary", str(tmp_path / "s.json"), "--keep-logs",
+                     str(tmp_path / "logs"), "--rrd", str(tmp_path / "flight.rrd"), "--quiet"), tmp_path)
+    assert result.returncode == 0, result.stderr
+    summary = json.loads((tmp_path / "s.json").read_text())
+    assert 800.0 < summary["killed_at_m"]["sim"] <= 900.0
+    assert [(r["process"], r["code"]) for r in summary["restarts"]] == [("sim", -signal.SIGKILL)]
+    log = (tmp_path / "logs" / "sim.log").read_text()
+    assert log.count("resumed from") == 1 and log.count("touchdown {") == 1, log[-2000:]
+    assert summary["touchdown"] == InProcessFlight(load("sim_restart")).run().touchdown
+    truth_t_s = np.sort([t.total_seconds() for chunk in RrdReader(tmp_path / "flight.rrd").stream()
+                         if chunk.entity_path == "/truth/altitude_m" and not chunk.is_static
+                         for t in chunk.to_record_batch().column("sim_time").to_pylist()])
+    killed_t_s = float(log.split("(t=")[1].split(" s")[0])
+    assert truth_t_s[0] < killed_t_s - 10.0 and truth_t_s[-1] > killed_t_s + 10.0
+    assert np.max(np.diff(truth_t_s)) < 5.0
     assert project_processes() == []
 
 
