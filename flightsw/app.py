@@ -166,6 +166,21 @@ class FlightSoftware:
             self.rotate_key(bytes(msg.secret_key))
         elif kind == "MISSION_CLEAR_ALL" and msg.mission_type == dialect.MAV_MISSION_TYPE_FENCE:
             self._set_fence(NO_FENCE, self._peer(msg))
+        elif kind == "COMMAND_LONG" and (msg.target_system, msg.target_component) == (SYSID_VEHICLE, COMPID_FSW):
+            self.command(msg)
+
+    def command(self, msg) -> None:
+        """A COMMAND_LONG for this component (signed, like everything taken from the ground):
+        always answered with a COMMAND_ACK. MAV_CMD_INJECT_FAILURE goes to the sensor intake
+        (flightsw/failures.py); other commands are unsupported."""
+        if msg.command == dialect.MAV_CMD_INJECT_FAILURE:
+            result, text = self.intake.failures.command(msg.param1, msg.param2, msg.param3,
+                                                        enabled=self.config.failure_injection == 1)
+            self.text(text, dialect.MAV_SEVERITY_WARNING if result == dialect.MAV_RESULT_ACCEPTED
+                      else dialect.MAV_SEVERITY_NOTICE)
+        else:
+            result = dialect.MAV_RESULT_UNSUPPORTED
+        self.ground.mav.command_ack_send(msg.command, result, 0, 0, *self._peer(msg))
 
     def _wind_actions(self, actions) -> None:
         for action in actions:
@@ -499,7 +514,8 @@ class FlightSoftware:
             self.wind_table.version, len(self.wind_table.layers), int(self.submode), int(self.landing_point is not None),
             hdg_cmd, hdr_cmd, left, right,
             *((self.signing.refused[r] for r in GROUND_REFUSAL_REASONS) if self.signing
-              else (0,) * len(GROUND_REFUSAL_REASONS)))
+              else (0,) * len(GROUND_REFUSAL_REASONS)),
+            self.intake.failures.mask)
 
     def send_task_timing(self, t_s: float, index: int | None = None) -> None:
         """PARAFOIL_TASK_TIMING of one task: the next in round robin, or ``index``."""

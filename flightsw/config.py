@@ -33,11 +33,15 @@ class ConfigError(ValueError):
 
 
 _MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "terguid_excess_max_m", "terminal_guidance", "terminal_time_margin", "fault_hold_s",
-                          "radalt_gps_tolerance_fraction", "tracker", "tracker_hdr", "guidance_fallback", "final_corrections",
+                          "radalt_gps_tolerance_fraction", "tracker", "tracker_hdr", "guidance_fallback", "final_corrections", "failure_injection",
                           "tracker_model", "h_preflare_m", "preflare_delta_a_max",
                           "k_hdr_rate", "nav_filter", "nav_air_data", "final_law",
                           "wind_bias_correlation_m", "nfz_margin_m", "final_gate_once",
                           "wp1_upwind_m", "loiter_exit_margin_m", "terguid_final_leg"})
+
+_SWITCHES = ("terminal_guidance", "guidance_fallback", "final_corrections", "tracker_hdr", "tracker_model", "nav_filter",
+             "nav_air_data", "final_law", "final_gate_once", "terguid_final_leg", "failure_injection")
+"""The on/off parameters: integers 0 or 1."""
 
 _SIGNED = frozenset({"wp1_upwind_m", "wp1_cross_m"})
 """Offsets that may take either sign (WP1 downwind of the landing point, or to its left)."""
@@ -57,6 +61,9 @@ class GncConfig:
     fault_hold_s: float = 1.0
     """After a core fault the frame commands the last good lines for up to this long (s), then
     neutral lines, until the chain runs clean again."""
+    failure_injection: int = 0
+    """1: MAV_CMD_INJECT_FAILURE from the ground is taken (a test bench's switch, as PX4's
+    SYS_FAILURE_EN; flightsw/failures.py); 0: every injection is denied."""
 
     # --- vehicle knowledge used by guidance and control ---
     # defaults: the Space-Rider-class canopy at delta_s = 0, sea level, still air
@@ -322,8 +329,7 @@ class GncConfig:
                 pass
             elif value < 0 or (value == 0 and f.name not in _MAY_BE_ZERO):
                 raise ConfigError(f"gnc.{f.name}: must be positive, got {value!r}")
-        for name in ("terminal_guidance", "guidance_fallback", "final_corrections", "tracker_hdr", "tracker_model",
-                     "nav_filter", "nav_air_data", "final_law", "final_gate_once", "terguid_final_leg"):
+        for name in _SWITCHES:
             if getattr(self, name) not in (0, 1):
                 raise ConfigError(f"gnc.{name}: must be 0 or 1, got {getattr(self, name)!r}")
         if self.fc_delta_s_max > 1.0 or self.fc_intercept_max_deg >= 90.0:
@@ -337,10 +343,8 @@ class GncConfig:
         if self.tracker not in TRACKER_CODES:
             raise ConfigError(f"gnc.tracker: must be one of {', '.join(f'{k} ({v})' for k, v in TRACKER_CODES.items())}, "
                               f"got {self.tracker!r}")
-        for name in ("guidance_divider", "opt_sol_cycles", "backup_trg_thrs", "suboptimal_trg_thrs", "terminal_guidance",
-                     "transition_confirm_frames", "gps_jump_reanchor", "tracker", "guidance_fallback",
-                     "final_corrections", "tracker_hdr", "tracker_model", "nav_filter", "nav_air_data", "final_law",
-                     "final_gate_once", "terguid_final_leg"):
+        for name in ("guidance_divider", "opt_sol_cycles", "backup_trg_thrs", "suboptimal_trg_thrs",
+                     "transition_confirm_frames", "gps_jump_reanchor", "tracker", *_SWITCHES):
             if not isinstance(getattr(self, name), int):
                 raise ConfigError(f"gnc.{name}: expected an integer, got {getattr(self, name)!r}")
 

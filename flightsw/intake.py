@@ -14,6 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from flightsw.config import GncConfig
+from flightsw.failures import InjectedFailures
 from flightsw.nav.sample_check import SampleCheck, Verdict
 from links.mavlink import codec
 from links.messages import GpsSample, ImuSample, LandingPoint, RadaltSample
@@ -38,28 +39,30 @@ class SensorIntake:
         """Sensor datagrams with bytes that did not parse (truncated, bad CRC, garbage)."""
         self.duplicate_samples = 0
         """Batches the simulator re-sent (lockstep)."""
+        self.failures = InjectedFailures()
+        """MAV_CMD_INJECT_FAILURE in force: applied to each sample before its checks."""
 
     def take(self, msg, frame_t_s: float | None, landing_point: LandingPoint | None) -> tuple[Verdict, float] | None:
         """Check and keep one message. ``frame_t_s`` is the last frame's time (None before the
         first frame): samples must not lead it by more than ``sample_lead_max_s``."""
         kind = msg.get_type()
-        latest, check = self.latest, self.check
+        latest, check, failures = self.latest, self.check, self.failures
         if kind == "BAD_DATA":
             self.bad_datagrams += 1
         elif kind == "HIL_GPS":
-            sample = codec.decode_gps(msg)
-            if check.gps(sample, frame_t_s) is Verdict.ACCEPT:
+            sample = failures.gps(codec.decode_gps(msg))
+            if sample is not None and check.gps(sample, frame_t_s) is Verdict.ACCEPT:
                 latest.gps = sample
         elif kind == "PARAFOIL_RADALT":
-            sample = codec.decode_radalt(msg)
-            if check.radalt(sample, frame_t_s, landing_point) is Verdict.ACCEPT:
+            sample = failures.radalt(codec.decode_radalt(msg))
+            if sample is not None and check.radalt(sample, frame_t_s, landing_point) is Verdict.ACCEPT:
                 latest.radalt = sample
         elif kind == "ATTITUDE_QUATERNION":
             if check.attitude((msg.q1, msg.q2, msg.q3, msg.q4),
                               (msg.rollspeed, msg.pitchspeed, msg.yawspeed)) is Verdict.ACCEPT:
                 latest.attitude = msg
         elif kind == "HIL_SENSOR" and latest.attitude is not None:
-            sample = codec.decode_imu(msg, latest.attitude)
+            sample = failures.imu(codec.decode_imu(msg, latest.attitude))
             verdict = check.imu(sample, frame_t_s)
             if verdict is Verdict.ACCEPT:
                 latest.imu = sample

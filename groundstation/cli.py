@@ -8,6 +8,7 @@
     parafoil-gcs monitor --target URL [--duration S]
     parafoil-gcs keygen FILE [--force]
     parafoil-gcs rotate-key --target URL --key FILE --new-key FILE
+    parafoil-gcs inject-failure --target URL --key FILE --unit gps|radalt|baro --type ok|off|stuck
 
 Every command answers ``--help``. Errors are one line on stderr, exit code 2 for bad
 input, 1 for a failed operation, 0 for success.
@@ -37,6 +38,14 @@ ROTATE_WAIT_S = 1.5
 """rotate-key: SETUP_SIGNING is sent up to ROTATE_ATTEMPTS times, each followed by this long
 (s) of listening for a packet signed with the new key (the vehicle's heartbeats are 1 Hz)."""
 """How long a command waits for the vehicle's status before it says none came (s)."""
+COMMAND_ATTEMPTS = 5
+COMMAND_WAIT_S = 1.0
+"""A COMMAND_LONG is sent up to COMMAND_ATTEMPTS times (``confirmation`` counting the
+re-sends, as the MAVLink command protocol has it), each followed by this long (s) of waiting
+for its COMMAND_ACK."""
+FAILURE_UNITS = {"gps": dialect.FAILURE_UNIT_SENSOR_GPS, "radalt": dialect.FAILURE_UNIT_SENSOR_DISTANCE_SENSOR,
+                 "baro": dialect.FAILURE_UNIT_SENSOR_BARO}
+FAILURE_TYPES = {"ok": dialect.FAILURE_TYPE_OK, "off": dialect.FAILURE_TYPE_OFF, "stuck": dialect.FAILURE_TYPE_STUCK}
 
 
 def _version_arg(text: str) -> int:
@@ -330,6 +339,15 @@ def build_parser() -> argparse.ArgumentParser:
     rk.add_argument("--key", required=True, help="the key file in force")
     rk.add_argument("--new-key", required=True, help="the new key file (parafoil-gcs keygen)")
     rk.set_defaults(func=cmd_rotate_key)
+
+    fi = sub.add_parser("inject-failure", help="make the flight software drop or freeze a sensor's samples "
+                        "(MAV_CMD_INJECT_FAILURE, signed; the vehicle needs gnc.failure_injection = 1)")
+    fi.add_argument("--target", required=True, help="the flight software's ground link, e.g. udpout:127.0.0.1:14550")
+    fi.add_argument("--key", required=True, help="signing key file")
+    fi.add_argument("--unit", required=True, choices=sorted(FAILURE_UNITS), help="the sensor")
+    fi.add_argument("--type", required=True, choices=list(FAILURE_TYPES),
+                    help="off: its samples are dropped; stuck: they keep the values of the first one; ok: clear")
+    fi.set_defaults(func=cmd_inject_failure)
     return p
 
 
@@ -366,6 +384,43 @@ def cmd_rotate_key(args: argparse.Namespace) -> int:
         return 1
     finally:
         conn.close()
+
+
+def send_command(conn, command: int, *params: float) -> int | None:
+    """COMMAND_LONG to the flight software until its COMMAND_ACK: the MAV_RESULT, None if none came."""
+    params = (list(params) + [0.0] * 7)[:7]
+    for confirmation in range(COMMAND_ATTEMPTS):
+        conn.mav.command_long_send(SYSID_VEHICLE, COMPID_FSW, command, confirmation, *params)
+        deadline = time.monotonic() + COMMAND_WAIT_S
+        while time.monotonic() < deadline:
+            msg = conn.recv_match(type=["COMMAND_ACK", "STATUSTEXT"], blocking=True, timeout=0.1)
+            if msg is None:
+                continue
+            if msg.get_type() == "STATUSTEXT":
+                print(f"vehicle: {msg.text}", file=sys.stderr)
+            elif msg.command == command:
+                return msg.result
+    return None
+
+
+def cmd_inject_failure(args: argparse.Namespace) -> int:
+    """MAV_CMD_INJECT_FAILURE (flightsw/failures.py): the vehicle's flight software drops or
+    freezes that sensor's samples from now on (``--type ok`` clears it)."""
+    try:
+        conn = _ground_link(args.target, args.key, COMPID_GCS_UPLOADER)
+    except LinkError as exc:
+        print(f"parafoil-gcs inject-failure: {exc}", file=sys.stderr)
+        return 2
+    try:
+        result = send_command(conn, dialect.MAV_CMD_INJECT_FAILURE, FAILURE_UNITS[args.unit], FAILURE_TYPES[args.type], 0)
+    finally:
+        conn.close()
+    if result == dialect.MAV_RESULT_ACCEPTED:
+        print(f"{args.unit} {args.type}: accepted")
+        return 0
+    said = "no COMMAND_ACK" if result is None else dialect.enums["MAV_RESULT"][result].name
+    print(f"parafoil-gcs inject-failure: {args.unit} {args.type}: {said}", file=sys.stderr)
+    return 1
 
 
 def main(argv: list[str] | None = None) -> int:

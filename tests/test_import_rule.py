@@ -31,7 +31,7 @@ nor project is third-party):
     tests          anything
 
 The pure cores (``CORES``: flightsw/nav, modes, guidance, control, and the pure modules beside
-them, config.py and intake.py) import none of ``FORBIDDEN_IN_CORES`` (sockets, threads and
+them, config.py, intake.py and failures.py) import none of ``FORBIDDEN_IN_CORES`` (sockets, threads and
 processes, clocks, the MAVLink stack, CAN, plotting, recording, optimisers), checked twice:
 
 * statically, in each core file's own import statements (a function-level import only shows
@@ -92,7 +92,7 @@ THIRD_PARTY: dict[str, dict[str, tuple[str, ...] | None]] = {
 """Third-party module (top-level name; scipy by subpackage) -> the path prefixes that may import it."""
 
 CORES = ("flightsw/nav/", "flightsw/modes/", "flightsw/guidance/", "flightsw/control/",
-         "flightsw/config.py", "flightsw/intake.py", "flightsw/paramtable.py")
+         "flightsw/config.py", "flightsw/intake.py", "flightsw/failures.py", "flightsw/paramtable.py")
 STATIC_ONLY = ("flightsw/pgnc.py",)
 
 FORBIDDEN_IN_CORES = {

@@ -6637,22 +6637,22 @@ class MAVLink_parafoil_status_message(MAVLink_message):
 
     id = MAVLINK_MSG_ID_PARAFOIL_STATUS
     msgname = "PARAFOIL_STATUS"
-    fieldnames = ["time_usec", "frame_count", "overruns", "frame_p50_ms", "frame_p99_ms", "frame_max_ms", "wind_table_version", "wind_table_layers", "submode", "landing_point_set", "hdg_cmd_deg", "hdr_cmd_deg_s", "line_left", "line_right", "gnd_unsigned_refused", "gnd_badsig_refused", "gnd_stale_refused", "gnd_future_refused"]
-    ordered_fieldnames = ["time_usec", "frame_count", "overruns", "frame_p50_ms", "frame_p99_ms", "frame_max_ms", "wind_table_version", "hdg_cmd_deg", "hdr_cmd_deg_s", "line_left", "line_right", "gnd_unsigned_refused", "gnd_badsig_refused", "wind_table_layers", "submode", "landing_point_set", "gnd_stale_refused", "gnd_future_refused"]
-    fieldtypes = ["uint64_t", "uint32_t", "uint32_t", "float", "float", "float", "uint32_t", "uint16_t", "uint8_t", "uint8_t", "float", "float", "float", "float", "uint32_t", "uint32_t", "uint32_t", "uint32_t"]
+    fieldnames = ["time_usec", "frame_count", "overruns", "frame_p50_ms", "frame_p99_ms", "frame_max_ms", "wind_table_version", "wind_table_layers", "submode", "landing_point_set", "hdg_cmd_deg", "hdr_cmd_deg_s", "line_left", "line_right", "gnd_unsigned_refused", "gnd_badsig_refused", "gnd_stale_refused", "gnd_future_refused", "injected_failures"]
+    ordered_fieldnames = ["time_usec", "frame_count", "overruns", "frame_p50_ms", "frame_p99_ms", "frame_max_ms", "wind_table_version", "hdg_cmd_deg", "hdr_cmd_deg_s", "line_left", "line_right", "gnd_unsigned_refused", "gnd_badsig_refused", "wind_table_layers", "submode", "landing_point_set", "gnd_stale_refused", "gnd_future_refused", "injected_failures"]
+    fieldtypes = ["uint64_t", "uint32_t", "uint32_t", "float", "float", "float", "uint32_t", "uint16_t", "uint8_t", "uint8_t", "float", "float", "float", "float", "uint32_t", "uint32_t", "uint32_t", "uint32_t", "uint32_t"]
     fielddisplays_by_name: Dict[str, str] = {}
     fieldenums_by_name: Dict[str, str] = {"submode": "PARAFOIL_SUBMODE"}
     fieldunits_by_name: Dict[str, str] = {"time_usec": "us", "frame_p50_ms": "ms", "frame_p99_ms": "ms", "frame_max_ms": "ms", "hdg_cmd_deg": "deg", "hdr_cmd_deg_s": "deg/s", "line_left": "norm", "line_right": "norm"}
-    native_format = bytearray(b"<QIIfffIffffIIHBBII")
-    orders = [0, 1, 2, 3, 4, 5, 6, 13, 14, 15, 7, 8, 9, 10, 11, 12, 16, 17]
-    lengths = [1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1]
-    array_lengths = [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
+    native_format = bytearray(b"<QIIfffIffffIIHBBIII")
+    orders = [0, 1, 2, 3, 4, 5, 6, 13, 14, 15, 7, 8, 9, 10, 11, 12, 16, 17, 18]
+    lengths = [1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1]
+    array_lengths = [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
     crc_extra = 79
-    unpacker = struct.Struct("<QIIfffIffffIIHBBII")
+    unpacker = struct.Struct("<QIIfffIffffIIHBBIII")
     instance_field = None
     instance_offset = -1
 
-    def __init__(self, time_usec: int, frame_count: int, overruns: int, frame_p50_ms: float, frame_p99_ms: float, frame_max_ms: float, wind_table_version: int, wind_table_layers: int, submode: int, landing_point_set: int, hdg_cmd_deg: float, hdr_cmd_deg_s: float, line_left: float, line_right: float, gnd_unsigned_refused: int, gnd_badsig_refused: int, gnd_stale_refused: int = 0, gnd_future_refused: int = 0):
+    def __init__(self, time_usec: int, frame_count: int, overruns: int, frame_p50_ms: float, frame_p99_ms: float, frame_max_ms: float, wind_table_version: int, wind_table_layers: int, submode: int, landing_point_set: int, hdg_cmd_deg: float, hdr_cmd_deg_s: float, line_left: float, line_right: float, gnd_unsigned_refused: int, gnd_badsig_refused: int, gnd_stale_refused: int = 0, gnd_future_refused: int = 0, injected_failures: int = 0):
         MAVLink_message.__init__(self, MAVLink_parafoil_status_message.id, MAVLink_parafoil_status_message.msgname)
         self._fieldnames = MAVLink_parafoil_status_message.fieldnames
         self._instance_field = MAVLink_parafoil_status_message.instance_field
@@ -6675,9 +6675,10 @@ class MAVLink_parafoil_status_message(MAVLink_message):
         self.gnd_badsig_refused = gnd_badsig_refused
         self.gnd_stale_refused = gnd_stale_refused
         self.gnd_future_refused = gnd_future_refused
+        self.injected_failures = injected_failures
 
     def pack(self, mav: "MAVLink", force_mavlink1: bool = False) -> bytes:
-        return self._pack(mav, self.crc_extra, self.unpacker.pack(self.time_usec, self.frame_count, self.overruns, self.frame_p50_ms, self.frame_p99_ms, self.frame_max_ms, self.wind_table_version, self.hdg_cmd_deg, self.hdr_cmd_deg_s, self.line_left, self.line_right, self.gnd_unsigned_refused, self.gnd_badsig_refused, self.wind_table_layers, self.submode, self.landing_point_set, self.gnd_stale_refused, self.gnd_future_refused), force_mavlink1=force_mavlink1)
+        return self._pack(mav, self.crc_extra, self.unpacker.pack(self.time_usec, self.frame_count, self.overruns, self.frame_p50_ms, self.frame_p99_ms, self.frame_max_ms, self.wind_table_version, self.hdg_cmd_deg, self.hdr_cmd_deg_s, self.line_left, self.line_right, self.gnd_unsigned_refused, self.gnd_badsig_refused, self.wind_table_layers, self.submode, self.landing_point_set, self.gnd_stale_refused, self.gnd_future_refused, self.injected_failures), force_mavlink1=force_mavlink1)
 
 
 # Define name on the class for backwards compatibility (it is now msgname).
@@ -17953,7 +17954,7 @@ class MAVLink(object):
         m._header = MAVLink_header(msgId, incompat_flags, compat_flags, mlen, seq, srcSystem, srcComponent)
         return m
 
-    def parafoil_status_encode(self, time_usec: int, frame_count: int, overruns: int, frame_p50_ms: float, frame_p99_ms: float, frame_max_ms: float, wind_table_version: int, wind_table_layers: int, submode: int, landing_point_set: int, hdg_cmd_deg: float, hdr_cmd_deg_s: float, line_left: float, line_right: float, gnd_unsigned_refused: int, gnd_badsig_refused: int, gnd_stale_refused: int = 0, gnd_future_refused: int = 0) -> MAVLink_parafoil_status_message:
+    def parafoil_status_encode(self, time_usec: int, frame_count: int, overruns: int, frame_p50_ms: float, frame_p99_ms: float, frame_max_ms: float, wind_table_version: int, wind_table_layers: int, submode: int, landing_point_set: int, hdg_cmd_deg: float, hdr_cmd_deg_s: float, line_left: float, line_right: float, gnd_unsigned_refused: int, gnd_badsig_refused: int, gnd_stale_refused: int = 0, gnd_future_refused: int = 0, injected_failures: int = 0) -> MAVLink_parafoil_status_message:
         """
         Flight-software status at 1-5 Hz: submode, frame timing against
         budget, wind table, guidance output.
@@ -17976,11 +17977,12 @@ class MAVLink(object):
         gnd_badsig_refused        : Ground packets refused for a signature not made with the vehicle's key. (type:uint32_t)
         gnd_stale_refused         : Ground packets refused for a signed timestamp not after their stream's last (a replay), or a new stream starting over a minute behind the vehicle's clock. (type:uint32_t)
         gnd_future_refused        : Ground packets refused for a signed timestamp over a minute ahead of the vehicle's clock. (type:uint32_t)
+        injected_failures         : Sensor failures injected by MAV_CMD_INJECT_FAILURE in force: bit n set for FAILURE_UNIT n (flightsw/failures.py). (type:uint32_t)
 
         """
-        return MAVLink_parafoil_status_message(time_usec, frame_count, overruns, frame_p50_ms, frame_p99_ms, frame_max_ms, wind_table_version, wind_table_layers, submode, landing_point_set, hdg_cmd_deg, hdr_cmd_deg_s, line_left, line_right, gnd_unsigned_refused, gnd_badsig_refused, gnd_stale_refused, gnd_future_refused)
+        return MAVLink_parafoil_status_message(time_usec, frame_count, overruns, frame_p50_ms, frame_p99_ms, frame_max_ms, wind_table_version, wind_table_layers, submode, landing_point_set, hdg_cmd_deg, hdr_cmd_deg_s, line_left, line_right, gnd_unsigned_refused, gnd_badsig_refused, gnd_stale_refused, gnd_future_refused, injected_failures)
 
-    def parafoil_status_send(self, time_usec: int, frame_count: int, overruns: int, frame_p50_ms: float, frame_p99_ms: float, frame_max_ms: float, wind_table_version: int, wind_table_layers: int, submode: int, landing_point_set: int, hdg_cmd_deg: float, hdr_cmd_deg_s: float, line_left: float, line_right: float, gnd_unsigned_refused: int, gnd_badsig_refused: int, gnd_stale_refused: int = 0, gnd_future_refused: int = 0, force_mavlink1: bool = False) -> None:
+    def parafoil_status_send(self, time_usec: int, frame_count: int, overruns: int, frame_p50_ms: float, frame_p99_ms: float, frame_max_ms: float, wind_table_version: int, wind_table_layers: int, submode: int, landing_point_set: int, hdg_cmd_deg: float, hdr_cmd_deg_s: float, line_left: float, line_right: float, gnd_unsigned_refused: int, gnd_badsig_refused: int, gnd_stale_refused: int = 0, gnd_future_refused: int = 0, injected_failures: int = 0, force_mavlink1: bool = False) -> None:
         """
         Flight-software status at 1-5 Hz: submode, frame timing against
         budget, wind table, guidance output.
@@ -18003,9 +18005,10 @@ class MAVLink(object):
         gnd_badsig_refused        : Ground packets refused for a signature not made with the vehicle's key. (type:uint32_t)
         gnd_stale_refused         : Ground packets refused for a signed timestamp not after their stream's last (a replay), or a new stream starting over a minute behind the vehicle's clock. (type:uint32_t)
         gnd_future_refused        : Ground packets refused for a signed timestamp over a minute ahead of the vehicle's clock. (type:uint32_t)
+        injected_failures         : Sensor failures injected by MAV_CMD_INJECT_FAILURE in force: bit n set for FAILURE_UNIT n (flightsw/failures.py). (type:uint32_t)
 
         """
-        self.send(self.parafoil_status_encode(time_usec, frame_count, overruns, frame_p50_ms, frame_p99_ms, frame_max_ms, wind_table_version, wind_table_layers, submode, landing_point_set, hdg_cmd_deg, hdr_cmd_deg_s, line_left, line_right, gnd_unsigned_refused, gnd_badsig_refused, gnd_stale_refused, gnd_future_refused), force_mavlink1=force_mavlink1)
+        self.send(self.parafoil_status_encode(time_usec, frame_count, overruns, frame_p50_ms, frame_p99_ms, frame_max_ms, wind_table_version, wind_table_layers, submode, landing_point_set, hdg_cmd_deg, hdr_cmd_deg_s, line_left, line_right, gnd_unsigned_refused, gnd_badsig_refused, gnd_stale_refused, gnd_future_refused, injected_failures), force_mavlink1=force_mavlink1)
 
     def parafoil_radalt_encode(self, time_usec: int, height_agl_m: float, max_range_m: float, valid: int) -> MAVLink_parafoil_radalt_message:
         """

@@ -78,6 +78,7 @@
       <extensions/>
       <field type="uint32_t" name="gnd_stale_refused">Ground packets refused for a signed timestamp not after their stream's last (a replay), or a new stream starting over a minute behind the vehicle's clock.</field>
       <field type="uint32_t" name="gnd_future_refused">Ground packets refused for a signed timestamp over a minute ahead of the vehicle's clock.</field>
+      <field type="uint32_t" name="injected_failures">Sensor failures injected by MAV_CMD_INJECT_FAILURE in force: bit n set for FAILURE_UNIT n (flightsw/failures.py).</field>
     </message>
     <message id="52101" name="PARAFOIL_RADALT">
       <description>Radar altimeter sample. DISTANCE_SENSOR carries cm in a uint16 (655.35 m maximum) and the radar is valid up to 1500 m, so the project carries it here as float metres with a validity flag.</description>
