@@ -427,7 +427,7 @@ def load(name_or_path: str) -> Scenario:
     rows = tuple(FAULT_ROWS)
     _check_keys(path, "[faults]", faults, {**dict.fromkeys(rows, list), **dict.fromkeys(kills, float),
                                            **dict.fromkeys(links, dict)}, {*rows, *kills, *links})
-    sensor_faults = {key: _fault_rows(path, faults, key) for key in rows}
+    sensor_faults = {key: fault_rows(path, faults, key) for key in rows}
     link_faults = {f"{link}_faults": _link_faults(path, link, faults.get(link, {})) for link in links}
     kill_below = {}
     for name in kills:
@@ -475,7 +475,7 @@ SENSOR_FAULT_MAX = 10000.0
 """Largest offset (m) or bias (deg/s) a sensor fault row may give, and largest |height| (m)."""
 
 
-def _fault_rows(path: Path, faults: dict, key: str) -> tuple[tuple[float, ...], ...]:
+def fault_rows(path: Path, faults: dict, key: str) -> tuple[tuple[float, ...], ...]:
     """The ``[faults]`` table's ``key`` rows (FAULT_ROWS), checked field by field."""
     names = FAULT_ROWS[key]
     raw = faults.get(key, [])

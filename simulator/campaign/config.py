@@ -64,6 +64,11 @@ below ``1 / TRUNCATION_SIGMAS`` for a mass or a coefficient to keep its sign.
     turbulence = ["none", "light", "moderate"]   # Dryden levels, drawn with these weights
     turbulence_weights = [0.4, 0.4, 0.2]
 
+    [faults]                            # optional: sensor faults every shot flies (links/scenario.py
+    gps_dropouts = [[120.0, 5.0]]       # rows, at fixed flight times); each key given replaces the
+                                        # base scenario's row list (gps_dropouts, gps_jumps,
+                                        # radalt_spikes, radalt_invalid, gyro_bias_steps)
+
     [knowledge_error]                   # the uploaded table: truth plus a Gauss-Markov error in
     sigma_mps = 2.0                     # altitude (simulator/environment/wind.py:
     max_mps = 5.0                       # knowledge_error_profile), clipped to max_mps per layer
@@ -74,6 +79,13 @@ The wind direction is always drawn uniform over the compass (where the wind blow
 ground); the approach heading of the landing point is into that ground wind (the thesis'
 landing-point frame: x into the ground wind). With ``speed_max_mps = 0`` there is no wind and the
 approach heading is the scenario's.
+
+Faults: a shot flies its scenario's sensor faults (those of the base scenario, or the
+config's ``[faults]`` rows instead). A base scenario with faults that act on the launched
+processes (``fsw_stalls``, ``kill_*_below_m``) is refused: an in-process shot has no process to
+stop. Link faults (``[faults.sensor_link]``, ``[faults.ground_link]``, ``[faults.can]``) are
+taken and cost nothing in-process: through them a lockstep flight is the flight without them,
+bit for bit (tests/e2e/test_faults.py), so the shot is that flight.
 """
 
 from __future__ import annotations
@@ -87,6 +99,8 @@ from typing import Any
 
 from flightsw.config import ConfigError, GncConfig
 from links.scenario import (
+    FAULT_ROWS,
+    KILL_KEYS,
     START_ALTITUDE_MAX_AMSL_M,
     START_DISTANCE_MAX_M,
     START_HEIGHT_MIN_M,
@@ -94,6 +108,7 @@ from links.scenario import (
     VEHICLE_DOF,
     Scenario,
     ScenarioError,
+    fault_rows,
 )
 from links.scenario import load as load_scenario
 from links.textfile import TextFileError, read_text, shipped_or_path
@@ -261,8 +276,14 @@ _TABLES: dict[str, dict[str, str]] = {
     "wind": {**{f.name: _FLOAT for f in fields(WindDispersion)}, "turbulence": _STRS, "turbulence_weights": _FLOATS},
     "knowledge_error": {f.name: _FLOAT for f in fields(KnowledgeErrorDispersion)},
     "gnc": {},
+    "faults": {},
 }
-"""Table -> key -> kind (``[gnc]`` is checked by flightsw/config.py's GncConfig.from_mapping)."""
+"""Table -> key -> kind (``[gnc]`` is checked by flightsw/config.py's GncConfig.from_mapping,
+``[faults]`` by links/scenario.py's fault_rows)."""
+SHOT_FAULT_ROWS = tuple(key for key in FAULT_ROWS if key != "fsw_stalls")
+"""The ``[faults]`` rows a shot flies in-process (what the simulator's sensors report)."""
+PROCESS_FAULTS = ("fsw_stalls", *KILL_KEYS)
+"""Scenario faults that act on launched processes: refused in a campaign's base scenario."""
 
 
 def resolve(name_or_path: str | Path) -> Path:
@@ -363,7 +384,7 @@ def parse(text: str, path: Path) -> CampaignConfig:
 
     parsed: dict[str, dict[str, Any]] = {}
     for table, schema in _TABLES.items():
-        if table == "gnc":
+        if table in ("gnc", "faults"):
             continue
         given = tables.get(table, {})
         bad = sorted(set(given) - set(schema))
@@ -375,7 +396,7 @@ def parse(text: str, path: Path) -> CampaignConfig:
     start_values = parsed["start"]
     overrides = {k: start_values.pop(k) for k in _START_OVERRIDES if k in start_values}
     scenario = _with_start(path, scenario, overrides)
-    scenario = replace(scenario, model=Path(vehicle_source).stem, dof=dof)
+    scenario = replace(scenario, model=Path(vehicle_source).stem, dof=dof, **_faults(path, tables.get("faults", {})))
 
     start = StartDispersion(**start_values)
     mass = MassDispersion(**parsed["mass"])
@@ -415,9 +436,26 @@ def _relative(path: Path, name_or_path: str) -> str:
 
 def _base_scenario(path: Path, name_or_path: str) -> Scenario:
     try:
-        return load_scenario(_relative(path, name_or_path))
+        scn = load_scenario(_relative(path, name_or_path))
     except ScenarioError as exc:
         raise CampaignConfigError(f"{path}: scenario {name_or_path!r}: {exc}") from None
+    for name in PROCESS_FAULTS:
+        if getattr(scn, name) not in (None, ()):
+            raise CampaignConfigError(f"{path}: scenario {name_or_path!r}: [faults] {name} acts on the launched "
+                                      "processes; an in-process shot has none to stop (fly it with parafoil-gcs launch)")
+    return scn
+
+
+def _faults(path: Path, given: dict) -> dict[str, tuple]:
+    """The config's ``[faults]`` rows (each replaces the base scenario's list of that key)."""
+    bad = sorted(set(given) - set(SHOT_FAULT_ROWS))
+    if bad:
+        raise CampaignConfigError(f"{path}: unknown key(s) in [faults]: {', '.join(bad)} "
+                                  f"(known: {', '.join(SHOT_FAULT_ROWS)})")
+    try:
+        return {key: fault_rows(path, given, key) for key in given}
+    except ScenarioError as exc:
+        raise CampaignConfigError(str(exc)) from None
 
 
 def _vehicle(path: Path, name_or_path: str) -> VehicleParams:

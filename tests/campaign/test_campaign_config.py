@@ -76,6 +76,10 @@ BAD = {
     "unknown scenario": ('scenario = "nowhere"\n', "scenario"),
     "unknown vehicle": ('vehicle = "zeppelin"\n', "vehicle"),
     "bad dof": ('dof = 5\n', "dof"),
+    "unknown fault row": ('[faults]\ngps_dropout = [[1.0, 2.0]]\n', "gps_dropout"),
+    "process fault in a campaign": ('[faults]\nfsw_stalls = [[1.0, 2.0]]\n', "fsw_stalls"),
+    "bad fault row": ('[faults]\ngps_jumps = [[1.0, 2.0]]\n', "faults.gps_jumps[0]"),
+    "base scenario that kills a process": ('scenario = "fsw_restart"\n', "kill_fsw_below_m"),
 }
 
 
@@ -88,6 +92,15 @@ def test_a_bad_config_is_refused_naming_the_file_and_the_key(tmp_path, case):
     with pytest.raises(CampaignConfigError) as info:
         load(path)
     assert str(path) in str(info.value) and key in str(info.value), str(info.value)
+
+
+def test_a_campaign_flies_its_base_scenarios_sensor_faults_or_its_own(tmp_path):
+    base = load(write(tmp_path, 'scenario = "gps_dropout"\n'))
+    assert base.scenario.gps_dropouts == ((120.0, 5.0), (200.0, 5.0))
+    own = load(write(tmp_path, 'scenario = "gps_dropout"\n[faults]\ngps_dropouts = [[60.0, 2.0]]\n'
+                               'radalt_spikes = [[250.0, 3.0]]\n'))
+    assert own.scenario.gps_dropouts == ((60.0, 2.0),) and own.scenario.radalt_spikes == ((250.0, 3.0),)
+    assert load(write(tmp_path, 'scenario = "lossy_links"\n')).scenario.sensor_link_faults.loss == 0.2
 
 
 def test_a_missing_scenario_and_bad_toml_are_refused(tmp_path):
