@@ -44,7 +44,7 @@ from links.mavlink.connection import (COMPID_FSW, GROUND_REFUSAL_REASONS, SYSID_
 from links.mavlink.transfer import AnswerAgain, Complete, Failed, ListReceiver, Request
 from links.fence import MAX_FENCE_ITEMS, NO_FENCE, FenceError, fence_from_items, polygons_ne_m, zones_around_origin
 from links.messages import REFUSAL_REASONS, LandingPoint
-from links.process import add_bus_and_recording_arguments, stop_on_signals
+from links.process import add_bus_and_recording_arguments, stop_on_signals, stop_with_parent
 from links.recording import (TIMELINE, FswFrameLog, RecordingError, log_landing_point, log_no_fly_zones,
                              open_recording)
 from links.wind_table import MAX_LAYERS, NO_TABLE, WindLayer, WindTableError, make_table
@@ -642,6 +642,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    stop_with_parent()
     try:
         fsw = FlightSoftware(args)
     except (ConfigError, LinkError, CanBusError, RecordingError, OSError) as exc:

@@ -43,6 +43,7 @@ from links.faultrelay import UdpRelay
 from links.fence import fence_items
 from links.mavlink.transfer import FenceKind, MissionKind, UploadError, WindTableKind, upload
 from links.messages import REFUSAL_REASONS
+from links.process import PARENT_PID_ENV
 from links.recording import RecordingError, check_output_file, check_viewer_url, write_blueprint_part
 from links import scenario as scenario_mod
 
@@ -85,7 +86,7 @@ class Processes:
         """Start ``argv`` as process ``name``, its output to ``name.log`` (appended to ``again``:
         a restart)."""
         log = open(log_dir / f"{name}.log", "a" if again else "w")
-        env = dict(os.environ, PYTHONUNBUFFERED="1", RERUN_ANALYTICS="false")
+        env = dict(os.environ, PYTHONUNBUFFERED="1", RERUN_ANALYTICS="false", **{PARENT_PID_ENV: str(os.getpid())})
         proc = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=env)
         self.procs[name] = proc
         if self.cpus:
@@ -193,7 +194,44 @@ def keep_logs(folder: Path, work: Path, names) -> None:
                   file=sys.stderr)
 
 
+class LaunchStopped(Exception):
+    """The launcher was sent SIGTERM or SIGHUP (SIGINT is KeyboardInterrupt): it unwinds, and
+    its ``finally`` stops every process it started."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+STOP_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
+"""Signals that stop a launch the way Ctrl-C does (a CI timeout, a closed terminal)."""
+
+
+def _stop_launch(signum: int, _frame) -> None:
+    for sig in (*STOP_SIGNALS, signal.SIGINT):  # once: the processes' stop is not interrupted by the next
+        signal.signal(sig, signal.SIG_IGN)
+    raise LaunchStopped(signum)
+
+
 def launch(args: argparse.Namespace) -> int:
+    """``parafoil-gcs launch``: its processes are stopped however it ends: on return, on an
+    error, on SIGTERM, SIGHUP or SIGINT to it alone (exit 128 + the signal) and, since each of
+    them asks for SIGTERM when its parent dies (``links.process.stop_with_parent``), on SIGKILL."""
+    previous = {signal.SIGINT: signal.getsignal(signal.SIGINT),
+                **{sig: signal.signal(sig, _stop_launch) for sig in STOP_SIGNALS}}
+    try:
+        return _launch(args)
+    except (LaunchStopped, KeyboardInterrupt) as exc:
+        signum = exc.signum if isinstance(exc, LaunchStopped) else int(signal.SIGINT)
+        print(f"parafoil-gcs launch: stopped by {signal.Signals(signum).name}; the processes it started are stopped",
+              file=sys.stderr)
+        return 128 + signum
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
+def _launch(args: argparse.Namespace) -> int:
     try:
         scn = scenario_mod.load(args.scenario)
         check_inputs(args)
@@ -217,6 +255,7 @@ def launch(args: argparse.Namespace) -> int:
                     print(f"--- {name} log (last lines) ---\n{tail}", file=sys.stderr)
             return 1
         finally:
+            signal.signal(signal.SIGINT, signal.SIG_IGN)  # the stop itself is not cut short (launch restores it)
             procs.stop_all()
             if args.keep_logs:
                 keep_logs(Path(args.keep_logs), work, procs.procs)

@@ -49,7 +49,7 @@ from links.can.bus import CanBusError, CanConfig, ReconnectingBus
 from links.deflection import NEUTRAL
 from links.faultrelay import FaultPlan
 from links.mavlink.connection import COMPID_SIMULATOR, SYSID_SIMULATOR, LinkError, dialect, open_link
-from links.process import add_bus_and_recording_arguments, int_at_least, stop_on_signals
+from links.process import add_bus_and_recording_arguments, int_at_least, stop_on_signals, stop_with_parent
 from links.recording import TIMELINE, TruthFrameLog, open_recording
 from links import scenario as scenario_mod
 from simulator.checkpoint import Checkpoint, CheckpointError, fingerprint
@@ -169,12 +169,11 @@ class Simulator:
 
     def resume(self, state: dict) -> None:
         """Go on from a checkpoint: the frame it was written before is sent again (in real time
-        on the monotonic clock of now: the world stood still while the simulator was down)."""
+        on the monotonic clock of now, :meth:`run`: the world stood still while the simulator
+        was down)."""
         self.world.restore_state(state["world"])
         self.rx, self.can_faults = state["rx"], state["can_faults"]
         self.command, self.last_valid_t_s, self.neutral = state["command"], state["last_valid_t_s"], state["neutral"]
-        if self.args.realtime:
-            self.world.stamp_offset_s = time.monotonic() - self.world.t_s
         self.say(f"resumed from {self.checkpoint.path} at frame {self.world.k} (t={self.t_s:.2f} s, "
                  f"h={-float(self.world.x[2]):.0f} m)")
 
@@ -268,6 +267,9 @@ class Simulator:
     # ------------------------------------------------------------------ loops
 
     def run(self) -> dict | None:
+        self.world.warm_up()
+        if self.args.realtime:  # the clock starts now, at the world's time (0, or a checkpoint's)
+            self.world.stamp_offset_s = time.monotonic() - self.world.t_s
         silent_since = time.monotonic()
         period = self.world.dt_s
         next_deadline = time.monotonic()
@@ -291,13 +293,15 @@ class Simulator:
                 # strict barrier: the frame is integrated only with its own command, so a flight
                 # replays bit for bit however slow the machine is; samples are re-sent meanwhile
                 sent_at, resent = time.monotonic(), False
-                while not self.drain_can(self.resend.timeout_s, world.k):
+                while self.running and not self.drain_can(self.resend.timeout_s, world.k):
                     if time.monotonic() - silent_since > FSW_SILENT_LIMIT_S:
                         raise RuntimeError(f"no line command for frame {world.k} (t={self.t_s:.2f} s) within "
                                            f"{FSW_SILENT_LIMIT_S:.0f} s: is the flight software running?")
                     self.send_samples(samples)
                     resent = True
                     self.resend.resends += 1
+                if not self.running:  # stopped (SIGTERM, SIGINT) while waiting for the command
+                    return None
                 silent_since = time.monotonic()
                 if not resent:
                     self.resend.answered(silent_since - sent_at)
@@ -379,6 +383,7 @@ def main(argv: list[str] | None = None) -> int:
 
         return tracker_model_main(argv[1:])
     args = build_parser().parse_args(argv)
+    stop_with_parent()
     try:
         sim = Simulator(args)
     except (scenario_mod.ScenarioError, VehicleFileError, CheckpointError, LinkError, CanBusError, OSError, ValueError) as exc:

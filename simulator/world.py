@@ -149,6 +149,15 @@ class World:
         scenario and shot)."""
         vars(self).update(state)
 
+    def warm_up(self) -> None:
+        """Load the model's compiled kernels (about 2 s on the first call) on a copy of the
+        state, in still air, so that a real-time simulator starts its clock after it, not a
+        first frame 2 s late; nothing of the world changes (no generator drawn, no state)."""
+        controls = to_sym_asym(self.winches.position)
+        rho = self._rho(self.x[0:3])
+        self.model.truth(self.x.copy(), controls, np.zeros(3), rho)
+        self.model.step(self.x.copy(), self.dt_s, controls, np.zeros(3), rho)
+
     def _air_now(self) -> tuple[np.ndarray, float]:
         """The true wind at the vehicle now (NED, m/s) and the air density there (kg/m^3):
         computed once per state, since the frame's truth and its integration step ask for them

@@ -14,6 +14,8 @@ import argparse
 import runpy
 import sys
 
+from links.process import stop_with_parent
+
 HUB_SWITCH_INTERVAL_S = 0.0002
 """Interpreter switch interval of the hub process (s)."""
 
@@ -24,6 +26,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--port", type=int, required=True, help="TCP port on 127.0.0.1")
     parser.add_argument("--channel", default="parafoil", help="virtual channel name (default %(default)s)")
     args = parser.parse_args(argv)
+    stop_with_parent()
     sys.setswitchinterval(HUB_SWITCH_INTERVAL_S)
     sys.argv = ["can_remote", "--interface=virtual", f"--channel={args.channel}", "-H", "127.0.0.1",
                 "-p", str(args.port)]

@@ -1,0 +1,62 @@
+"""A launch stopped from outside (issue 13, item 5): SIGTERM, SIGHUP or SIGINT sent to the
+launcher alone, mid-flight, stops every process it started and says so; SIGKILL, which it
+cannot catch, still leaves no process behind (each asked for SIGTERM when its parent dies).
+Checked by pid: the processes of this test session that are still there afterwards."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from tests.e2e.helpers import ENV, project_processes
+
+
+def wait_for(predicate, timeout_s: float, what: str):
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if (value := predicate()):
+            return value
+        time.sleep(0.1)
+    raise AssertionError(f"no {what} within {timeout_s:.0f} s")
+
+
+def simulator_running() -> bool:
+    for pid in project_processes():
+        try:
+            if b"simulator.app" in open(f"/proc/{pid}/cmdline", "rb").read():
+                return True
+        except OSError:
+            pass
+    return False
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT, signal.SIGKILL], ids=lambda s: s.name)
+def test_a_launch_stopped_mid_flight_leaves_no_process_behind(tmp_path, sig):
+    assert project_processes() == []
+    launcher = subprocess.Popen([sys.executable, "-m", "groundstation.cli", "launch", "--realtime", "--scenario", "short",
+                                 "--quiet"], cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                stdin=subprocess.DEVNULL, env=dict(ENV, TMPDIR=str(tmp_path)), start_new_session=True)
+    try:
+        wait_for(simulator_running, 60.0, "simulator")
+        time.sleep(2.0)  # in flight
+        running = project_processes()
+        assert len(running) == 3, running  # hub, flight software, simulator
+        os.kill(launcher.pid, sig)  # the launcher alone, not its group
+        _, err = launcher.communicate(timeout=30)
+        left = wait_for(lambda: project_processes() == [] or None, 15.0, "stop of every process")
+    finally:
+        if launcher.poll() is None:
+            os.killpg(launcher.pid, signal.SIGKILL)
+            launcher.wait()
+        for pid in project_processes():
+            os.kill(pid, signal.SIGKILL)
+    assert left
+    if sig == signal.SIGKILL:
+        assert launcher.returncode == -signal.SIGKILL
+    else:
+        assert launcher.returncode == 128 + sig, err
+        assert f"stopped by {sig.name}; the processes it started are stopped" in err
+        assert "Traceback" not in err, err
