@@ -6,7 +6,7 @@
     parafoil-gcs upload-landing --target URL --key FILE (--scenario NAME | --lat --lon --alt --approach)
     parafoil-gcs upload-fence (FILE | --scenario NAME | --clear) --target URL --key FILE
     parafoil-gcs monitor --target URL [--duration S]
-    parafoil-gcs keygen FILE [--force]
+    parafoil-gcs keygen FILE [--force] [--passphrase TEXT|-]
     parafoil-gcs rotate-key --target URL --key FILE --new-key FILE
     parafoil-gcs inject-failure --target URL --key FILE --unit gps|radalt|baro --type ok|off|stuck
 
@@ -22,7 +22,8 @@ import time
 from pathlib import Path
 
 from links.mavlink.connection import (COMPID_GCS_MONITOR, COMPID_GCS_UPLOADER, COMPID_FSW, SYSID_GCS, SYSID_VEHICLE,
-                                      LinkError, dialect, generate_key, open_link, read_key, sign_ground_session,
+                                      LinkError, dialect, generate_key, open_link, passphrase_key, read_key,
+                                      sign_ground_session,
                                       signing_timestamp, write_key)
 from links import scenario as scenario_mod
 from links.fence import NO_FENCE, FenceError, fence_items
@@ -248,11 +249,20 @@ def cmd_keygen(args: argparse.Namespace) -> int:
         print(f"parafoil-gcs keygen: {path}: folder {folder} does not exist (create it first)", file=sys.stderr)
         return 2
     try:
-        write_key(path, generate_key())
+        if args.passphrase is None:
+            key, origin = generate_key(), "random"
+        else:
+            passphrase = sys.stdin.readline().rstrip("\r\n") if args.passphrase == "-" else args.passphrase
+            key, origin = passphrase_key(passphrase), "from the passphrase: SHA-256, as MAVProxy and QGroundControl"
+    except ValueError as exc:
+        print(f"parafoil-gcs keygen: --passphrase: {exc}", file=sys.stderr)
+        return 2
+    try:
+        write_key(path, key)
     except OSError as exc:
         print(f"parafoil-gcs keygen: {path}: {exc.strerror}", file=sys.stderr)
         return 2
-    print(f"wrote a 32-byte MAVLink 2 signing key to {path} (mode 600)")
+    print(f"wrote a 32-byte MAVLink 2 signing key to {path} (mode 600; {origin})")
     return 0
 
 
@@ -331,6 +341,9 @@ def build_parser() -> argparse.ArgumentParser:
     kg = sub.add_parser("keygen", help="write a new MAVLink 2 signing key file")
     kg.add_argument("file", help="where to write the key")
     kg.add_argument("--force", action="store_true", help="replace an existing file")
+    kg.add_argument("--passphrase", metavar="TEXT", help="derive the key from this passphrase as MAVProxy's 'signing "
+                    "key TEXT' and QGroundControl do (SHA-256); '-' reads it from the first line of stdin, which keeps "
+                    "it out of the process list")
     kg.set_defaults(func=cmd_keygen)
 
     rk = sub.add_parser("rotate-key", help="replace the vehicle's signing key (SETUP_SIGNING signed with the key "

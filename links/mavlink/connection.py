@@ -177,6 +177,19 @@ def generate_key() -> bytes:
     return secrets.token_bytes(KEY_BYTES)
 
 
+def passphrase_key(passphrase: str) -> bytes:
+    """The signing key of a passphrase as MAVProxy (``signing key PASSPHRASE``) and
+    QGroundControl derive it: SHA-256 of its ASCII bytes. ValueError for an empty one or one
+    that is not ASCII (those tools could not type it)."""
+    if not passphrase:
+        raise ValueError("the passphrase is empty")
+    try:
+        data = passphrase.encode("ascii")
+    except UnicodeEncodeError:
+        raise ValueError("the passphrase must be ASCII (as MAVProxy and QGroundControl encode it)") from None
+    return hashlib.sha256(data).digest()
+
+
 def write_key(path: Path, key: bytes) -> None:
     """Write a signing key as 64 hex characters, readable by the owner only."""
     path = Path(path)

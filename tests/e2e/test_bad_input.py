@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import math
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -171,6 +172,21 @@ def test_keygen_into_a_missing_folder_says_so(tmp_path):
     key = tmp_path / "no_such_folder" / "flight.key"
     refused(run(gcs("keygen", str(key)), tmp_path, 60), 2, f"{key}: folder {key.parent} does not exist")
     assert not key.parent.exists()
+
+
+def test_keygen_from_a_passphrase_on_stdin_and_bad_passphrases(tmp_path):
+    import hashlib
+
+    key = tmp_path / "pass.key"
+    result = subprocess.run(gcs("keygen", str(key), "--passphrase", "-"), input="our bench passphrase\n",
+                            capture_output=True, text=True, timeout=60, cwd=tmp_path)
+    assert result.returncode == 0 and "from the passphrase" in result.stdout, result.stderr
+    assert key.read_text().strip() == hashlib.sha256(b"our bench passphrase").hexdigest()
+    assert oct(key.stat().st_mode & 0o777) == "0o600"
+    for bad, words in (("", "the passphrase is empty"), ("m\u00f6we", "the passphrase must be ASCII")):
+        refused(run(gcs("keygen", str(tmp_path / "bad.key"), "--passphrase", bad), tmp_path, 60), 2,
+                f"--passphrase: {words}")
+    assert not (tmp_path / "bad.key").exists()
 
 
 def test_a_non_utf8_wind_csv_is_refused_naming_file_and_line(tmp_path):

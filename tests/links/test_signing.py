@@ -84,3 +84,15 @@ def test_unsigned_commands_are_refused_and_unsigned_heartbeats_pass():
 def test_each_ground_session_signs_on_a_link_id_of_its_own(draws):
     ids = {fresh_link_id() for _ in range(draws)}
     assert ids <= set(range(1, 256)) and len(ids) > draws // 3
+
+
+def test_a_passphrase_key_is_the_one_mavproxy_derives():
+    from MAVProxy.modules.mavproxy_signing import SigningModule
+
+    from links.mavlink.connection import passphrase_key
+
+    for passphrase in ("parafoil", "correct horse battery staple", "x" * 200):
+        assert passphrase_key(passphrase) == SigningModule.passphrase_to_key(None, passphrase)
+    for bad, words in (("", "empty"), ("clé", "ASCII")):
+        with pytest.raises(ValueError, match=words):
+            passphrase_key(bad)
