@@ -21,13 +21,14 @@ from __future__ import annotations
 
 import argparse
 import math
+from collections import deque
 import os
 import select
 import sys
 import time
 from pathlib import Path
 
-from flightsw import store
+from flightsw import parameters, store
 from flightsw.config import ConfigError, GncConfig
 from flightsw.executive import RealTimeClock, ThreadRunner
 from flightsw.modes.submode import Submode
@@ -42,8 +43,10 @@ from links.can.bus import CanBusError, CanConfig, ReconnectingBus
 from links.mavlink.connection import (COMPID_FSW, GROUND_REFUSAL_REASONS, SYSID_VEHICLE, LinkError, SignedGroundLink,
                                       dialect, one_datagram, open_link, read_key, recv_datagram)
 from links.mavlink.transfer import AnswerAgain, Complete, Failed, ListReceiver, Request
-from links.fence import MAX_FENCE_ITEMS, NO_FENCE, FenceError, fence_from_items, polygons_ne_m, zones_around_origin
+from links.fence import (MAX_FENCE_ITEMS, NO_FENCE, FenceError, fence_from_items, fence_items, polygons_ne_m,
+                         zones_around_origin)
 from links.messages import REFUSAL_REASONS, LandingPoint
+from links.mission import MAX_MISSION_ITEMS, MissionError, MissionItem, landing_point_of
 from links.process import add_bus_and_recording_arguments, stop_on_signals, stop_with_parent
 from links.recording import (TIMELINE, FswFrameLog, RecordingError, log_landing_point, log_no_fly_zones,
                              open_recording)
@@ -63,6 +66,12 @@ FAULT_TEXT_PERIOD_S = 1.0
 REFUSAL_TEXT_PERIOD_S = 1.0
 """At most one STATUSTEXT (and one log line) about refused ground packets this often (wall s):
 a flood of bad packets must not become a flood of replies; the counts are in PARAFOIL_STATUS."""
+TEXT_CHUNK_BYTES = 50
+"""STATUSTEXT's text field (bytes)."""
+STATUSTEXT_CHUNKS_MAX = 4
+"""A longer operator text is cut after this many chunks."""
+PARAM_BURST = 16
+"""At most this many PARAM_VALUEs of a parameter list go out per ground poll (between frames)."""
 REALTIME_NICE = -10
 """Niceness increment in real time (negative raises priority; needs root or CAP_SYS_NICE)."""
 GIL_SWITCH_INTERVAL_S = 0.0005
@@ -73,7 +82,20 @@ worker thread before it gets it (Python's default, 5 ms, would be an eighth of t
 class FlightSoftware:
     def __init__(self, args: argparse.Namespace) -> None:
         self.args = args
-        self.config = GncConfig.from_toml(args.gnc) if args.gnc else GncConfig()
+        self.base_config = GncConfig.from_toml(args.gnc) if args.gnc else GncConfig()
+        """The ``--gnc`` configuration (or the defaults): what the parameters set from the ground are kept against."""
+        self.store_path = Path(args.state_dir) / STATE_FILE if args.state_dir else None
+        self.start_notes: list[tuple[str, int]] = []
+        """What the start has to say once the ground link is open (text, severity)."""
+        self.stored = self._read_store()
+        self.config = self._with_stored_params(self.base_config, self.stored)
+        """The configuration flown (a live PARAM_SET replaces it between frames)."""
+        self.param_config = self.config
+        """The configuration as set (with the AT_START sets that wait for the next start)."""
+        self.text_id = 0
+        """The id of the last chunked STATUSTEXT (1 to 65535)."""
+        self.param_queue: deque[tuple[tuple[int, int], int]] = deque()
+        """PARAM_VALUEs still to send for a PARAM_REQUEST_LIST: (peer, index)."""
         self.period_s = self.config.frame_period_s
         sys.setswitchinterval(GIL_SWITCH_INTERVAL_S)
         self.pgnc = Pgnc(self.config, ThreadRunner("pgui"), wait_for_guidance=not args.realtime)
@@ -92,7 +114,9 @@ class FlightSoftware:
         self.landing_point: LandingPoint | None = None
         self.wind_table = NO_TABLE
         self.wind_rx = ListReceiver(MAX_LAYERS)
-        self.mission_rx = ListReceiver(1)
+        self.mission: tuple[MissionItem, ...] = ()
+        """The accepted mission list, as it came (a download returns it; links/mission.py)."""
+        self.mission_rx = ListReceiver(MAX_MISSION_ITEMS)
         self.fence = NO_FENCE
         self.fence_rx = ListReceiver(MAX_FENCE_ITEMS)
         self.last_frame_t_s: float | None = None
@@ -109,9 +133,6 @@ class FlightSoftware:
         self.key_at_start = read_key(args.key) if args.key else None
         """The ``--key`` file's key; a rotated one differs, and is what the store keeps."""
         self.signing = SignedGroundLink(self.ground, self.key_at_start) if args.key else None
-        self.store_path = Path(args.state_dir) / STATE_FILE if args.state_dir else None
-        if self.store_path is not None:
-            self.store_path.parent.mkdir(parents=True, exist_ok=True)
         self.bus = ReconnectingBus(CanConfig(args.can_interface, args.can_channel),
                                    lambda text: self.text(text, dialect.MAV_SEVERITY_WARNING))
         self.rec = open_recording("fsw", args.recording_id, args.rrd, args.rerun_connect)
@@ -130,8 +151,21 @@ class FlightSoftware:
     # ------------------------------------------------------------------ ground link
 
     def text(self, message: str, severity: int = dialect.MAV_SEVERITY_INFO) -> None:
+        """The log line, and STATUSTEXT to the ground: in one message up to 50 bytes, else in
+        chunks of 50 with a common id (MAVLink 2's ``id``/``chunk_seq``, which MAVProxy joins;
+        a last chunk of exactly 50 is followed by an empty one, which marks the end), at most
+        STATUSTEXT_CHUNKS_MAX of them."""
         print(f"[fsw] {message}", flush=True)
-        self.ground.mav.statustext_send(severity, message[:50].encode())
+        data = message.encode()[:TEXT_CHUNK_BYTES * STATUSTEXT_CHUNKS_MAX]
+        if len(data) <= TEXT_CHUNK_BYTES:
+            self.ground.mav.statustext_send(severity, data)
+            return
+        self.text_id = self.text_id % 65535 + 1
+        chunks = [data[k:k + TEXT_CHUNK_BYTES] for k in range(0, len(data), TEXT_CHUNK_BYTES)]
+        if len(chunks[-1]) == TEXT_CHUNK_BYTES:
+            chunks.append(b"")
+        for seq, chunk in enumerate(chunks):
+            self.ground.mav.statustext_send(severity, chunk, self.text_id, seq)
 
     def _peer(self, msg) -> tuple[int, int]:
         return (msg.get_srcSystem(), msg.get_srcComponent())
@@ -162,12 +196,100 @@ class FlightSoftware:
                 self._fence_actions(self.fence_rx.on_count(now_s, 0, msg.count, self._peer(msg)))
         elif kind == "MISSION_ITEM_INT" and msg.mission_type == dialect.MAV_MISSION_TYPE_FENCE:
             self._fence_actions(self.fence_rx.on_item(now_s, 0, msg.seq, msg, self._peer(msg)))
-        elif kind == "SETUP_SIGNING" and (msg.target_system, msg.target_component) == (SYSID_VEHICLE, COMPID_FSW):
+        elif kind == "SETUP_SIGNING" and self._for_me(msg):
             self.rotate_key(bytes(msg.secret_key))
         elif kind == "MISSION_CLEAR_ALL" and msg.mission_type == dialect.MAV_MISSION_TYPE_FENCE:
             self._set_fence(NO_FENCE, self._peer(msg))
-        elif kind == "COMMAND_LONG" and (msg.target_system, msg.target_component) == (SYSID_VEHICLE, COMPID_FSW):
+        elif kind == "MISSION_REQUEST_LIST" and self._for_me(msg):
+            self.ground.mav.mission_count_send(*self._peer(msg), len(self._download(msg.mission_type)), msg.mission_type)
+        elif kind in ("MISSION_REQUEST_INT", "MISSION_REQUEST") and self._for_me(msg):
+            self._send_download_item(msg)
+        elif kind == "PARAM_REQUEST_LIST" and self._for_me(msg):
+            self.param_queue = deque((self._peer(msg), p.index) for p in parameters.PARAMS)
+        elif kind == "PARAM_REQUEST_READ" and self._for_me(msg):
+            self._param_read(msg)
+        elif kind == "PARAM_SET" and self._for_me(msg):
+            self._param_set(msg)
+        elif kind == "COMMAND_LONG" and self._for_me(msg):
             self.command(msg)
+
+    def _for_me(self, msg) -> bool:
+        return (msg.target_system, msg.target_component) == (SYSID_VEHICLE, COMPID_FSW)
+
+    def _download(self, mission_type: int) -> list:
+        """What a download of ``mission_type`` returns: the accepted mission list, the fence's
+        items, nothing for other types."""
+        if mission_type == dialect.MAV_MISSION_TYPE_MISSION:
+            return list(self.mission)
+        if mission_type == dialect.MAV_MISSION_TYPE_FENCE:
+            return [MissionItem(f.frame, f.command, 0, 1, f.vertex_count, 0.0, 0.0, 0.0, f.lat_e7, f.lon_e7, 0.0)
+                    for f in fence_items(self.fence)]
+        return []
+
+    def _send_download_item(self, msg) -> None:
+        """One item of a download (MISSION_ITEM_INT; MISSION_ITEM for the float request), or
+        MISSION_ACK MAV_MISSION_INVALID_SEQUENCE for a seq the list does not have."""
+        items, peer, mission_type = self._download(msg.mission_type), self._peer(msg), msg.mission_type
+        if not 0 <= msg.seq < len(items):
+            self.ground.mav.mission_ack_send(*peer, dialect.MAV_MISSION_INVALID_SEQUENCE, mission_type)
+            return
+        i = items[msg.seq]
+        head = (*peer, msg.seq, i.frame, i.command, i.current, i.autocontinue, i.param1, i.param2, i.param3, i.param4)
+        if msg.get_type() == "MISSION_REQUEST_INT":
+            self.ground.mav.mission_item_int_send(*head, i.x, i.y, i.z, mission_type)
+        else:
+            self.ground.mav.mission_item_send(*head, i.x / 1e7, i.y / 1e7, i.z, mission_type)
+
+    # ------------------------------------------------------------------ parameters
+
+    def _param_value(self, p: parameters.Param) -> None:
+        self.ground.mav.param_value_send(p.param_id.encode(), parameters.value_of(self.param_config, p), p.param_type,
+                                         len(parameters.PARAMS), p.index)
+
+    def _param_read(self, msg) -> None:
+        """PARAM_REQUEST_READ by index (>= 0) or by id: its PARAM_VALUE."""
+        try:
+            p = (parameters.PARAMS[msg.param_index] if 0 <= msg.param_index < len(parameters.PARAMS)
+                 else parameters.lookup(msg.param_id))
+        except parameters.ParamError as exc:
+            self.text(f"refused {exc}", dialect.MAV_SEVERITY_NOTICE)
+            return
+        self._param_value(p)
+
+    def _param_set(self, msg) -> None:
+        """PARAM_SET, validated as a --gnc file is; answered with the PARAM_VALUE in force (the
+        old one after a refusal, with the reason in a STATUSTEXT). A live parameter is flown
+        from the next frame; an AT_START one is kept for the next start."""
+        try:
+            config, p = parameters.set_param(self.param_config, msg.param_id, msg.param_value)
+            running = (self.config if p.at_start else
+                       parameters.with_field(self.config, p.field, getattr(config, p.field)))
+        except parameters.ParamError as exc:
+            self.text(f"refused {exc}", dialect.MAV_SEVERITY_WARNING)
+            try:
+                self._param_value(parameters.lookup(msg.param_id))
+            except parameters.ParamError:
+                pass
+            return
+        previous = (self.param_config, self.config)
+        self.param_config = config
+        if running is not self.config:
+            self.config = self.intake.check.config = running
+            self.pgnc.reconfigure(running)
+        if not self.persist():
+            self.param_config, self.config = previous
+            self.intake.check.config = self.config
+            self.pgnc.reconfigure(self.config)
+        elif p.at_start:
+            self.text(f"{p.param_id} set: applies at the next start", dialect.MAV_SEVERITY_NOTICE)
+        self._param_value(p)
+
+    def send_params(self) -> None:
+        """Up to PARAM_BURST queued PARAM_VALUEs of a PARAM_REQUEST_LIST (a long list does not
+        cost one frame the whole list)."""
+        for _ in range(min(PARAM_BURST, len(self.param_queue))):
+            _, index = self.param_queue.popleft()
+            self._param_value(parameters.PARAMS[index])
 
     def command(self, msg) -> None:
         """A COMMAND_LONG for this component (signed, like everything taken from the ground):
@@ -222,17 +344,18 @@ class FlightSoftware:
                 self.ground.mav.mission_ack_send(*action.peer, dialect.MAV_MISSION_ERROR, dialect.MAV_MISSION_TYPE_MISSION)
                 self.text(f"landing point refused: {action.reason}", dialect.MAV_SEVERITY_WARNING)
             elif isinstance(action, Complete):
-                item = action.items[0]
+                mission = tuple(MissionItem.of(item) for item in action.items)
                 try:
-                    if item.command != dialect.MAV_CMD_NAV_LAND:
-                        raise ValueError(f"item 0 is command {item.command}, expected MAV_CMD_NAV_LAND")
-                    lp = LandingPoint(item.x * 1e-7, item.y * 1e-7, float(item.z), float(item.param4))
-                except ValueError as exc:
-                    self._mission_ack(action.peer, dialect.MAV_MISSION_INVALID, dialect.MAV_MISSION_TYPE_MISSION)
+                    lp, ignored = landing_point_of(mission)
+                except MissionError as exc:
+                    # the reason first: the uploader reports the last text it heard with the refusal
                     self.text(f"landing point refused: {exc}", dialect.MAV_SEVERITY_WARNING)
+                    self._mission_ack(action.peer, dialect.MAV_MISSION_INVALID, dialect.MAV_MISSION_TYPE_MISSION)
                     continue
-                self.landing_point = lp
+                self.landing_point, self.mission = lp, mission
                 self.persist()
+                if ignored:
+                    self.text(f"mission items ignored: {', '.join(ignored)}", dialect.MAV_SEVERITY_NOTICE)
                 if self.rec is not None:
                     log_landing_point(self.rec, lp.approach_heading_rad)
                 self._mission_ack(action.peer, dialect.MAV_MISSION_ACCEPTED, dialect.MAV_MISSION_TYPE_MISSION)
@@ -306,22 +429,44 @@ class FlightSoftware:
 
     # ------------------------------------------------------------------ persistent store
 
+    def _read_store(self) -> store.Stored | None:
+        """The store (None if there is none); one that fails validation is set aside as
+        ``state.json.bad`` and said at start."""
+        if self.store_path is None:
+            return None
+        self.store_path.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            return store.load(self.store_path)
+        except store.StoreError as exc:
+            self.store_path.replace(self.store_path.with_name(self.store_path.name + ".bad"))
+            self.start_notes.append((f"store refused: {exc}", dialect.MAV_SEVERITY_ERROR))
+            return None
+
+    def _with_stored_params(self, base: GncConfig, stored: store.Stored | None) -> GncConfig:
+        """``base`` with the parameters set from the ground before a restart; ``base`` alone
+        (and said) if they no longer make a valid configuration with it."""
+        if stored is None or not stored.params:
+            return base
+        try:
+            config = GncConfig.from_mapping({**parameters.fields_of(base), **stored.params}, where="store params")
+        except ConfigError as exc:
+            self.start_notes.append((f"stored params refused: {exc}", dialect.MAV_SEVERITY_ERROR))
+            return base
+        self.start_notes.append((f"{len(stored.params)} params from the store", dialect.MAV_SEVERITY_INFO))
+        return config
+
     def restore(self) -> None:
         """Take back what the store kept (flightsw/store.py): the uploads, the signing streams
         (a replay of an upload seen before the restart stays refused) and, if the flight was
         under way, resume it. A store that fails validation is set aside as ``state.json.bad``
         and the flight software starts empty, saying so."""
-        if self.store_path is None:
-            return
-        try:
-            stored = store.load(self.store_path)
-        except store.StoreError as exc:
-            self.store_path.replace(self.store_path.with_name(self.store_path.name + ".bad"))
-            self.text(f"store refused: {exc}", dialect.MAV_SEVERITY_ERROR)
-            return
+        for text, severity in self.start_notes:
+            self.text(text, severity)
+        stored = self.stored
         if stored is None:
             return
         self.wind_table, self.landing_point, self.fence = stored.wind_table, stored.landing_point, stored.fence
+        self.mission = stored.mission
         if self.signing is not None:
             self.ground.mav.signing.stream_timestamps.update(stored.signing_streams)
             if stored.signing_key is not None and stored.signing_key != self.signing.key:
@@ -346,7 +491,8 @@ class FlightSoftware:
         rotated = self.signing.key if self.signing is not None and self.signing.key != self.key_at_start else None
         try:
             store.save(self.store_path, store.Stored(self.wind_table, self.landing_point, self.fence, streams,
-                                                     self.submode, rotated))
+                                                     self.submode, rotated, self.mission,
+                                                     parameters.overrides(self.param_config, self.base_config)))
         except OSError as exc:
             self.text(f"store not written: {exc.strerror}", dialect.MAV_SEVERITY_ERROR)
             return False
@@ -360,6 +506,7 @@ class FlightSoftware:
         self._wind_actions(self.wind_rx.tick(now_s))
         self._mission_actions(self.mission_rx.tick(now_s))
         self._fence_actions(self.fence_rx.tick(now_s))
+        self.send_params()
         if now_s - self.last_heartbeat_wall >= self.heartbeat_period_s:
             self.send_heartbeat(now_s)  # also while no frames run (before the flight, a paused simulator)
 
@@ -624,7 +771,7 @@ class FlightSoftware:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="parafoil-fsw", description="Parafoil flight software (PGNC) onboard process.")
+    p = argparse.ArgumentParser(prog="parafoil-fsw", description="Parafoil flight software (PGNC) onboard process. Also: 'parafoil-fsw params --help' (the GNC parameter table).")
     p.add_argument("--sensors", default="udpin:127.0.0.1:14600", help="sensor link URL (default %(default)s)")
     p.add_argument("--ground", default="udpin:127.0.0.1:14550", help="ground link URL (default %(default)s)")
     p.add_argument("--key", help="signing key file (parafoil-gcs keygen); without it the ground link is unsigned")
@@ -641,6 +788,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["params"]:
+        from flightsw.paramdoc import main as params_main
+
+        return params_main(argv[1:])
     args = build_parser().parse_args(argv)
     stop_with_parent()
     try:

@@ -316,6 +316,7 @@ class GncConfig:
     """A radar height differing from the GPS height above the landing point by more than this
     plus ``radalt_gps_tolerance_fraction`` of it is refused (m)."""
     radalt_gps_tolerance_fraction: float = 0.05
+    """... plus this fraction of the GPS height (-): the radar's tolerance grows with height."""
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):

@@ -149,7 +149,7 @@ class Pgnc:
         self.terminal = TerminalGuidance(self.config) if self.config.terminal_guidance else None
         self.final = FinalCorrections(self.config)
         self.terminal_status = NO_STATUS
-        self._zones_key: tuple[Fence, LandingPoint | None] = (NO_FENCE, None)
+        self._zones_key: tuple[Fence, LandingPoint | None, float] = (NO_FENCE, None, self.config.nfz_margin_m)
         self._zones: tuple = ()
         """The guidance's zones of the fence at the landing point, made when either changes."""
         self._in = FrameInputs(0.0)
@@ -159,6 +159,12 @@ class Pgnc:
         self._last_good_control = NEUTRAL_OUTPUT
         self._last_good_t_s: float | None = None
         self._faults_before = 0
+        self._guidance_config = self.config
+        """The configuration of the guidance cycle in the worker (taken at its start)."""
+        self._pending: GncConfig | None = None
+        """A new configuration for the frame cores, taken at the next frame's start."""
+        self._pending_guidance: GncConfig | None = None
+        """... and for the guidance cores, at the next cycle's start."""
         self.executive = Executive(task_table(self.config), {
             "pnav": _FrameTask(self._run_nav, self._recover_nav),
             "pmng": _FrameTask(self._run_modes, self._recover_modes),
@@ -166,6 +172,20 @@ class Pgnc:
             "pcon": _FrameTask(self._run_control, self._recover_control),
         }, frame_budget_ms=1e3 * self.config.frame_period_s, runner=runner or InlineRunner(),
             wait_for_beside=wait_for_guidance)
+
+    def reconfigure(self, config: GncConfig) -> None:
+        """Fly ``config`` from now on (a parameter set, flightsw/parameters.py): the frame cores
+        from the next frame, the guidance cores from the next guidance cycle (one running in
+        the worker finishes on the configuration it started with). The cores read their
+        configuration when they use it, so every live parameter holds at once; those that
+        shape what the cores are (``parameters.AT_START``) are not changed here."""
+        self._pending = self._pending_guidance = config
+
+    def _take_pending(self) -> None:
+        config, self._pending = self._pending, None
+        self.config = config
+        for core in (self.nav, self.modes, self.control):
+            core.config = config
 
     def _approach(self) -> float:
         lp = self._in.landing_point
@@ -194,15 +214,20 @@ class Pgnc:
     # -- PGUI (beside the frame)
     def no_fly_zones(self) -> tuple:
         """The fence's zones in the landing point's NED frame, grown by the margin (none without
-        a landing point); remade only when the fence or the landing point changes."""
-        key = (self._in.fence, self._in.landing_point)
-        if key[0] is not self._zones_key[0] or key[1] is not self._zones_key[1]:
+        a landing point); remade only when the fence, the landing point or the margin changes."""
+        key = (self._in.fence, self._in.landing_point, self._guidance_config.nfz_margin_m)
+        old = self._zones_key
+        if key[0] is not old[0] or key[1] is not old[1] or key[2] != old[2]:
             self._zones_key = key
-            self._zones = (guidance_zones(key[0], key[1], self.config.nfz_margin_m)
-                           if key[1] is not None and key[0].polygons else ())
+            self._zones = (guidance_zones(key[0], key[1], key[2]) if key[1] is not None and key[0].polygons else ())
         return self._zones
 
     def _start_guidance(self) -> Callable[[], tuple[GuidanceOutput, TerminalStatus]]:
+        if self._pending_guidance is not None:  # no cycle is running: the guidance cores take it now
+            config, self._pending_guidance = self._pending_guidance, None
+            self._guidance_config = self.guidance.config = self.final.config = config
+            if self.terminal is not None:
+                self.terminal.reconfigure(config)
         lp = self._in.landing_point
         inp = GuidanceInput(self._nav_state, self.modes.submode, self._approach(), self._in.wind_table,
                             lp.alt_m if lp is not None else 0.0, self.no_fly_zones())
@@ -210,16 +235,16 @@ class Pgnc:
 
     def _guidance_cycle(self, inp: GuidanceInput) -> tuple[GuidanceOutput, TerminalStatus]:
         """One PGUI cycle; runs in the worker and touches only the guidance cores."""
-        mode, nav = inp.submode, inp.nav
-        if mode == Submode.FINAL and self.config.final_law:
+        mode, nav, config = inp.submode, inp.nav, self._guidance_config
+        if mode == Submode.FINAL and config.final_law:
             return self.final.update(inp), self.terminal.status if self.terminal is not None else NO_STATUS
         if self.terminal is not None and mode in TERMINAL_MODES:
             return self.terminal.update(inp)
         out = self.guidance.update(inp)
         if self.terminal is None:
             return out, NO_STATUS
-        if mode in (Submode.HOMING, Submode.ENEMNG) and nav.valid and nav.height_agl_m <= self.config.h_terguid_m:
-            excess_max = self.config.terguid_excess_max_m
+        if mode in (Submode.HOMING, Submode.ENEMNG) and nav.valid and nav.height_agl_m <= config.h_terguid_m:
+            excess_max = config.terguid_excess_max_m
             if excess_max and out.energy_excess_m > excess_max:
                 return out, self.terminal.not_searching()  # PMNG would not take a plan yet: save the search
             return out, self.terminal.search_only(inp)
@@ -248,6 +273,8 @@ class Pgnc:
     def step(self, frame_index: int, inputs: FrameInputs) -> tuple[FrameOutputs, float]:
         """Run one frame; returns the outputs and the cores' execution time (ms)."""
         self._in = inputs
+        if self._pending is not None:
+            self._take_pending()
         elapsed_ms = self.executive.run_frame(frame_index)
         faults = self.executive.faults
         faulted, self._faults_before = faults != self._faults_before, faults

@@ -23,11 +23,13 @@ from pathlib import Path
 
 from links.fence import NO_FENCE, Fence, FenceError, make_fence
 from links.messages import LandingPoint
+from links.mission import MissionError, MissionItem, landing_mission, landing_point_of
 from links.submodes import Submode
 from links.wind_table import NO_TABLE, WindLayer, WindTable, WindTableError, make_table
 
-STORE_FORMAT = 1
-"""Version of the file's layout (``format``); another one is refused."""
+STORE_FORMAT = 2
+"""Version of the file's layout (``format``): 2 adds the mission list and the parameters set; a format-1 file (the
+landing point without it) is read as the one-item mission of its landing point; another is refused."""
 STATE_FILE = "state.json"
 """The store's file name in the flight software's ``--state-dir``."""
 
@@ -50,6 +52,11 @@ class Stored:
     signing_key: bytes | None = None
     """The ground link's key after a rotation (a signed SETUP_SIGNING): it replaces ``--key``
     at a restart. None: never rotated."""
+    mission: tuple[MissionItem, ...] = ()
+    """The accepted mission list (links/mission.py): ``landing_point`` is its NAV_LAND."""
+    params: dict[str, float] = field(default_factory=dict)
+    """GNC parameters set from the ground (PARAM_SET), field -> value: a restart flies them over
+    its ``--gnc`` configuration (flightsw/parameters.py)."""
 
 
 def encode(stored: Stored) -> str:
@@ -65,6 +72,8 @@ def encode(stored: Stored) -> str:
         "signing_streams": [[*stream, ts] for stream, ts in sorted(stored.signing_streams.items())],
         "submode": stored.submode.name,
         "signing_key": None if stored.signing_key is None else stored.signing_key.hex(),
+        "mission": [item.row() for item in stored.mission],
+        "params": dict(sorted(stored.params.items())),
     }
     return json.dumps(doc, indent=1) + "\n"
 
@@ -95,11 +104,12 @@ def decode(text: str, where: str) -> Stored:
         raise StoreError(f"{where}: not JSON ({exc})") from None
     if not isinstance(doc, dict):
         raise StoreError(f"{where}: expected an object")
-    expected = {"format", "wind_table", "landing_point", "fence", "signing_streams", "submode", "signing_key"}
+    if doc.get("format") not in (1, STORE_FORMAT):
+        raise StoreError(f"{where}: format {doc.get('format')!r}, expected {STORE_FORMAT} (or 1)")
+    expected = {"format", "wind_table", "landing_point", "fence", "signing_streams", "submode", "signing_key",
+                *(("mission", "params") if doc["format"] == STORE_FORMAT else ())}
     if set(doc) != expected:
         raise StoreError(f"{where}: keys {sorted(doc)}, expected {sorted(expected)}")
-    if doc["format"] != STORE_FORMAT:
-        raise StoreError(f"{where}: format {doc['format']!r}, expected {STORE_FORMAT}")
     wt = doc["wind_table"]
     if not isinstance(wt, dict) or set(wt) != {"version", "layers"}:
         raise StoreError(f"{where}: wind_table: expected version and layers")
@@ -158,7 +168,40 @@ def decode(text: str, where: str) -> Stored:
             key = None
         if key is None or len(key) != 32 or not any(key):
             raise StoreError(f"{where}: signing_key: expected 64 hex digits, not all zero")
-    return Stored(table, lp, fence, streams, Submode[doc["submode"]], key)
+    mission = _mission(doc.get("mission"), lp, where)
+    params = doc.get("params", {})
+    if not isinstance(params, dict):
+        raise StoreError(f"{where}: params: expected an object")
+    for name, value in params.items():  # the values are checked with the configuration they join, at start
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise StoreError(f"{where}: params.{name}: expected a finite number, got {value!r}")
+    return Stored(table, lp, fence, streams, Submode[doc["submode"]], key, mission, dict(params))
+
+
+def _mission(rows, lp: LandingPoint | None, where: str) -> tuple[MissionItem, ...]:
+    """The stored mission list, checked as an upload is and against the stored landing point
+    (None: a format-1 file, whose mission is its landing point's one item)."""
+    if rows is None:
+        return landing_mission(lp) if lp is not None else ()
+    items = []
+    for k, row in enumerate(_list(rows, f"{where}: mission")):
+        row = _list(row, f"{where}: mission[{k}]")
+        if len(row) != 11:
+            raise StoreError(f"{where}: mission[{k}]: expected the 11 fields of MISSION_ITEM_INT")
+        ints = [_integer(row[i], f"{where}: mission[{k}][{i}]", -2**31, 2**32 - 1) for i in (0, 1, 2, 3, 8, 9)]
+        floats = [_number(row[i], f"{where}: mission[{k}][{i}]") for i in (4, 5, 6, 7, 10)]
+        items.append(MissionItem(*ints[:4], *floats[:4], *ints[4:], floats[4]))
+    if not items:
+        if lp is not None:
+            raise StoreError(f"{where}: mission: empty, but a landing point is stored")
+        return ()
+    try:
+        derived, _ = landing_point_of(items)
+    except MissionError as exc:
+        raise StoreError(f"{where}: mission: {exc}") from None
+    if derived != lp:
+        raise StoreError(f"{where}: mission: its NAV_LAND is not the stored landing point")
+    return tuple(items)
 
 
 def save(path: Path, stored: Stored) -> None:

@@ -94,6 +94,11 @@ class TerminalGuidance:
         self.backup_active = False
         self.status = NO_STATUS
 
+    def reconfigure(self, config: GncConfig) -> None:
+        """Plan with ``config`` from the next cycle on (live parameters; flightsw/pgnc.py)."""
+        self.config = config
+        self._final_times_s.clear()  # computed with the old h_final_m
+
     def descent(self, height_m: float, landing_alt_m: float, airspeed_mps: float | None = None,
                 sink_mps: float | None = None) -> tuple[float, float]:
         """Time to the ground (s) and mean horizontal airspeed (m/s) over the remaining descent,
