@@ -46,6 +46,7 @@ from links.mavlink.transfer import AnswerAgain, Complete, Failed, ListReceiver, 
 from links.fence import (MAX_FENCE_ITEMS, NO_FENCE, FenceError, fence_from_items, fence_items, polygons_ne_m,
                          zones_around_origin)
 from links.messages import REFUSAL_REASONS, LandingPoint
+from links.mavlink import ftp
 from links.mission import MAX_MISSION_ITEMS, MissionError, MissionItem, landing_point_of
 from links.process import add_bus_and_recording_arguments, stop_on_signals, stop_with_parent
 from links.recording import (TIMELINE, FswFrameLog, RecordingError, log_landing_point, log_no_fly_zones,
@@ -210,6 +211,10 @@ class FlightSoftware:
             self._param_read(msg)
         elif kind == "PARAM_SET" and self._for_me(msg):
             self._param_set(msg)
+        elif kind == "FILE_TRANSFER_PROTOCOL" and (msg.target_system, msg.target_component) in (
+                (SYSID_VEHICLE, COMPID_FSW), (SYSID_VEHICLE, 0)):
+            if (reply := ftp.nak(bytes(msg.payload))) is not None:  # no files: fall back at once
+                self.ground.mav.file_transfer_protocol_send(0, *self._peer(msg), list(reply))
         elif kind == "COMMAND_LONG" and self._for_me(msg):
             self.command(msg)
 

@@ -38,6 +38,7 @@ MAX_MISSION_ITEMS = 64
 """Longest mission list taken (home, the NAV_LAND and what tools write around them)."""
 DEG_E7 = 1e7
 """MISSION_ITEM_INT's ``x``/``y``: degrees times this."""
+DEG_PER_E7 = 1e-7
 
 
 class MissionError(ValueError):
@@ -106,7 +107,9 @@ def landing_point_of(items) -> tuple[LandingPoint, list[str]]:
     if not math.isfinite(land.param4):
         raise MissionError(f"item {k}: param4 (the approach heading, deg) is {land.param4!r}")
     try:
-        lp = LandingPoint(land.x / DEG_E7, land.y / DEG_E7, alt_m, land.param4 % 360.0)
+        # degE7 times 1e-7, as every other reader of a MISSION_ITEM_INT position here computes it
+        # (simulator/campaign/inprocess.py: uplinked_landing_point): the same float to the last bit
+        lp = LandingPoint(land.x * DEG_PER_E7, land.y * DEG_PER_E7, alt_m, land.param4 % 360.0)
     except ValueError as exc:
         raise MissionError(f"item {k}: {exc}") from None
     ignored = [f"{j} home" if j == 0 and _is_home(items) else f"{j} cmd {item.command}"

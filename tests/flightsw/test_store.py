@@ -12,9 +12,9 @@ from links.mission import MissionItem, landing_mission
 from links.submodes import Submode
 from links.wind_table import make_table, WindLayer
 
-LP = LandingPoint(43.6, 1.37, 150.0, 270.0)
 HOME = MissionItem(0, 16, 1, 1, 0.0, 0.0, 0.0, 0.0, 435990000, 13600000, 152.0)
 LAND = MissionItem(3, 21, 0, 1, 0.0, 0.0, 0.0, 270.0, 436000000, 13700000, -2.0)  # 152 m - 2 m
+LP = LandingPoint(436000000 * 1e-7, 13700000 * 1e-7, 150.0, 270.0)  # as the vehicle holds LAND
 STORED = Stored(make_table(7, [WindLayer(0.0, 1.0, -2.0), WindLayer(900.0, 4.5, 3.25)]), LP,
                 make_fence([[(43.5985, 1.368), (43.5985, 1.372), (43.602, 1.37)]]),
                 {(0, 255, 191): 123456789, (17, 255, 190): 2**40}, Submode.TERGUID, bytes(range(1, 33)), (HOME, LAND),

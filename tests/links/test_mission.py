@@ -12,6 +12,8 @@ from links.messages import LandingPoint
 from links.mission import MissionError, MissionItem, landing_mission, landing_point_of
 
 LP = LandingPoint(43.6, 1.37, 150.0, 90.0)
+UPLINKED = LandingPoint(436000000 * 1e-7, 13700000 * 1e-7, 150.0, 90.0)
+"""LP as the vehicle holds it: degE7 times 1e-7, as the in-process flight computes it, to the last bit."""
 
 
 def item(command, frame=m.FRAME_GLOBAL_INT, lat=43.6, lon=1.37, z=150.0, param4=0.0):
@@ -29,13 +31,15 @@ def test_the_codes_are_mavlinks():
 
 
 def test_our_one_item_mission_is_its_landing_point():
-    assert landing_point_of(landing_mission(LP)) == (LP, [])
+    from simulator.campaign.inprocess import uplinked_landing_point
+
+    assert landing_point_of(landing_mission(LP)) == (UPLINKED, []) and uplinked_landing_point(LP) == UPLINKED
 
 
 def test_home_and_other_items_are_ignored_and_named_and_relative_altitudes_are_above_home():
     land = item(m.MAV_CMD_NAV_LAND, m.FRAME_GLOBAL_RELATIVE_ALT, z=-2.0, param4=450.0)
     lp, ignored = landing_point_of([HOME, item(m.MAV_CMD_NAV_WAYPOINT), land, item(dialect.MAV_CMD_DO_SET_SERVO)])
-    assert lp == LandingPoint(43.6, 1.37, 150.0, 90.0)  # home 152 m - 2 m; 450 deg is 90
+    assert lp == UPLINKED  # home 152 m - 2 m; 450 deg is 90
     assert ignored == ["0 home", "1 cmd 16", f"3 cmd {dialect.MAV_CMD_DO_SET_SERVO}"]
 
 
