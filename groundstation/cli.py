@@ -283,6 +283,9 @@ def build_parser() -> argparse.ArgumentParser:
     lp.add_argument("--rrd", help="write the merged rerun recording (truth and fsw) to this file")
     lp.add_argument("--rerun-connect", help="also stream to a rerun viewer at this 127.0.0.1 gRPC URL")
     lp.add_argument("--summary", help="write the flight summary JSON to this file")
+    lp.add_argument("--tlog", metavar="FILE", help="write the ground link's telemetry log (.tlog, both directions, "
+                    "as MAVProxy writes it) to this file: pymavlink's mavlogdump.py reads it, "
+                    "python -m links.mavlink.logdump with the project's messages")
     lp.add_argument("--plot", help="draw the ground track and altitude to this PNG")
     lp.add_argument("--key", help="signing key file (default: a fresh key for this flight)")
     lp.add_argument("--seed", type=_seed_arg, help=f"override the scenario's seed (0 to {scenario_mod.SEED_MAX})")

@@ -41,6 +41,7 @@ from links.mavlink.connection import (COMPID_FSW, COMPID_GCS_LAUNCHER, SYSID_GCS
                                       generate_key, open_link, read_key, sign_ground_session, write_key)
 from links.faultrelay import UdpRelay
 from links.fence import fence_items
+from links.mavlink.tlog import TelemetryLog
 from links.mavlink.transfer import FenceKind, MissionKind, UploadError, WindTableKind, upload
 from links.messages import REFUSAL_REASONS
 from links.process import PARENT_PID_ENV
@@ -169,7 +170,8 @@ def check_inputs(args: argparse.Namespace) -> None:
         read_key(Path(args.key))
     if args.rerun_connect:
         check_viewer_url(args.rerun_connect)
-    for option, path in (("--summary", args.summary), ("--plot", args.plot), ("--rrd", args.rrd)):
+    for option, path in (("--summary", args.summary), ("--plot", args.plot), ("--rrd", args.rrd),
+                         ("--tlog", args.tlog)):
         if path:
             check_output_file(path, option)
     if args.keep_logs:
@@ -329,6 +331,8 @@ class _Flight:
         """Each restart by the supervisor: the process, its exit code, and the height (m) then."""
         self.stalls: list[dict[str, Any]] = []
         """Each ``[faults] fsw_stalls`` stop made: flight time (s) and duration (s)."""
+        self.tlog: TelemetryLog | None = None
+        """``--tlog``: the ground link's telemetry log."""
         self.stalled_until: float | None = None
         """Wall time (monotonic s) at which the stopped flight software is let go on."""
 
@@ -367,6 +371,8 @@ class _Flight:
             *gnc_args]
         fsw = self._start("fsw")
         self.gcs = gcs = open_link(f"udpout:127.0.0.1:{self.ground_port}", SYSID_GCS, COMPID_GCS_LAUNCHER)
+        if self.args.tlog:
+            self.tlog = TelemetryLog(gcs, self.args.tlog)
         sign_ground_session(gcs, read_key(self.key_path))
         deadline = time.monotonic() + FSW_START_TIMEOUT_S
         while gcs.recv_match(type="HEARTBEAT", blocking=True, timeout=0.2) is None:
@@ -384,6 +390,8 @@ class _Flight:
     def stop_relays(self) -> None:
         for relay in self.relays.values():
             relay.stop()
+        if self.tlog is not None:
+            self.tlog.close()
 
     @property
     def fsw(self) -> subprocess.Popen:

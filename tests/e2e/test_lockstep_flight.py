@@ -23,7 +23,7 @@ SUMMARY_KEYS = {
 def flight(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("lockstep")
     result = run(gcs("launch", "--summary", str(tmp / "summary.json"), "--rrd", str(tmp / "flight.rrd"),
-                     "--plot", str(tmp / "flight.png"), "--quiet"), tmp)
+                     "--plot", str(tmp / "flight.png"), "--tlog", str(tmp / "flight.tlog"), "--quiet"), tmp)
     return tmp, result
 
 
@@ -57,6 +57,25 @@ def test_recording_holds_truth_and_fsw_on_sim_time(flight):
     assert any(e.startswith("/fsw/") for e in entities), entities
     assert "sim_time" in timelines
     assert [b.application_id for b in reader.blueprints()] == ["parafoil_stack"]  # the default blueprint
+
+
+def test_pymavlinks_mavlogdump_reads_the_tlog_of_the_flight(flight):
+    """``launch --tlog``: both directions of the ground link. The stock mavlogdump.py reads the
+    common messages; with the dialect (links.mavlink.logdump) the project's, up to the last
+    status, which counts every frame of the flight."""
+    tmp, result = flight
+    assert result.returncode == 0, result.stderr
+    summary = json.loads((tmp / "summary.json").read_text())
+    stock = run([sys.executable, "-m", "pymavlink.tools.mavlogdump", "--types", "HEARTBEAT,GLOBAL_POSITION_INT,"
+                 "MISSION_ITEM_INT", str(tmp / "flight.tlog")], tmp)
+    assert stock.returncode == 0, stock.stderr
+    kinds = [line.split()[2] for line in stock.stdout.splitlines()]
+    assert kinds.count("MISSION_ITEM_INT") == 1  # the landing point, sent
+    assert kinds.count("GLOBAL_POSITION_INT") > 1000 and "HEARTBEAT" in kinds  # received
+    ours = run([sys.executable, "-m", "links.mavlink.logdump", "--types", "PARAFOIL_STATUS", str(tmp / "flight.tlog")],
+               tmp)
+    assert ours.returncode == 0, ours.stderr
+    assert f"frame_count : {summary['frames']['count']}," in ours.stdout.splitlines()[-1]
 
 
 def test_the_in_process_flight_is_the_launched_flight(flight):
