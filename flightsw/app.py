@@ -20,6 +20,8 @@ frames on monotonic deadlines and uses the newest samples.
 from __future__ import annotations
 
 import argparse
+import functools
+import importlib.metadata
 import math
 from collections import deque
 import os
@@ -28,7 +30,7 @@ import sys
 import time
 from pathlib import Path
 
-from flightsw import parameters, store
+from flightsw import parameters, store, streams
 from flightsw.config import ConfigError, GncConfig
 from flightsw.executive import RealTimeClock, ThreadRunner
 from flightsw.modes.submode import Submode
@@ -67,6 +69,18 @@ FAULT_TEXT_PERIOD_S = 1.0
 REFUSAL_TEXT_PERIOD_S = 1.0
 """At most one STATUSTEXT (and one log line) about refused ground packets this often (wall s):
 a flood of bad packets must not become a flood of replies; the counts are in PARAFOIL_STATUS."""
+SENSOR_FRESH_S = 1.0
+"""SYS_STATUS: a sensor is healthy with a sample accepted this recently (s of sample time)."""
+SENSOR_GYRO, SENSOR_ACCEL = dialect.MAV_SYS_STATUS_SENSOR_3D_GYRO, dialect.MAV_SYS_STATUS_SENSOR_3D_ACCEL
+SENSOR_BARO, SENSOR_GPS = dialect.MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE, dialect.MAV_SYS_STATUS_SENSOR_GPS
+CAPABILITIES = (dialect.MAV_PROTOCOL_CAPABILITY_MISSION_INT | dialect.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_C_CAST
+                | dialect.MAV_PROTOCOL_CAPABILITY_MAVLINK2 | dialect.MAV_PROTOCOL_CAPABILITY_MISSION_FENCE)
+"""AUTOPILOT_VERSION.capabilities: what the ground link offers (missions and fences as
+MISSION_ITEM_INT, parameters cast to float, MAVLink 2)."""
+try:
+    PACKAGE_VERSION = importlib.metadata.version("parafoil-stack")
+except importlib.metadata.PackageNotFoundError:  # run from a source tree that was not installed
+    PACKAGE_VERSION = "0.0.0"
 TEXT_CHUNK_BYTES = 50
 """STATUSTEXT's text field (bytes)."""
 STATUSTEXT_CHUNKS_MAX = 4
@@ -93,8 +107,13 @@ class FlightSoftware:
         """The configuration flown (a live PARAM_SET replaces it between frames)."""
         self.param_config = self.config
         """The configuration as set (with the AT_START sets that wait for the next start)."""
+        self.streams = streams.StreamRates()
+        """The standard telemetry's rates (SET_MESSAGE_INTERVAL, REQUEST_DATA_STREAM; flightsw/streams.py)."""
         self.text_id = 0
         """The id of the last chunked STATUSTEXT (1 to 65535)."""
+        self.stream_senders = {streams.GLOBAL_POSITION_INT: self._send_position, streams.ATTITUDE: self._send_attitude,
+                               streams.SYS_STATUS: self._send_sys_status,
+                               streams.CURRENT_MODE: self._send_current_mode}
         self.param_queue: deque[tuple[tuple[int, int], int]] = deque()
         """PARAM_VALUEs still to send for a PARAM_REQUEST_LIST: (peer, index)."""
         self.period_s = self.config.frame_period_s
@@ -205,21 +224,23 @@ class FlightSoftware:
             self.ground.mav.mission_count_send(*self._peer(msg), len(self._download(msg.mission_type)), msg.mission_type)
         elif kind in ("MISSION_REQUEST_INT", "MISSION_REQUEST") and self._for_me(msg):
             self._send_download_item(msg)
+        elif kind == "REQUEST_DATA_STREAM" and self._for_me(msg):
+            self.streams.data_stream(msg.req_stream_id, msg.req_message_rate, bool(msg.start_stop))
         elif kind == "PARAM_REQUEST_LIST" and self._for_me(msg):
             self.param_queue = deque((self._peer(msg), p.index) for p in parameters.PARAMS)
         elif kind == "PARAM_REQUEST_READ" and self._for_me(msg):
             self._param_read(msg)
         elif kind == "PARAM_SET" and self._for_me(msg):
             self._param_set(msg)
-        elif kind == "FILE_TRANSFER_PROTOCOL" and (msg.target_system, msg.target_component) in (
-                (SYSID_VEHICLE, COMPID_FSW), (SYSID_VEHICLE, 0)):
+        elif kind == "FILE_TRANSFER_PROTOCOL" and self._for_me(msg):
             if (reply := ftp.nak(bytes(msg.payload))) is not None:  # no files: fall back at once
                 self.ground.mav.file_transfer_protocol_send(0, *self._peer(msg), list(reply))
         elif kind == "COMMAND_LONG" and self._for_me(msg):
             self.command(msg)
 
     def _for_me(self, msg) -> bool:
-        return (msg.target_system, msg.target_component) == (SYSID_VEHICLE, COMPID_FSW)
+        """Addressed to this component, or broadcast (system or component 0, as MAVLink has it)."""
+        return msg.target_system in (0, SYSID_VEHICLE) and msg.target_component in (0, COMPID_FSW)
 
     def _download(self, mission_type: int) -> list:
         """What a download of ``mission_type`` returns: the accepted mission list, the fence's
@@ -300,14 +321,41 @@ class FlightSoftware:
         """A COMMAND_LONG for this component (signed, like everything taken from the ground):
         always answered with a COMMAND_ACK. MAV_CMD_INJECT_FAILURE goes to the sensor intake
         (flightsw/failures.py); other commands are unsupported."""
+        after = None
         if msg.command == dialect.MAV_CMD_INJECT_FAILURE:
             result, text = self.intake.failures.command(msg.param1, msg.param2, msg.param3,
                                                         enabled=self.config.failure_injection == 1)
             self.text(text, dialect.MAV_SEVERITY_WARNING if result == dialect.MAV_RESULT_ACCEPTED
                       else dialect.MAV_SEVERITY_NOTICE)
+        elif msg.command == dialect.MAV_CMD_SET_MESSAGE_INTERVAL:
+            result, text = self.streams.set_interval(msg.param1, msg.param2)
+            self.text(text, dialect.MAV_SEVERITY_INFO if result == dialect.MAV_RESULT_ACCEPTED
+                      else dialect.MAV_SEVERITY_NOTICE)
+        elif msg.command == dialect.MAV_CMD_GET_MESSAGE_INTERVAL:
+            msg_id = int(msg.param1) if math.isfinite(msg.param1) else -1
+            result = dialect.MAV_RESULT_ACCEPTED
+            after = functools.partial(self.ground.mav.message_interval_send, msg_id, self.streams.interval_us(msg_id))
+        elif msg.command == dialect.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES:
+            result, after = dialect.MAV_RESULT_ACCEPTED, self._send_autopilot_version
+        elif msg.command == dialect.MAV_CMD_REQUEST_MESSAGE:
+            after = self._requested(msg.param1, msg.param2)
+            result = dialect.MAV_RESULT_UNSUPPORTED if after is None else dialect.MAV_RESULT_ACCEPTED
         else:
             result = dialect.MAV_RESULT_UNSUPPORTED
         self.ground.mav.command_ack_send(msg.command, result, 0, 0, *self._peer(msg))
+        if after is not None:  # a requested message follows its ACK
+            after()
+
+    def _requested(self, msg_id: float, param2: float):
+        """What sends the message MAV_CMD_REQUEST_MESSAGE asks for; None for one not offered."""
+        index = int(param2) if math.isfinite(param2) and param2 >= 0 else 0
+        return {dialect.MAVLINK_MSG_ID_AUTOPILOT_VERSION: self._send_autopilot_version,
+                dialect.MAVLINK_MSG_ID_AVAILABLE_MODES: lambda: self._send_available_modes(index),
+                dialect.MAVLINK_MSG_ID_CURRENT_MODE: self._send_current_mode,
+                dialect.MAVLINK_MSG_ID_SYS_STATUS: self._send_sys_status,
+                dialect.MAVLINK_MSG_ID_PARAFOIL_STATUS: lambda: self.send_status(self.last_outputs,
+                                                                                   self.last_frame_t_s or 0.0),
+                }.get(int(msg_id) if math.isfinite(msg_id) else -1)
 
     def _wind_actions(self, actions) -> None:
         for action in actions:
@@ -524,6 +572,8 @@ class FlightSoftware:
                                        int(self.submode), status)
         if self.last_outputs is None:  # no frames yet: still tell the ground what is loaded
             self.send_status(None, 0.0)
+            self._send_sys_status()
+            self._send_current_mode()
 
     # ------------------------------------------------------------------ sensors and frames
 
@@ -537,6 +587,7 @@ class FlightSoftware:
         self.last_outputs = out
         with one_datagram(self.ground):  # this frame's telemetry in one datagram per ground peer
             self.pgnc.executive.run_io(frame_index, self.io)
+            self.send_streams(frame_index, out, t_s)
             if out.faulted:
                 self.report_faults()
             if out.submode != self.submode:
@@ -545,6 +596,7 @@ class FlightSoftware:
                 self.ground.mav.parafoil_submode_change_send(int(t_s * 1e6), int(out.submode), int(previous),
                                                              out.nav.height_agl_m)
                 self.text(f"submode {out.submode.name} at h={out.nav.height_agl_m:.0f} m")
+                self._send_current_mode()
                 self.send_heartbeat(time.monotonic())
         self.last_frame_t_s = t_s
         self.frames_run += 1
@@ -613,18 +665,61 @@ class FlightSoftware:
                 self.faults_told[name] = (books.faults, now)
                 self.text(f"{name} fault {books.faults}: {books.last_fault}", dialect.MAV_SEVERITY_ERROR)
 
-    def send_telemetry(self, out: FrameOutputs, t_s: float) -> None:
-        mav, nav, gps = self.ground.mav, out.nav, self.intake.latest.gps
-        boot_ms = int(t_s * 1e3) & 0xFFFFFFFF
+    def send_streams(self, frame_index: int, out: FrameOutputs, t_s: float) -> None:
+        """The standard messages due in this frame at their rates (flightsw/streams.py)."""
+        for msg_id in self.streams.due(frame_index):
+            self.stream_senders[msg_id](out, t_s)
+
+    def _send_position(self, out: FrameOutputs, t_s: float) -> None:
+        nav, gps = out.nav, self.intake.latest.gps
         if nav.valid and gps is not None:
             vn, ve, vd = nav.v_ned_mps
             hdg_cdeg = int(round(math.degrees(nav.euler_rad[2]) % 360.0 * 100)) % 36000
-            mav.global_position_int_send(boot_ms, int(round(gps.lat_deg * 1e7)), int(round(gps.lon_deg * 1e7)),
-                                         int(round(gps.alt_m * 1e3)), int(round(nav.height_agl_m * 1e3)),
-                                         int(round(vn * 100)), int(round(ve * 100)), int(round(vd * 100)), hdg_cdeg)
-            roll, pitch, yaw = nav.euler_rad
-            p, q, r = nav.omega_body_rad_s
-            mav.attitude_send(boot_ms, roll, pitch, yaw, p, q, r)
+            self.ground.mav.global_position_int_send(
+                int(t_s * 1e3) & 0xFFFFFFFF, int(round(gps.lat_deg * 1e7)), int(round(gps.lon_deg * 1e7)),
+                int(round(gps.alt_m * 1e3)), int(round(nav.height_agl_m * 1e3)), int(round(vn * 100)),
+                int(round(ve * 100)), int(round(vd * 100)), hdg_cdeg)
+
+    def _send_attitude(self, out: FrameOutputs, t_s: float) -> None:
+        nav = out.nav
+        if nav.valid:
+            self.ground.mav.attitude_send(int(t_s * 1e3) & 0xFFFFFFFF, *nav.euler_rad, *nav.omega_body_rad_s)
+
+    def _send_sys_status(self, out: FrameOutputs | None = None, t_s: float | None = None) -> None:
+        """SYS_STATUS: the sensors the flight software reads (present, used, healthy: a sample
+        accepted within SENSOR_FRESH_S and no failure injected), the frame's load (its median
+        time over the period, per mille), no battery, the ground refusals as comm errors."""
+        latest, failures = self.intake.latest, self.intake.failures.active
+        now = self.last_frame_t_s
+        fresh = {bit: sample is not None and now is not None and now - sample.t_s <= SENSOR_FRESH_S and unit not in failures
+                 for bit, sample, unit in ((SENSOR_GPS, latest.gps, dialect.FAILURE_UNIT_SENSOR_GPS),
+                                           (SENSOR_GYRO | SENSOR_ACCEL, latest.imu, None),
+                                           (SENSOR_BARO, latest.imu, dialect.FAILURE_UNIT_SENSOR_BARO))}
+        present = SENSOR_GPS | SENSOR_GYRO | SENSOR_ACCEL | SENSOR_BARO
+        health = sum(bit for bit, ok in fresh.items() if ok)
+        load = min(1000, round(self.pgnc.executive.stats().p50_ms / (self.period_s * 1e3) * 1000))
+        refused = min(0xFFFF, sum(self.signing.refused.values())) if self.signing is not None else 0
+        self.ground.mav.sys_status_send(present, present, health, load, 0xFFFF, -1, -1, 0, refused, 0, 0, 0, 0)
+
+    def _send_current_mode(self, out: FrameOutputs | None = None, t_s: float | None = None) -> None:
+        """CURRENT_MODE: the submode as a custom mode (no standard mode fits a parafoil's submodes)."""
+        self.ground.mav.current_mode_send(dialect.MAV_STANDARD_MODE_NON_STANDARD, int(self.submode), 0)
+
+    def _send_available_modes(self, index: int) -> None:
+        """AVAILABLE_MODES of one submode (``index`` 1..N) or of all (0): chosen by the manager, not the user."""
+        modes = list(Submode)
+        for k, mode in enumerate(modes, start=1):
+            if index in (0, k):
+                self.ground.mav.available_modes_send(len(modes), k, dialect.MAV_STANDARD_MODE_NON_STANDARD, int(mode),
+                                                     dialect.MAV_MODE_PROPERTY_NOT_USER_SELECTABLE, mode.name.encode())
+
+    def _send_autopilot_version(self) -> None:
+        major, minor, patch = (int(x) for x in (PACKAGE_VERSION.split(".") + ["0", "0"])[:3])
+        self.ground.mav.autopilot_version_send(
+            CAPABILITIES, (major << 24) | (minor << 16) | (patch << 8) | dialect.FIRMWARE_VERSION_TYPE_DEV,
+            0, 0, 0, [0] * 8, [0] * 8, [0] * 8, 0, 0, 0)
+
+    def send_telemetry(self, out: FrameOutputs, t_s: float) -> None:
         self.send_status(out, t_s)
         self.send_wind(out, t_s)
         self.send_guidance(out, t_s)

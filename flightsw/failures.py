@@ -64,6 +64,8 @@ class InjectedFailures:
             return DENIED, "injection denied: gnc.failure_injection is 0"
         if not all(math.isfinite(p) and p == int(p) for p in (unit, kind, instance)):
             return DENIED, "injection denied: params 1-3 not integers"
+        if any(abs(p) > 255 for p in (unit, kind, instance)):  # no unit, type or instance is that large
+            return UNSUPPORTED, "injection unsupported: params 1-3 above 255"
         unit, kind, instance = int(unit), int(kind), int(instance)
         if unit not in SUPPORTED or kind not in SUPPORTED[unit] or instance not in INSTANCES:
             return (UNSUPPORTED,

@@ -303,3 +303,81 @@ def test_upload_receiver(events):
                 assert len(action.items) == counts[action.version]
                 rx.answered(("ack", action.version))
 
+
+
+# --------------------------------------------------------------------------- ground station handlers (issue 13)
+
+WIRE_FLOATS = st.floats(width=32, allow_nan=True, allow_infinity=True)
+"""What a float field of a MAVLink message can carry."""
+
+
+@FUZZ
+@given(st.one_of(st.sampled_from([p.param_id for p in __import__("flightsw.parameters").parameters.PARAMS]),
+                 st.text(max_size=20)), WIRE_FLOATS)
+def test_param_set(param_id, value):
+    """Any PARAM_SET id and value: a valid configuration with only that field changed, or a
+    ParamError; never an exception of another kind."""
+    from flightsw import parameters as P
+
+    base = GncConfig()
+    try:
+        config, p = P.set_param(base, param_id, value)
+    except P.ParamError:
+        return
+    assert P.overrides(config, base).keys() <= {p.field}
+
+
+@FUZZ
+@given(WIRE_FLOATS, WIRE_FLOATS, st.integers(0, 255), st.integers(0, 255), st.booleans())
+def test_stream_rates(msg_id, interval_us, stream_id, rate_hz, start):
+    """SET_MESSAGE_INTERVAL and REQUEST_DATA_STREAM with any values: a MAV_RESULT, a short text,
+    and every divider a whole number of frames (or stopped)."""
+    from flightsw.streams import StreamRates
+
+    rates = StreamRates()
+    result, text = rates.set_interval(msg_id, interval_us)
+    rates.data_stream(stream_id, rate_hz, start)
+    assert result in (0, 2, 3) and len(text) <= 50
+    assert all(d is None or (isinstance(d, int) and d >= 1) for d in rates.divider.values())
+
+
+@FUZZ
+@given(WIRE_FLOATS, WIRE_FLOATS, WIRE_FLOATS, st.booleans())
+def test_inject_failure_command(unit, kind, instance, enabled):
+    from flightsw.failures import InjectedFailures
+
+    failures = InjectedFailures()
+    result, text = failures.command(unit, kind, instance, enabled)
+    assert result in (0, 2, 3) and len(text) <= 50
+    assert (result == 0) == bool(failures.active) or (result == 0 and kind == 0)
+
+
+MISSION_ITEMS = st.builds(
+    lambda frame, command, p4, x, y, z: __import__("links.mission").mission.MissionItem(frame, command, 0, 1, 0.0, 0.0,
+                                                                                         0.0, p4, x, y, z),
+    st.sampled_from([0, 1, 3, 5, 6, 11]), st.sampled_from([16, 21, 22, 5002, 183]), WIRE_FLOATS,
+    st.integers(-2**31, 2**31 - 1), st.integers(-2**31, 2**31 - 1), WIRE_FLOATS)
+
+
+@FUZZ
+@given(st.lists(MISSION_ITEMS, max_size=6))
+def test_mission_landing_point(items):
+    """Any mission list: a landing point (from its one NAV_LAND) or a MissionError naming why."""
+    from links.mission import MissionError, landing_point_of
+
+    try:
+        lp, ignored = landing_point_of(items)
+    except MissionError:
+        return
+    assert len(ignored) == len(items) - 1 and isinstance(lp, LandingPoint)
+
+
+@FUZZ
+@given(st.binary(max_size=260))
+def test_mavftp_request(payload):
+    """Any FILE_TRANSFER_PROTOCOL payload: a NAK of the wire's size, or nothing (too short, or
+    an ACK/NAK itself)."""
+    from links.mavlink.ftp import PAYLOAD_BYTES, nak
+
+    reply = nak(payload)
+    assert reply is None or (len(reply) == PAYLOAD_BYTES and reply[3] == 129)

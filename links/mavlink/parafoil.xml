@@ -55,6 +55,18 @@
       <entry value="2" name="PARAFOIL_LAW_BACKUP"><description>TERGUID's Point-to-Target backup.</description></entry>
       <entry value="3" name="PARAFOIL_LAW_FINAL_CORRECTIONS"><description>The Final Corrections law.</description></entry>
     </enum>
+    <!-- MAV_MODE_PROPERTY, AVAILABLE_MODES and CURRENT_MODE are copied unchanged from MAVLink's
+         development.xml (pymavlink 2.4.50's common.xml does not have them yet), so that a
+         ground station that knows the standard-modes protocol reads the submodes by name. -->
+    <enum name="MAV_MODE_PROPERTY" bitmask="true">
+      <description>Mode properties.</description>
+      <entry value="1" name="MAV_MODE_PROPERTY_ADVANCED">
+        <description>If set, this mode is an advanced mode.</description>
+      </entry>
+      <entry value="2" name="MAV_MODE_PROPERTY_NOT_USER_SELECTABLE">
+        <description>If set, this mode should not be added to the list of selectable modes.</description>
+      </entry>
+    </enum>
   </enums>
   <messages>
     <message id="52100" name="PARAFOIL_STATUS">
@@ -226,6 +238,21 @@
       <field type="float" name="solve_ms" units="ms">Wall time of the last search.</field>
       <field type="float" name="energy_excess_m" units="m">Air path available minus needed, from the guidance (NaN: unknown).</field>
       <field type="uint8_t" name="no_fly_zones">No-fly zones the guidance plans around.</field>
+    </message>
+    <message id="435" name="AVAILABLE_MODES">
+      <description>Get information about a particular flight modes (here: the submodes, none selectable by the user). Requested with MAV_CMD_REQUEST_MESSAGE, param2 0 for all or the index.</description>
+      <field type="uint8_t" name="number_modes">The total number of available modes for the current vehicle type.</field>
+      <field type="uint8_t" name="mode_index">The current mode index within number_modes, indexed from 1.</field>
+      <field type="uint8_t" name="standard_mode" enum="MAV_STANDARD_MODE">Standard mode.</field>
+      <field type="uint32_t" name="custom_mode">A bitfield for use for autopilot-specific flags</field>
+      <field type="uint32_t" name="properties" enum="MAV_MODE_PROPERTY">Mode properties.</field>
+      <field type="char[35]" name="mode_name">Name of custom mode, with null termination character. Should be omitted for standard modes.</field>
+    </message>
+    <message id="436" name="CURRENT_MODE">
+      <description>Get the current mode (here: the submode). Emitted on any change and at 1 Hz.</description>
+      <field type="uint8_t" name="standard_mode" enum="MAV_STANDARD_MODE">Standard mode.</field>
+      <field type="uint32_t" name="custom_mode">A bitfield for use for autopilot-specific flags</field>
+      <field type="uint32_t" name="intended_custom_mode" invalid="0">The custom_mode of the mode that was last commanded by the user. 0 indicates the intended custom mode is unknown/not supplied</field>
     </message>
   </messages>
 </mavlink>

@@ -184,6 +184,12 @@ def test_mavproxy_operates_a_vehicle_signed_from_a_passphrase(tmp_path):
         h_final_after = param_value(ground, key, "H_FINAL_M")
         mavproxy.cmd("wp list")
         relisted = mavproxy.expect("Saved 2 waypoints")
+        mavproxy.cmd("long REQUEST_MESSAGE 148")  # (MAVProxy does not print these ACKs: its tlog is read below)
+        mavproxy.cmd("long REQUEST_MESSAGE 435 0")  # every submode's AVAILABLE_MODES
+        mavproxy.cmd("long SET_MESSAGE_INTERVAL 30 40000")  # ATTITUDE at the frame rate
+        mavproxy.expect("Got COMMAND_ACK: SET_MESSAGE_INTERVAL: ACCEPTED")
+        mavproxy.cmd("long SET_MESSAGE_INTERVAL 52100 40000")  # PARAFOIL_STATUS: fixed
+        mavproxy.expect("Got COMMAND_ACK: SET_MESSAGE_INTERVAL: DENIED")
         wind = run(gcs("upload-wind", str(tmp_path / "wind.csv"), "--target", f"udpout:127.0.0.1:{ground}", "--key",
                        str(key_path), "--version", str(scn.wind_table_version)), tmp_path)
         sim = start([sys.executable, "-m", "simulator.app", "--scenario", SCENARIO, "--sensors",
@@ -211,3 +217,33 @@ def test_mavproxy_operates_a_vehicle_signed_from_a_passphrase(tmp_path):
     assert len(touchdown) == 1, said[-2000:]
     assert json.loads(touchdown[0].removeprefix("[sim] touchdown ")) == InProcessFlight(scn).run().touchdown
     assert project_processes() == []
+    check_mavproxys_tlog(tmp_path / "mav.tlog")
+
+
+def check_mavproxys_tlog(path: Path) -> None:
+    """What MAVProxy received, from its own .tlog: the version with its capabilities, every
+    submode by name, the current mode, SYS_STATUS with the sensors healthy in flight, and
+    ATTITUDE at the 40 ms interval set (in the flight's time: lockstep runs faster)."""
+    from pymavlink import mavutil
+
+    log = mavutil.mavlink_connection(str(path), dialect="parafoil")
+    messages = []
+    while (msg := log.recv_match()) is not None:
+        if msg.get_srcSystem() == SYSID_VEHICLE:
+            messages.append(msg)
+    kinds = {m.get_type() for m in messages}
+    assert {"SYS_STATUS", "CURRENT_MODE", "AUTOPILOT_VERSION", "AVAILABLE_MODES"} <= kinds, kinds
+    version = next(m for m in messages if m.get_type() == "AUTOPILOT_VERSION")
+    assert version.capabilities & dialect.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_C_CAST
+    assert version.capabilities & dialect.MAV_PROTOCOL_CAPABILITY_MISSION_INT
+    modes = {m.mode_name for m in messages if m.get_type() == "AVAILABLE_MODES"}
+    assert {"TERGUID", "FLARE", "LANDED"} <= modes and len(modes) == len(dialect.enums["PARAFOIL_SUBMODE"]) - 1
+    current = {m.custom_mode for m in messages if m.get_type() == "CURRENT_MODE"}
+    assert {dialect.PARAFOIL_SUBMODE_STANDBY, dialect.PARAFOIL_SUBMODE_TERGUID} <= current
+    in_flight = [m for m in messages if m.get_type() == "SYS_STATUS" and m.load > 0]
+    gps = dialect.MAV_SYS_STATUS_SENSOR_GPS
+    assert in_flight and all(m.onboard_control_sensors_present & gps for m in in_flight)
+    assert sum(bool(m.onboard_control_sensors_health & gps) for m in in_flight) > len(in_flight) // 2
+    attitude_ms = [m.time_boot_ms for m in messages if m.get_type() == "ATTITUDE"]
+    steps = [b - a for a, b in zip(attitude_ms, attitude_ms[1:])]
+    assert len(steps) > 1000 and sorted(steps)[len(steps) // 2] == 40, sorted(set(steps))[:10]
