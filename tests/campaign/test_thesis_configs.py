@@ -6,7 +6,6 @@ demand (README)."""
 
 from __future__ import annotations
 
-import dataclasses
 
 import pytest
 

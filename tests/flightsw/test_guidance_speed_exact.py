@@ -6,6 +6,8 @@ array sizes of the Dubins length, constant headings, signed zeros)."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pytest
 

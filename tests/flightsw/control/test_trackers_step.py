@@ -61,7 +61,7 @@ def figures() -> dict[tuple[str, str], object]:
 @pytest.fixture(scope="module")
 def table():
     result = figures()
-    print(f"\n30 deg heading step on the discretised linear model (25 Hz, H_p 30)")
+    print("\n30 deg heading step on the discretised linear model (25 Hz, H_p 30)")
     print(f"{'case':16} {'tracker':7} {'overshoot %':>11} {'settling 2% s':>13} {'peak |da|':>9} {'max |dda|/step':>14} {'fallbacks':>9}")
     for (case, name), (fig, fallbacks) in result.items():
         print(f"{case:16} {name:7} {fig.overshoot_pct:11.1f} {fig.settling_s:13.2f} {fig.peak_delta_a:9.2f} "
