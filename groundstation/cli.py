@@ -22,7 +22,7 @@ import time
 from pathlib import Path
 
 from links.mavlink.connection import (COMPID_GCS_MONITOR, COMPID_GCS_UPLOADER, COMPID_FSW, SYSID_GCS, SYSID_VEHICLE,
-                                      LinkError, dialect, generate_key, open_link, passphrase_key, read_key,
+                                      LinkError, StatusTexts, dialect, generate_key, open_link, passphrase_key, read_key,
                                       sign_ground_session,
                                       signing_timestamp, write_key)
 from links import scenario as scenario_mod
@@ -195,6 +195,7 @@ def cmd_monitor(args: argparse.Namespace) -> int:
     started = time.monotonic()
     end = started + args.duration if args.duration else float("inf")
     last_hb, pos, seen, heard, told = 0.0, None, False, False, False
+    texts = StatusTexts()
     try:
         while time.monotonic() < end:
             if not heard and not told and time.monotonic() - started > STATUS_WAIT_S:
@@ -212,8 +213,8 @@ def cmd_monitor(args: argparse.Namespace) -> int:
             kind = msg.get_type()
             if kind == "GLOBAL_POSITION_INT":
                 pos = msg
-            elif kind == "STATUSTEXT":
-                print(f"\nvehicle: {msg.text}", flush=True)
+            elif kind == "STATUSTEXT" and (text := texts.take(msg)) is not None:
+                print(f"\nvehicle: {text}", flush=True)
             elif kind == "PARAFOIL_STATUS":
                 seen = True
                 mode = dialect.enums["PARAFOIL_SUBMODE"][msg.submode].name.replace("PARAFOIL_SUBMODE_", "")
@@ -405,6 +406,7 @@ def cmd_rotate_key(args: argparse.Namespace) -> int:
 def send_command(conn, command: int, *params: float) -> int | None:
     """COMMAND_LONG to the flight software until its COMMAND_ACK: the MAV_RESULT, None if none came."""
     params = (list(params) + [0.0] * 7)[:7]
+    texts = StatusTexts()
     for confirmation in range(COMMAND_ATTEMPTS):
         conn.mav.command_long_send(SYSID_VEHICLE, COMPID_FSW, command, confirmation, *params)
         deadline = time.monotonic() + COMMAND_WAIT_S
@@ -413,7 +415,8 @@ def send_command(conn, command: int, *params: float) -> int | None:
             if msg is None:
                 continue
             if msg.get_type() == "STATUSTEXT":
-                print(f"vehicle: {msg.text}", file=sys.stderr)
+                if (text := texts.take(msg)) is not None:
+                    print(f"vehicle: {text}", file=sys.stderr)
             elif msg.command == command:
                 return msg.result
     return None

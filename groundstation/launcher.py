@@ -37,8 +37,8 @@ from typing import Any
 from pathlib import Path
 
 from links.can.bus import hub_channel
-from links.mavlink.connection import (COMPID_FSW, COMPID_GCS_LAUNCHER, SYSID_GCS, SYSID_VEHICLE, LinkError, dialect,
-                                      generate_key, open_link, read_key, sign_ground_session, write_key)
+from links.mavlink.connection import (COMPID_FSW, COMPID_GCS_LAUNCHER, SYSID_GCS, SYSID_VEHICLE, LinkError, StatusTexts,
+                                      dialect, generate_key, open_link, read_key, sign_ground_session, write_key)
 from links.faultrelay import UdpRelay
 from links.fence import fence_items
 from links.mavlink.tlog import TelemetryLog
@@ -649,6 +649,8 @@ class Telemetry:
     """The submode changes: (sample time s, submode name, navigation height above the landing point m)."""
     guidance: Any = None
     """The newest PARAFOIL_GUIDANCE: the terminal guidance's state and cumulative books."""
+    texts: StatusTexts = field(default_factory=StatusTexts)
+    """The fsw's operator texts, chunks joined."""
 
     def drain(self, gcs, truth) -> None:
         while (msg := gcs.recv_match(blocking=False)) is not None:
@@ -659,8 +661,8 @@ class Telemetry:
                                    msg.height_agl_m))
             elif msg.get_type() == "PARAFOIL_GUIDANCE":
                 self.guidance = msg
-            elif msg.get_type() == "STATUSTEXT":
-                self.say(f"  fsw: {msg.text}")
+            elif msg.get_type() == "STATUSTEXT" and (text := self.texts.take(msg)) is not None:
+                self.say(f"  fsw: {text}")
         while (msg := truth.recv_match(blocking=False)) is not None:
             if msg.get_type() == "PARAFOIL_TOUCHDOWN":
                 self.touchdown = touchdown_summary(msg)

@@ -177,6 +177,38 @@ def generate_key() -> bytes:
     return secrets.token_bytes(KEY_BYTES)
 
 
+class StatusTexts:
+    """Whole operator texts out of STATUSTEXT messages: a message of its own (``id`` 0), or the
+    chunks of a MAVLink 2 chunked text (one ``id``, ``chunk_seq`` 0, 1, ..., the last one
+    shorter than 50 characters), joined when the last comes (a lost chunk shows as " ... ")."""
+
+    CHUNK_CHARS = 50
+    PENDING_MAX = 16
+    """Texts being gathered at most (the oldest is dropped): a lost last chunk costs nothing."""
+
+    def __init__(self) -> None:
+        self._pending: dict[tuple[int, int, int], dict[int, str]] = {}
+
+    def take(self, msg) -> str | None:
+        """The whole text ``msg`` completes, None while chunks are still to come."""
+        text_id = getattr(msg, "id", 0) if hasattr(msg, "chunk_seq") else 0
+        if not text_id:
+            return msg.text
+        key = (msg.get_srcSystem(), msg.get_srcComponent(), text_id)
+        chunks = self._pending.setdefault(key, {})
+        chunks[msg.chunk_seq] = msg.text
+        if len(self._pending) > self.PENDING_MAX:
+            self._pending.pop(next(iter(self._pending)))
+        if len(msg.text) >= self.CHUNK_CHARS:
+            return None
+        self._pending.pop(key, None)
+        out, expected = "", 0
+        for seq in sorted(chunks):
+            out += (" ... " if seq != expected else "") + chunks[seq]
+            expected = seq + 1
+        return out
+
+
 def passphrase_key(passphrase: str) -> bytes:
     """The signing key of a passphrase as MAVProxy (``signing key PASSPHRASE``) and
     QGroundControl derive it: SHA-256 of its ASCII bytes. ValueError for an empty one or one

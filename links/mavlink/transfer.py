@@ -27,7 +27,7 @@ import time
 from dataclasses import dataclass, field
 from typing import Any, Callable, Protocol
 
-from links.mavlink.connection import dialect
+from links.mavlink.connection import StatusTexts, dialect
 from links.fence import FenceItem
 from links.messages import LandingPoint
 
@@ -249,13 +249,15 @@ def upload(conn, kind: ListKind, target: tuple[int, int], version: int, items: l
     retries = sent = 0
     deadline = time.monotonic() + timeout_s
     texts: list[str] = []
+    joiner = StatusTexts()
     while True:
         msg = conn.recv_match(blocking=True, timeout=0.05)
         if msg is not None:
             if msg.get_type() == "STATUSTEXT":
-                texts.append(msg.text)
-                if on_text:
-                    on_text(msg.text)
+                if (text := joiner.take(msg)) is not None:
+                    texts.append(text)
+                    if on_text:
+                        on_text(text)
                 continue
             if msg.get_type() == "BAD_DATA" and "signature" in str(getattr(msg, "reason", "")).lower():
                 texts.append("the vehicle's packets fail our signature check (wrong key?)")

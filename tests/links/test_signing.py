@@ -96,3 +96,20 @@ def test_a_passphrase_key_is_the_one_mavproxy_derives():
     for bad, words in (("", "empty"), ("clé", "ASCII")):
         with pytest.raises(ValueError, match=words):
             passphrase_key(bad)
+
+
+def test_chunked_status_texts_are_joined_and_a_lost_chunk_is_marked():
+    from links.mavlink.connection import StatusTexts, dialect
+
+    def text(chunk, text_id=0, seq=0, src=1):
+        msg = dialect.MAVLink_statustext_message(dialect.MAV_SEVERITY_INFO, chunk.encode(), text_id, seq)
+        msg._header = dialect.MAVLink_header(msg.id, srcSystem=src, srcComponent=1)
+        return msg
+
+    long = "x" * 50 + "y" * 50 + "end"
+    joiner = StatusTexts()
+    assert joiner.take(text("short")) == "short"
+    assert joiner.take(text(long[:50], 7, 0)) is None and joiner.take(text(long[50:100], 7, 1)) is None
+    assert joiner.take(text("short", src=2)) == "short"  # others pass meanwhile
+    assert joiner.take(text(long[100:], 7, 2)) == long
+    assert joiner.take(text("a" * 50, 8, 0)) is None and joiner.take(text("", 8, 2)) == "a" * 50 + " ... "
