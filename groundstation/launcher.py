@@ -197,7 +197,7 @@ def keep_logs(folder: Path, work: Path, names) -> None:
 
 
 class LaunchStopped(Exception):
-    """The launcher was sent SIGTERM or SIGHUP (SIGINT is KeyboardInterrupt): it unwinds, and
+    """The launcher was sent SIGTERM, SIGHUP or SIGINT: it unwinds, and
     its ``finally`` stops every process it started."""
 
     def __init__(self, signum: int) -> None:
@@ -205,12 +205,14 @@ class LaunchStopped(Exception):
         self.signum = signum
 
 
-STOP_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
-"""Signals that stop a launch the way Ctrl-C does (a CI timeout, a closed terminal)."""
+STOP_SIGNALS = (signal.SIGTERM, signal.SIGHUP, signal.SIGINT)
+"""Signals that stop a launch (a CI timeout, a closed terminal, Ctrl-C). SIGINT is handled here
+too, not left to KeyboardInterrupt: a launcher started in the background by a shell inherits
+SIGINT ignored, and ``kill -INT PID`` must stop it all the same."""
 
 
 def _stop_launch(signum: int, _frame) -> None:
-    for sig in (*STOP_SIGNALS, signal.SIGINT):  # once: the processes' stop is not interrupted by the next
+    for sig in STOP_SIGNALS:  # once: the processes' stop is not interrupted by the next
         signal.signal(sig, signal.SIG_IGN)
     raise LaunchStopped(signum)
 
@@ -219,15 +221,12 @@ def launch(args: argparse.Namespace) -> int:
     """``parafoil-gcs launch``: its processes are stopped however it ends: on return, on an
     error, on SIGTERM, SIGHUP or SIGINT to it alone (exit 128 + the signal) and, since each of
     them asks for SIGTERM when its parent dies (``links.process.stop_with_parent``), on SIGKILL."""
-    previous = {signal.SIGINT: signal.getsignal(signal.SIGINT),
-                **{sig: signal.signal(sig, _stop_launch) for sig in STOP_SIGNALS}}
+    previous = {sig: signal.signal(sig, _stop_launch) for sig in STOP_SIGNALS}
     try:
         return _launch(args)
-    except (LaunchStopped, KeyboardInterrupt) as exc:
-        signum = exc.signum if isinstance(exc, LaunchStopped) else int(signal.SIGINT)
-        print(f"parafoil-gcs launch: stopped by {signal.Signals(signum).name}; the processes it started are stopped",
-              file=sys.stderr)
-        return 128 + signum
+    except LaunchStopped as exc:
+        print(f"parafoil-gcs launch: stopped by {exc}; the processes it started are stopped", file=sys.stderr)
+        return 128 + exc.signum
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
@@ -257,7 +256,8 @@ def _launch(args: argparse.Namespace) -> int:
                     print(f"--- {name} log (last lines) ---\n{tail}", file=sys.stderr)
             return 1
         finally:
-            signal.signal(signal.SIGINT, signal.SIG_IGN)  # the stop itself is not cut short (launch restores it)
+            for sig in STOP_SIGNALS:  # the stop itself is not cut short (launch restores the handlers)
+                signal.signal(sig, signal.SIG_IGN)
             procs.stop_all()
             if args.keep_logs:
                 keep_logs(Path(args.keep_logs), work, procs.procs)

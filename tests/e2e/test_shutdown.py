@@ -36,9 +36,11 @@ def simulator_running() -> bool:
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT, signal.SIGKILL], ids=lambda s: s.name)
 def test_a_launch_stopped_mid_flight_leaves_no_process_behind(tmp_path, sig):
     assert project_processes() == []
+    # started as a shell starts a background job: with SIGINT ignored (CI's runner does that too)
     launcher = subprocess.Popen([sys.executable, "-m", "groundstation.cli", "launch", "--realtime", "--scenario", "short",
                                  "--quiet"], cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                                stdin=subprocess.DEVNULL, env=dict(ENV, TMPDIR=str(tmp_path)), start_new_session=True)
+                                stdin=subprocess.DEVNULL, env=dict(ENV, TMPDIR=str(tmp_path)), start_new_session=True,
+                                preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
     try:
         wait_for(simulator_running, 60.0, "simulator")
         time.sleep(2.0)  # in flight
