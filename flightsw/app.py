@@ -290,6 +290,8 @@ class FlightSoftware:
             config, p = parameters.set_param(self.param_config, msg.param_id, msg.param_value)
             running = (self.config if p.at_start else
                        parameters.with_field(self.config, p.field, getattr(config, p.field)))
+            if p.at_start and self.store_path is None:
+                raise parameters.ParamError(f"{p.param_id}: applies at a start, and no --state-dir keeps it")
         except parameters.ParamError as exc:
             self.text(f"refused {exc}", dialect.MAV_SEVERITY_WARNING)
             try:
@@ -297,17 +299,16 @@ class FlightSoftware:
             except parameters.ParamError:
                 pass
             return
-        previous = (self.param_config, self.config)
-        self.param_config = config
-        if running is not self.config:
+        previous, self.param_config = self.param_config, config
+        if self.store_path is not None and not self.persist():  # said why; the set does not happen
+            self.param_config = previous
+            self._param_value(p)
+            return
+        if p.at_start:
+            self.text(f"{p.param_id} set: applies at the next start", dialect.MAV_SEVERITY_NOTICE)
+        else:  # flown from the next frame (the cores) and at once here (the intake's checks, the commands)
             self.config = self.intake.check.config = running
             self.pgnc.reconfigure(running)
-        if not self.persist():
-            self.param_config, self.config = previous
-            self.intake.check.config = self.config
-            self.pgnc.reconfigure(self.config)
-        elif p.at_start:
-            self.text(f"{p.param_id} set: applies at the next start", dialect.MAV_SEVERITY_NOTICE)
         self._param_value(p)
 
     def send_params(self) -> None:
