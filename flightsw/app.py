@@ -50,7 +50,8 @@ from links.fence import (MAX_FENCE_ITEMS, NO_FENCE, FenceError, fence_from_items
 from links.messages import REFUSAL_REASONS, LandingPoint
 from links.mavlink import ftp
 from links.mission import MAX_MISSION_ITEMS, MissionError, MissionItem, landing_point_of
-from links.process import add_bus_and_recording_arguments, stop_on_signals, stop_with_parent
+from links.parent import stop_with_parent
+from links.process import add_bus_and_recording_arguments, stop_on_signals
 from links.recording import (TIMELINE, FswFrameLog, RecordingError, log_landing_point, log_no_fly_zones,
                              open_recording)
 from links.wind_table import MAX_LAYERS, NO_TABLE, WindLayer, WindTableError, make_table

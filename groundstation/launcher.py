@@ -44,7 +44,7 @@ from links.fence import fence_items
 from links.mavlink.tlog import TelemetryLog
 from links.mavlink.transfer import FenceKind, MissionKind, UploadError, WindTableKind, upload
 from links.messages import REFUSAL_REASONS
-from links.process import PARENT_PID_ENV
+from links.parent import PARENT_PID_ENV
 from links.recording import RecordingError, check_output_file, check_viewer_url, write_blueprint_part
 from links import scenario as scenario_mod
 

@@ -49,7 +49,8 @@ from links.can.bus import CanBusError, CanConfig, ReconnectingBus
 from links.deflection import NEUTRAL
 from links.faultrelay import FaultPlan
 from links.mavlink.connection import COMPID_SIMULATOR, SYSID_SIMULATOR, LinkError, dialect, open_link
-from links.process import add_bus_and_recording_arguments, int_at_least, stop_on_signals, stop_with_parent
+from links.parent import stop_with_parent
+from links.process import add_bus_and_recording_arguments, int_at_least, stop_on_signals
 from links.recording import TIMELINE, TruthFrameLog, open_recording
 from links import scenario as scenario_mod
 from simulator.checkpoint import Checkpoint, CheckpointError, fingerprint

@@ -14,7 +14,7 @@ import argparse
 import runpy
 import sys
 
-from links.process import stop_with_parent
+from links.parent import stop_with_parent
 
 HUB_SWITCH_INTERVAL_S = 0.0002
 """Interpreter switch interval of the hub process (s)."""
