@@ -33,7 +33,7 @@ class ConfigError(ValueError):
 
 
 _MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "terguid_excess_max_m", "terminal_guidance", "terminal_time_margin", "fault_hold_s",
-                          "radalt_gps_tolerance_fraction", "tracker", "tracker_hdr", "guidance_fallback", "final_corrections", "failure_injection",
+                          "radalt_gps_tolerance_fraction", "tracker", "tracker_hdr", "guidance_fallback", "fallback_margin_guard_s", "final_corrections", "failure_injection",
                           "tracker_model", "h_preflare_m", "preflare_delta_a_max",
                           "k_hdr_rate", "nav_filter", "nav_air_data", "final_law",
                           "wind_bias_correlation_m", "nfz_margin_m", "final_gate_once",
@@ -184,6 +184,13 @@ class GncConfig:
     guidance_fallback: int = 1
     """1: when SPO and TPO give no optimal plan, TERGUID flies the lengthened Dubins path (beyond
     the thesis, flightsw/guidance/solver.py); 0: the thesis' strategy alone, SPO then TPO (6.1)."""
+    fallback_margin_guard_s: float = 0.0
+    """With ``guidance_fallback``: 0, the lengthened Dubins path flown is the first one found (its
+    family order puts the excess into a longer final, flown downwind of the target first); > 0,
+    of the first candidates the one that keeps the most wind margin, the steady extra headwind
+    (m/s) it could still absorb and reach the target, over its part more than this long before
+    its end (s; flightsw/guidance/solver.py ``wind_margin_mps``). A long final has none: an
+    error in the wind below, met there, puts the target out of reach (issue 11)."""
     final_corrections: int = 1
     """1: TERGUID hands over to Final Corrections at h_final_m (6.2); 0: TERGUID flies on to the
     flare, as the thesis' Monte Carlo campaigns flew (section 7.2: Final Corrections off)."""

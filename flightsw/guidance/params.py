@@ -54,7 +54,8 @@ class GuidanceParams(ParamTable):
     auto_margin_deg_s: float = _p(0.5, "deg/s", "auto prefers the fallback to a new family plan whose max heading rate is within this of psidot_lim1 (a thin plan would turn sub-optimal at the next re-plan and jump); a plan of the stage already in force is kept", low=0.0)
     use_fallback: bool = _p(True, "-", "in auto mode, fly a Dubins path lengthened to the maneuver time when SPO and TPO give no optimal plan")
     fallback_turn_rate_deg_s: float = _p(6.5, "deg/s", "turn rate of the fallback's arcs (radius = airspeed / rate); keep it below psidot_lim1", low=0.0, low_open=True)
-    fallback_candidates: int = _p(6, "1", "with a previous plan, the fallback compares this many valid lengthened paths and keeps the closest to it", low=1)
+    fallback_candidates: int = _p(6, "1", "with a previous plan (or with fallback_margin_guard_s), the fallback compares this many valid lengthened paths and keeps the closest to it (the one of most wind margin)", low=1)
+    fallback_margin_guard_s: float = _p(0.0, "s", "0: the fallback flies the first valid lengthened path (with a plan in force, the closest of fallback_candidates to it); > 0: of the first fallback_candidates valid paths, the one of most wind margin (solver.wind_margin_mps) over its part more than this long before its end", low=0.0)
     fallback_length_tol: float = _p(1.0e-4, "1", "relative length error allowed for the lengthened fallback path", low=0.0, low_open=True)
 
     # --- backup Point-to-Target, section 6.1.2 ---

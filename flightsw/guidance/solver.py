@@ -447,10 +447,28 @@ def _path_class(ctx: _Context, path, hdg: np.ndarray, path_time: float) -> int:
     return int(classify(path_time - ctx.t_m, max_rate, err_i, err_f, False, ctx.t_m, ctx.params))
 
 
+def wind_margin_mps(t_s: np.ndarray, north_m: np.ndarray, east_m: np.ndarray, path_time_s: float,
+                    target_ne_m, airspeed_mps: float, guard_s: float) -> float:
+    """The wind margin of an air path (m/s, wind-fixed frame): over its samples more than
+    ``guard_s`` before its end, the least ``(V T_rem - d) / T_rem``, where ``T_rem`` is the
+    time still to fly and ``d`` the straight distance to the target. It is the steady extra
+    headwind the vehicle could meet from that sample on and still reach the target; 0 where
+    the path is a straight line at the target (a long final flown from downwind), and 0 when
+    no sample is that far from the end."""
+    rem_s = path_time_s - np.asarray(t_s, dtype=float)
+    far = rem_s > guard_s
+    if not far.any():
+        return 0.0
+    d_m = np.hypot(np.asarray(north_m)[far] - target_ne_m[0], np.asarray(east_m)[far] - target_ne_m[1])
+    return float(np.min((airspeed_mps * rem_s[far] - d_m) / rem_s[far]))
+
+
 def _fallback_plan(ctx: _Context, started: float, mode: str, previous: Plan | None = None) -> Plan | None:
     """The curvature-bounded fallback (beyond the thesis): the first optimal lengthened Dubins
     path clear of the no-fly zones; with a previous plan, the closest of the first
-    ``fallback_candidates`` such paths (continuity between re-plans).
+    ``fallback_candidates`` such paths (continuity between re-plans). With
+    ``params.fallback_margin_guard_s`` > 0, the one of most :func:`wind_margin_mps` of the first
+    ``fallback_candidates`` (the first of equals), with or without a previous plan.
 
     Candidates are judged on their evaluation samples (:func:`_path_class`, the distance to
     the previous plan); only the one chosen is resampled to the control rate (:func:`_finish`)
@@ -458,6 +476,8 @@ def _fallback_plan(ctx: _Context, started: float, mode: str, previous: Plan | No
     p = ctx.params
     radius = ctx.v / (p.fallback_turn_rate_deg_s * DEG)
     with_previous = previous is not None and previous.t_s.size >= 2
+    by_margin = p.fallback_margin_guard_s > 0.0
+    compare = with_previous or by_margin
     candidates: list[tuple[float, float, np.ndarray, np.ndarray, np.ndarray, np.ndarray, object]] = []
 
     def finish(path_time, t, n, e, hdg, path) -> Plan:
@@ -467,7 +487,7 @@ def _fallback_plan(ctx: _Context, started: float, mode: str, previous: Plan | No
 
     # with a previous plan several paths are compared: all families at once (same paths)
     for path in lengthened_paths(ctx.p0, ctx.psi_i, ctx.pf, ctx.psi_f, radius, ctx.v * ctx.t_m,
-                                 rel_tol=p.fallback_length_tol, batch=with_previous):
+                                 rel_tol=p.fallback_length_tol, batch=compare):
         path_time = path.length_m / ctx.v
         t = _eval_times(path_time, p)
         n, e, hdg = path.sample(ctx.v * t)
@@ -477,12 +497,14 @@ def _fallback_plan(ctx: _Context, started: float, mode: str, previous: Plan | No
                 continue
         if _path_class(ctx, path, hdg, path_time) != 0:
             continue
-        if not with_previous:
+        if not compare:
             plan = finish(path_time, t, n, e, hdg, path)
             if plan.status == "optimal":
                 return plan
             continue
-        candidates.append((_plan_distance(ctx, t, n, e, previous), path_time, t, n, e, hdg, path))
+        key = (-wind_margin_mps(t, n, e, path_time, ctx.pf, ctx.v, p.fallback_margin_guard_s) if by_margin
+               else _plan_distance(ctx, t, n, e, previous))
+        candidates.append((key, path_time, t, n, e, hdg, path))
         if len(candidates) >= p.fallback_candidates:
             break
     for _, *sampled in sorted(candidates, key=lambda c: c[0]):   # stable: the first of equals

@@ -11,7 +11,7 @@ from groundstation.guidance_tool import scenarios
 from flightsw.guidance.params import GuidanceParams
 from flightsw.guidance.problem import (CircleZone, GuidanceProblem, PolygonZone, StartState, TargetState,
                                        WindTable)
-from flightsw.guidance.solver import solve
+from flightsw.guidance.solver import solve, wind_margin_mps
 from flightsw.guidance.wind_frame import drift_ne_m
 from links.angles import wrap_pi
 
@@ -239,6 +239,38 @@ def test_fallback_is_flagged_and_can_be_disabled():
             assert plan.max_hdr_deg_s <= P.fallback_turn_rate_deg_s + 1e-6
             assert solve(problem, P.replace(use_fallback=False)).fallback_used is False
     assert used >= 1
+
+
+@pytest.mark.parametrize("heading_i_deg", [0.0, 172.0])
+def test_the_fallback_by_wind_margin_keeps_slack_where_the_first_path_has_none(heading_i_deg):
+    """2.4 km beside and behind the target with 5.1 km of air path (windy seed 1, shot 46's first
+    TERGUID problem, rounded): the first lengthened path flies the excess as a long final from
+    far downwind (no margin); by wind margin the excess is flown where the target stays in reach
+    against a steadily stronger headwind, the same length, still optimal."""
+    guard_s, v = 60.0, 17.0
+    problem = GuidanceProblem(StartState(-1077.0, 2158.0, heading_i_deg * DEG, 0.0),
+                              TargetState(0.0, 0.0, -math.pi / 2), v, 300.0)
+    plans = {"first": solve(problem, P), "margin": solve(problem, P.replace(fallback_margin_guard_s=guard_s))}
+    margin = {}
+    for name, plan in plans.items():
+        assert plan.method == "dubins" and plan.status == "optimal", name
+        assert plan.path_time_s == pytest.approx(300.0, rel=1e-3)
+        margin[name] = wind_margin_mps(plan.t_s, plan.north_wf_m, plan.east_wf_m, plan.path_time_s, (0.0, 0.0), v, guard_s)
+        assert margin[name] >= -1e-6
+    assert margin["first"] < 0.05
+    assert margin["margin"] > 1.0
+
+
+def test_wind_margin_of_a_straight_line_is_zero_and_of_a_detour_is_positive():
+    t = np.linspace(0.0, 100.0, 101)
+    straight = wind_margin_mps(t, 1000.0 - 10.0 * t, 0.0 * t, 100.0, (0.0, 0.0), 10.0, 10.0)
+    assert straight == pytest.approx(0.0, abs=1e-9)
+    # the first half held in place 500 m out, then straight in: the margin is least at the last
+    # sample more than the guard from the end (t = 39 s, 61 s to go), and 0 on the straight part
+    held = np.where(t < 50.0, 500.0, 500.0 - 10.0 * (t - 50.0))
+    assert wind_margin_mps(t, held, 0.0 * t, 100.0, (0.0, 0.0), 10.0, 60.0) == pytest.approx((10.0 * 61.0 - 500.0) / 61.0)
+    assert wind_margin_mps(t, held, 0.0 * t, 100.0, (0.0, 0.0), 10.0, 20.0) == pytest.approx(0.0, abs=1e-9)
+    assert wind_margin_mps(t, held, 0.0 * t, 100.0, (0.0, 0.0), 10.0, 100.0) == 0.0  # nothing that far from the end
 
 
 def test_plan_sequences_are_at_the_control_rate():
