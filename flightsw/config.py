@@ -184,14 +184,15 @@ class GncConfig:
     guidance_fallback: int = 1
     """1: when SPO and TPO give no optimal plan, TERGUID flies the lengthened Dubins path (beyond
     the thesis, flightsw/guidance/solver.py); 0: the thesis' strategy alone, SPO then TPO (6.1)."""
-    fallback_margin_guard_s: float = 60.0
+    fallback_margin_guard_s: float = 0.0
     """With ``guidance_fallback``: > 0, of the first candidate lengthened Dubins paths the one
     that keeps the most wind margin, the steady extra headwind (m/s) it could still absorb and
     reach the target, over its part more than this long before its end (s;
     flightsw/guidance/solver.py ``wind_margin_mps``); 0, the first path found, whose family
     order puts the excess into a longer final flown from far downwind with no margin, where an
-    error in the wind below puts the target out of reach. 60 s: chosen on the tuning seeds
-    (windy, seed 1) against 30 and 120 s (README, issue 11)."""
+    error in the wind below puts the target out of reach. 60 s shortened the windy tail on the
+    tuning seeds, but it stays off: its paths turn late, and the no_fly_zone scenario then ends
+    in the backup (README, issue 11)."""
     final_corrections: int = 1
     """1: TERGUID hands over to Final Corrections at h_final_m (6.2); 0: TERGUID flies on to the
     flare, as the thesis' Monte Carlo campaigns flew (section 7.2: Final Corrections off)."""
