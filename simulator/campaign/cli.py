@@ -87,11 +87,18 @@ def _terminate(signum, frame) -> None:
     raise KeyboardInterrupt
 
 
+STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT)
+"""Signals that stop a campaign. SIGINT is handled here too: a campaign started as a background
+job without job control (``nohup parafoil-mc run ... &``, a CI runner) inherits SIGINT ignored,
+Python then leaves it ignored, and ``kill -INT PID`` did nothing."""
+
+
 def _run(args: argparse.Namespace) -> int:
     config = load(args.config)
     if args.scheduler is not None and args.workers is not None:
         raise InputError("--workers and --scheduler: give one (the cluster has its own workers)")
-    signal.signal(signal.SIGTERM, _terminate)
+    for signum in STOP_SIGNALS:
+        signal.signal(signum, _terminate)
     try:
         summary = run_campaign(config, args.seed, Path(args.out), shots=args.shots, workers=args.workers,
                                scheduler=args.scheduler, progress=not args.no_progress)

@@ -137,11 +137,10 @@ def test_an_interrupted_campaign_resumes_to_the_uninterrupted_table(smoke, tmp_p
     folder = tmp_path / "resumed"
     argv = [*MC, "run", "--config", "smoke", "--seed", str(SEED), "--shots", "5", "--out", str(folder),
             "--workers", "2", "--no-progress"]
-    # Ctrl-C's default action in the campaign whatever this test inherited: a shell that starts a
-    # job in the background without job control (``bash .ci/run &``) has it ignore SIGINT, and
-    # Python then leaves it ignored, so the signal below did nothing and all shots were flown
+    # started as a background job without job control is (``nohup parafoil-mc run ... &``, ``bash
+    # .ci/run &``): SIGINT ignored, which Python leaves ignored unless the campaign handles it
     proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
     try:
         deadline = time.monotonic() + 240
         lines = folder / "shots.jsonl"
