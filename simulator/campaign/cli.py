@@ -15,12 +15,11 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import signal
 import sys
 from pathlib import Path
 from typing import Sequence
 
-from links.process import int_at_least
+from links.process import int_at_least, stop_on_signals
 from links.recording import RecordingError, check_output_file
 from simulator.campaign.config import CampaignConfigError, load
 from simulator.campaign.runner import (
@@ -82,23 +81,19 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _terminate(signum, frame) -> None:
-    """SIGTERM stops a campaign as Ctrl-C does: pending shots cancelled, the partial table written."""
+def _interrupt() -> None:
+    """SIGTERM and SIGINT stop a campaign as Ctrl-C does: pending shots cancelled, the partial
+    table written. SIGINT is handled too, not left to Python: a campaign started as a background
+    job without job control (``nohup parafoil-mc run ... &``, a CI runner) inherits it ignored,
+    and ``kill -INT PID`` then did nothing."""
     raise KeyboardInterrupt
-
-
-STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT)
-"""Signals that stop a campaign. SIGINT is handled here too: a campaign started as a background
-job without job control (``nohup parafoil-mc run ... &``, a CI runner) inherits SIGINT ignored,
-Python then leaves it ignored, and ``kill -INT PID`` did nothing."""
 
 
 def _run(args: argparse.Namespace) -> int:
     config = load(args.config)
     if args.scheduler is not None and args.workers is not None:
         raise InputError("--workers and --scheduler: give one (the cluster has its own workers)")
-    for signum in STOP_SIGNALS:
-        signal.signal(signum, _terminate)
+    stop_on_signals(_interrupt)
     try:
         summary = run_campaign(config, args.seed, Path(args.out), shots=args.shots, workers=args.workers,
                                scheduler=args.scheduler, progress=not args.no_progress)

@@ -137,8 +137,8 @@ def test_an_interrupted_campaign_resumes_to_the_uninterrupted_table(smoke, tmp_p
     folder = tmp_path / "resumed"
     argv = [*MC, "run", "--config", "smoke", "--seed", str(SEED), "--shots", "5", "--out", str(folder),
             "--workers", "2", "--no-progress"]
-    # started as a background job without job control is (``nohup parafoil-mc run ... &``, ``bash
-    # .ci/run &``): SIGINT ignored, which Python leaves ignored unless the campaign handles it
+    # started the way a background job without job control starts (``nohup parafoil-mc run ... &``,
+    # ``bash .ci/run &``): SIGINT ignored, which Python leaves ignored unless the campaign handles it
     proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV,
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
     try:
