@@ -220,7 +220,7 @@ def _stop_launch(signum: int, _frame) -> None:
 def launch(args: argparse.Namespace) -> int:
     """``parafoil-gcs launch``: its processes are stopped however it ends: on return, on an
     error, on SIGTERM, SIGHUP or SIGINT to it alone (exit 128 + the signal) and, since each of
-    them asks for SIGTERM when its parent dies (``links.process.stop_with_parent``), on SIGKILL."""
+    them asks for SIGTERM when its parent dies (``links.parent.stop_with_parent``), on SIGKILL."""
     previous = {sig: signal.signal(sig, _stop_launch) for sig in STOP_SIGNALS}
     try:
         return _launch(args)
