@@ -150,9 +150,10 @@ class World:
         vars(self).update(state)
 
     def warm_up(self) -> None:
-        """Load the model's compiled kernels (about 2 s on the first call) on a copy of the
-        state, in still air, so that a real-time simulator starts its clock after it, not a
-        first frame 2 s late; nothing of the world changes (no generator drawn, no state)."""
+        """Load the model's compiled kernels (0.3 s from numba's disk cache, 1.7 s to compile) on
+        a copy of the state, in still air, so that a real-time simulator starts its clock after
+        it, not with a late first frame; nothing of the world changes (no generator drawn, no
+        state)."""
         controls = to_sym_asym(self.winches.position)
         rho = self._rho(self.x[0:3])
         self.model.truth(self.x.copy(), controls, np.zeros(3), rho)

@@ -3,6 +3,11 @@
 ``njit`` compiles a pure scalar-numpy kernel with numba when numba is installed (the 6DOF
 benchmark goal of >= 1000x real time needs it); without numba the same Python source runs
 unchanged, only slower. Kernels decorated with it must be pure (no I/O, no globals that change).
+
+Cached kernels are found again by the next process (a simulator starts in 0.3 s, not 1.7 s).
+numba checks only the kernel's own source file for changes, not the files of the kernels it
+calls: after editing ``integrate.py`` or ``links/angles.py``, delete the ``__pycache__``
+``*.nbi``/``*.nbc`` files of ``simulator/dynamics`` (a fresh clone has none).
 """
 
 from __future__ import annotations

@@ -32,7 +32,7 @@ import numpy as np
 
 from links.deflection import SymAsym
 from simulator.dynamics._jit import njit
-from simulator.dynamics.integrate import rk4, substeps_for, wrap_pi
+from simulator.dynamics.integrate import rk4_stepper, substeps_for, wrap_pi
 from simulator.dynamics.protocol import GRAVITY_MPS2, StartState, VehicleTruth
 from simulator.vehicles.params import VehicleParams
 
@@ -118,13 +118,13 @@ def _rhs4_step(x, args, dx):
     _rhs4(x, ds, da, wind, rho, k, dx)
 
 
-#: Not cached on disk: numba cannot cache a function that passes a compiled function as a value
-#: (numba issues #2956, #6972: "uses dynamic globals"); it compiles at the first step of each
-#: process (about 0.9 s). Passing the kernel from Python instead would cost ~4 us per step.
-@njit(cache=False)
+_rk4 = rk4_stepper(_rhs4_step)
+
+
+@njit
 def _integrate4(x0, dt_s, substeps, ds, da, wind, rho, k):
     """One step of the 4DOF model (RK4, command, wind and density held), yaw wrapped."""
-    x = rk4(_rhs4_step, x0, dt_s, substeps, (ds, da, wind, rho, k))
+    x = _rk4(x0, dt_s, substeps, (ds, da, wind, rho, k))
     if abs(x[4]) > math.pi:
         x[4] = wrap_pi(x[4])
     return x

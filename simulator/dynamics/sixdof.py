@@ -50,7 +50,7 @@ from simulator.dynamics.apparent_mass import (
     generalized_mass_matrix,
     lissaman_brown_volumes,
 )
-from simulator.dynamics.integrate import rk4, substeps_for, wrap_pi
+from simulator.dynamics.integrate import rk4_stepper, substeps_for, wrap_pi
 from simulator.dynamics.protocol import GRAVITY_MPS2, StartState, VehicleTruth
 from simulator.vehicles.params import VehicleParams
 
@@ -216,13 +216,13 @@ def _rhs_step(x, args, dx):
     _rhs(x, ds, da, wind, rho, k, minv, dx)
 
 
-#: Not cached on disk: numba cannot cache a function that passes a compiled function as a value
-#: (numba issues #2956, #6972: "uses dynamic globals"); it compiles at the first step of each
-#: process (about 0.9 s). Passing the kernel from Python instead would cost ~4 us per step.
-@njit(cache=False)
+_rk4 = rk4_stepper(_rhs_step)
+
+
+@njit
 def _integrate(x0, dt_s, substeps, ds, da, wind, rho, k, m0, m1):
     """One step of the 6DOF model (RK4, command, wind and density held), yaw wrapped."""
-    x = rk4(_rhs_step, x0, dt_s, substeps, (ds, da, wind, rho, k, _mass_inverse(m0, m1, rho)))
+    x = _rk4(x0, dt_s, substeps, (ds, da, wind, rho, k, _mass_inverse(m0, m1, rho)))
     if abs(x[5]) > math.pi:
         x[5] = wrap_pi(x[5])
     return x

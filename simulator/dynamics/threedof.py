@@ -17,7 +17,7 @@ import numpy as np
 
 from links.deflection import SymAsym
 from simulator.dynamics._jit import njit
-from simulator.dynamics.integrate import rk4, substeps_for, wrap_pi
+from simulator.dynamics.integrate import rk4_stepper, substeps_for, wrap_pi
 from simulator.dynamics.protocol import GRAVITY_MPS2, StartState, VehicleTruth
 
 SUBSTEP_HZ = 100.0
@@ -68,6 +68,18 @@ def _rhs3(x, args, dx):
     dx[4] = (k[3] * delta_a - psidot) / k[4]
 
 
+_rk4 = rk4_stepper(_rhs3)
+
+
+@njit
+def _integrate3(x0, dt_s, substeps, args):
+    """One step of the 3DOF model (RK4, command and wind held), heading wrapped."""
+    x = _rk4(x0, dt_s, substeps, args)
+    if abs(x[3]) > math.pi:
+        x[3] = wrap_pi(x[3])
+    return x
+
+
 class ThreeDofModel:
     """The 3DOF model of thesis section 3.5.1 behind the VehicleModel protocol."""
 
@@ -92,11 +104,8 @@ class ThreeDofModel:
 
     def step(self, x: np.ndarray, dt_s: float, command: SymAsym, wind_ned_mps: np.ndarray,
              rho_kgpm3: float) -> np.ndarray:
-        x_new = rk4(_rhs3, np.asarray(x, float), float(dt_s), substeps_for(dt_s, SUBSTEP_HZ),
-                    self._args(command.delta_a, wind_ned_mps))
-        if abs(x_new[3]) > math.pi:
-            x_new[3] = wrap_pi(x_new[3])
-        return x_new
+        return _integrate3(np.asarray(x, float), float(dt_s), substeps_for(dt_s, SUBSTEP_HZ),
+                           self._args(command.delta_a, wind_ned_mps))
 
     def truth(self, x: np.ndarray, command: SymAsym, wind_ned_mps: np.ndarray, rho_kgpm3: float) -> VehicleTruth:
         p = self.params
