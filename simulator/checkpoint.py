@@ -9,11 +9,13 @@ sensors and the gusts), the CAN receiver's E2E state, the command in force and t
 ``[faults.can]`` generator. A lockstep flight with a restart is therefore the flight without
 one, bit for bit.
 
-Cost: a few per cent of a lockstep frame. The checkpoint is a pickle of the simulator's own
-objects, the world without what never changes in flight (``World.dynamic_state``: the
-restarted simulator builds the scenario and the vehicle model again from its arguments),
-about 2 kB, written with
-one ``pwrite`` into the older of two slots of one file, each slot with its length and CRC-32. A
+Cost: about 50 us a frame. The checkpoint is a pickle of the simulator's own objects, the world
+without what never changes in flight (``World.dynamic_state``: the restarted simulator builds
+the scenario and the vehicle model again from its arguments), about 1.5 kB. numpy's random
+generators and small float arrays are pickled by their exact contents (a generator's state
+dict, an array's Python floats): their stock reductions take 20 and 8 us each, and the whole
+pickle 80-170 us on this host, up to a tenth of the simulator's lockstep frame. It is written
+with one ``pwrite`` into the older of two slots of one file, each slot with its length and CRC-32. A
 process killed during a write spoils only that slot: the other holds the frame before, which
 the flight software has answered at most (then it answers it again). The file is not fsynced:
 it survives the process, not the machine, which is what a restart of the process needs.
@@ -26,12 +28,15 @@ refused by its fingerprint.
 from __future__ import annotations
 
 import hashlib
+import io
 import os
 import pickle
 import struct
 import zlib
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 CHECKPOINT_FILE = "sim_checkpoint.bin"
 """The checkpoint's name in the simulator's ``--state-dir``."""
@@ -42,6 +47,36 @@ SLOT_BYTES = 1 << 20
 _HEADER = struct.Struct("<4sHQII")
 """Slot header: magic, format, frame index, payload length (bytes), payload CRC-32."""
 _MAGIC = b"PFCK"
+
+
+def _generator(bit_generator: str, state: dict) -> np.random.Generator:
+    """A numpy Generator on a ``bit_generator`` (its class name) at ``state``."""
+    generator = np.random.Generator(getattr(np.random, bit_generator)())
+    generator.bit_generator.state = state
+    return generator
+
+
+def _float_array(values: list) -> np.ndarray:
+    return np.array(values, dtype=np.float64)
+
+
+class _Pickler(pickle.Pickler):
+    """The stock pickler, with the cheap exact reductions of the module docstring."""
+
+    def reducer_override(self, obj: Any) -> Any:
+        if type(obj) is np.random.Generator:
+            bits = obj.bit_generator
+            return _generator, (type(bits).__name__, bits.state)
+        if type(obj) is np.ndarray and obj.dtype == np.float64 and obj.ndim == 1 and obj.size <= 64:
+            return _float_array, (obj.tolist(),)
+        return NotImplemented
+
+
+def dumps(obj: Any) -> bytes:
+    """``obj`` pickled as a checkpoint is (:class:`_Pickler`); ``pickle.loads`` reads it back."""
+    out = io.BytesIO()
+    _Pickler(out, protocol=pickle.HIGHEST_PROTOCOL).dump(obj)
+    return out.getvalue()
 
 
 class CheckpointError(ValueError):
@@ -64,7 +99,7 @@ class Checkpoint:
 
     def save(self, frame: int, state: dict[str, Any]) -> None:
         """Keep ``state`` as the checkpoint of frame ``frame`` (in the older slot)."""
-        payload = pickle.dumps((self.flight, state), protocol=pickle.HIGHEST_PROTOCOL)
+        payload = dumps((self.flight, state))
         if _HEADER.size + len(payload) > SLOT_BYTES:
             raise CheckpointError(f"{self.path}: a checkpoint of {len(payload)} bytes does not fit a slot")
         if self._fd is None:

@@ -68,3 +68,20 @@ def test_a_checkpoint_of_another_flight_is_refused_and_none_is_none(tmp_path):
     (tmp_path / CHECKPOINT_FILE).write_bytes(b"not a checkpoint")
     with pytest.raises(CheckpointError, match="no whole checkpoint"):
         Checkpoint(tmp_path, "a").load()
+
+
+def test_the_checkpoint_pickle_keeps_generators_and_float_arrays_exactly():
+    import pickle
+
+    from simulator.checkpoint import dumps
+
+    rng = np.random.default_rng(5)
+    rng.integers(0, 2**32, dtype=np.uint32)  # a buffered half word: has_uint32 set
+    values = np.array([-0.0, np.nan, np.inf, 5e-324, 1.0 / 3.0])
+    shared = np.ones(3)
+    back = pickle.loads(dumps({"rng": rng, "values": values, "pair": (shared, shared), "ints": np.arange(3)}))
+    assert back["rng"].bit_generator.state == rng.bit_generator.state
+    assert back["rng"].random(4).tolist() == rng.random(4).tolist()
+    assert back["values"].tobytes() == values.tobytes() and back["values"].dtype == np.float64
+    assert back["pair"][0] is back["pair"][1]  # one array stays one array
+    assert back["ints"].dtype == np.arange(3).dtype
