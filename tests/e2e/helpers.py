@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import atexit
 import os
+import shutil
 import signal
 import socket
 import subprocess
 import sys
+import tempfile
 import uuid
 from pathlib import Path
 
@@ -15,7 +18,14 @@ from groundstation.launcher import free_port, wait_for_tcp  # noqa: F401  (re-ex
 SESSION_TAG = f"PARAFOIL_TEST_SESSION={uuid.uuid4()}"
 """Every process this test session starts inherits this variable, so leftovers can be found by
 it (and processes of another session running on the same machine are not mistaken for ours)."""
-ENV = dict(os.environ, CI="1", RERUN_ANALYTICS="false", PYTHONUNBUFFERED="1",
+BYTECODE_DIR = tempfile.mkdtemp(prefix="parafoil-test-bytecode-")
+"""Where the processes of this session keep their compiled modules (removed at the session's
+end). A host may set PYTHONDONTWRITEBYTECODE (this one does): then every process the tests
+start compiled every module of the project again, the 1.9 MB MAVLink dialect alone in 0.33 s,
+and a launched flight spent 2 s of its start in the compiler."""
+atexit.register(shutil.rmtree, BYTECODE_DIR, ignore_errors=True)
+ENV = dict({name: value for name, value in os.environ.items() if name != "PYTHONDONTWRITEBYTECODE"},
+           CI="1", RERUN_ANALYTICS="false", PYTHONUNBUFFERED="1", PYTHONPYCACHEPREFIX=BYTECODE_DIR,
            PARAFOIL_TEST_SESSION=SESSION_TAG.split("=", 1)[1])
 
 
