@@ -1,7 +1,8 @@
 """One bad packet must not end a flight: each case of the onboard-integrity issue, over the real
 links (UDP MAVLink to the flight software's sensor port, the real CAN hub), during a lockstep
-`parafoil-gcs launch` of the default scenario. The flight goes on and lands where the nominal
-one does, and the refusal is counted in the summary."""
+`parafoil-gcs launch` of the `short` scenario (from 420 m: the packets go in at 275 m, in
+TERGUID, and the flight takes seconds, not the default's quarter of a minute). The flight goes
+on and lands where the nominal one does, and the refusal is counted in the summary."""
 
 import json
 import math
@@ -20,16 +21,17 @@ from tests.e2e.helpers import free_port, gcs, project_processes, run, send_rando
 INJECT_BELOW_M = 275.0
 """The packets go in when the vehicle reports this height (m)."""
 SAME_LANDING_M = 5.0
+SCENARIO = "short"
 WATCH_TIMEOUT_S = 240.0
 
 
 def launch_and_inject(tmp, inject):
-    """Launch the default flight; when the fsw reports INJECT_BELOW_M, call ``inject(ports, t_s)``
+    """Launch the SCENARIO flight; when the fsw reports INJECT_BELOW_M, call ``inject(ports, t_s)``
     (``t_s`` the flight time of that telemetry). Returns (summary, injected?)."""
     ports = {"sensor": free_port(), "ground": free_port(), "hub": free_port(__import__("socket").SOCK_STREAM)}
-    launch = start(gcs("launch", "--summary", str(tmp / "summary.json"), "--quiet", "--sensor-port",
-                       str(ports["sensor"]), "--ground-port", str(ports["ground"]), "--hub-port", str(ports["hub"])),
-                   tmp, "launch.log")
+    launch = start(gcs("launch", "--scenario", SCENARIO, "--summary", str(tmp / "summary.json"), "--quiet",
+                       "--sensor-port", str(ports["sensor"]), "--ground-port", str(ports["ground"]),
+                       "--hub-port", str(ports["hub"])), tmp, "launch.log")
     injected = False
     try:
         watch = open_link(f"udpout:127.0.0.1:{ports['ground']}", SYSID_GCS, 42)
@@ -55,7 +57,7 @@ def launch_and_inject(tmp, inject):
 @pytest.fixture(scope="module")
 def nominal(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("nominal")
-    result = run(gcs("launch", "--summary", str(tmp / "summary.json"), "--quiet"), tmp)
+    result = run(gcs("launch", "--scenario", SCENARIO, "--summary", str(tmp / "summary.json"), "--quiet"), tmp)
     assert result.returncode == 0, result.stderr
     return json.loads((tmp / "summary.json").read_text())
 
