@@ -93,23 +93,21 @@ def test_the_in_process_flight_is_the_launched_flight(flight):
 
 
 def test_a_turbulent_flight_replays_bit_for_bit_from_its_seed(tmp_path):
+    """The launched windy flight of seed 11 (gusts, sensor noise) flown again from its seed, in
+    process: the same touchdown, bit for bit; another seed, another flight."""
     import dataclasses
 
     from links.scenario import load
     from simulator.campaign.inprocess import InProcessFlight
 
-    touchdowns = []
-    for run_index in range(2):
-        summary = tmp_path / f"s{run_index}.json"
-        result = run(gcs("launch", "--scenario", "windy", "--seed", "11", "--summary", str(summary), "--quiet"),
-                     tmp_path)
-        assert result.returncode == 0, result.stderr
-        touchdowns.append(json.loads(summary.read_text())["touchdown"])
-    assert touchdowns[0] == touchdowns[1]
-    # another seed, other gusts and sensor noise (flown in-process: the same flight as a launch,
-    # test_default_flight_lands_within_100_m)
-    assert touchdowns[0] != InProcessFlight(dataclasses.replace(load("windy"), seed=12)).run().touchdown
-    assert touchdowns[0]["miss_m"] < 150.0  # light turbulence, 1 m/s wind-knowledge error
+    summary = tmp_path / "summary.json"
+    result = run(gcs("launch", "--scenario", "windy", "--seed", "11", "--summary", str(summary), "--quiet"), tmp_path)
+    assert result.returncode == 0, result.stderr
+    launched = json.loads(summary.read_text())["touchdown"]
+    windy = load("windy")
+    assert launched == InProcessFlight(dataclasses.replace(windy, seed=11)).run().touchdown
+    assert launched != InProcessFlight(dataclasses.replace(windy, seed=12)).run().touchdown
+    assert launched["miss_m"] < 150.0  # light turbulence, 1 m/s wind-knowledge error
 
 
 @pytest.mark.filterwarnings("ignore:RRD file has no footer")  # a streamed file has no footer by design
