@@ -102,11 +102,16 @@ def truncated(link):
         link.write(piece)
 
 
+@pytest.fixture(scope="module")
+def nominal_short():
+    return fly(scenario="short")
+
+
 @pytest.mark.parametrize("packet", [radalt_spike, nan_attitude, future_sample, truncated])
-def test_one_bad_packet_is_refused_and_the_flight_is_the_nominal_one(nominal, packet):
-    frame = nominal.frames - int(275.0 / 4.4 * 25)  # about 275 m up
-    result = fly(inject(frame, packet))
-    assert result.touchdown == nominal.touchdown  # the packet changed nothing
+def test_one_bad_packet_is_refused_and_the_flight_is_the_nominal_one(nominal_short, packet):
+    frame = nominal_short.frames - int(275.0 / 4.4 * 25)  # about 275 m up, as over the links (tests/e2e)
+    result = fly(inject(frame, packet), scenario="short")
+    assert result.touchdown == nominal_short.touchdown  # the packet changed nothing
     refused = sum(result.integrity["refused"].values()) + result.integrity["bad_datagrams"]
     assert refused >= 1
 
