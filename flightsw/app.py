@@ -156,7 +156,12 @@ class FlightSoftware:
         self.signing = SignedGroundLink(self.ground, self.key_at_start) if args.key else None
         self.bus = ReconnectingBus(CanConfig(args.can_interface, args.can_channel),
                                    lambda text: self.text(text, dialect.MAV_SEVERITY_WARNING))
-        self.rec = open_recording("fsw", args.recording_id, args.rrd, args.rerun_connect)
+        self.rec = None
+        try:
+            self.rec = open_recording("fsw", args.recording_id, args.rrd, args.rerun_connect)
+        except RecordingError:  # the links and the bus are open: closed now, not by the collector at
+            self.close()         # exit (there a bus could close after its socket: a traceback, now and then)
+            raise
         self.io = {"lines": self._io_lines, "tlm": self._io_telemetry, "integ": self._io_integrity,
                    "hbeat": self._io_heartbeat}
         """The I/O tasks of the task table (flightsw/pgnc.py) this process has links for."""

@@ -51,7 +51,7 @@ from links.faultrelay import FaultPlan
 from links.mavlink.connection import COMPID_SIMULATOR, SYSID_SIMULATOR, LinkError, dialect, open_link
 from links.parent import stop_with_parent
 from links.process import add_bus_and_recording_arguments, int_at_least, stop_on_signals
-from links.recording import TIMELINE, TruthFrameLog, open_recording
+from links.recording import TIMELINE, RecordingError, TruthFrameLog, open_recording
 from links import scenario as scenario_mod
 from simulator.checkpoint import Checkpoint, CheckpointError, fingerprint
 from simulator.vehicles.loader import VehicleFileError
@@ -148,11 +148,16 @@ class Simulator:
         self.sensors = open_link(args.sensors, SYSID_SIMULATOR, COMPID_SIMULATOR)
         self.truth_link = open_link(args.truth, SYSID_SIMULATOR, COMPID_SIMULATOR) if args.truth else None
         self.bus = ReconnectingBus(CanConfig(args.can_interface, args.can_channel), self.say)
-        self.rec = open_recording("truth", args.recording_id, args.rrd, args.rerun_connect)
-        self.truth_log: TruthFrameLog | None = None
-        self.running = True
         self.checkpoint = None
         """``--state-dir``: the checkpoint written before each frame (simulator/checkpoint.py)."""
+        self.rec = None
+        try:
+            self.rec = open_recording("truth", args.recording_id, args.rrd, args.rerun_connect)
+        except RecordingError:  # the links and the bus are open: closed now, not by the collector at exit
+            self.close()
+            raise
+        self.truth_log: TruthFrameLog | None = None
+        self.running = True
         if args.state_dir:
             Path(args.state_dir).mkdir(parents=True, exist_ok=True)
             self.checkpoint = Checkpoint(Path(args.state_dir), fingerprint(
