@@ -83,12 +83,14 @@ class Processes:
     cpus: set[int] | None = None
     """CPUs the processes are pinned to (None: wherever the OS puts them)."""
 
-    def start(self, name: str, argv: list[str], log_dir: Path, again: bool = False) -> subprocess.Popen:
+    def start(self, name: str, argv: list[str], log_dir: Path, again: bool = False,
+              stdin_pipe: bool = False) -> subprocess.Popen:
         """Start ``argv`` as process ``name``, its output to ``name.log`` (appended to ``again``:
-        a restart)."""
+        a restart); ``stdin_pipe``: its stdin a pipe from here (else nothing)."""
         log = open(log_dir / f"{name}.log", "a" if again else "w")
         env = dict(os.environ, PYTHONUNBUFFERED="1", RERUN_ANALYTICS="false", **{PARENT_PID_ENV: str(os.getpid())})
-        proc = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=env)
+        proc = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT,
+                                stdin=subprocess.PIPE if stdin_pipe else subprocess.DEVNULL, env=env)
         self.procs[name] = proc
         if self.cpus:
             try:
@@ -102,6 +104,11 @@ class Processes:
         the flight software let go of the CAN hub before the hub stops)."""
         deadline = time.monotonic() + STOP_GRACE_S
         for proc in reversed(list(self.procs.values())):
+            if proc.stdin is not None:  # a simulator still waiting for its start line reads the end of input
+                try:
+                    proc.stdin.close()
+                except OSError:
+                    pass
             if proc.poll() is None:
                 proc.send_signal(signal.SIGTERM)
             try:
@@ -279,7 +286,7 @@ def _fly(args: argparse.Namespace, scn, work: Path, procs: Processes) -> int:
     try:
         flight.start_hub_and_fsw()
         flight.upload_mission()
-        flight.start_simulator()
+        flight.release_simulator()
         flight.follow()
     finally:
         flight.stop_relays()
@@ -342,15 +349,18 @@ class _Flight:
                 + (["--rerun-connect", a.rerun_connect] if a.rerun_connect else [])
                 + ["--recording-id", self.recording_id])
 
-    def _start(self, name: str, again: bool = False) -> subprocess.Popen:
+    def _start(self, name: str, again: bool = False, held: bool = False) -> subprocess.Popen:
         """Start process ``name`` from :attr:`argv`; the fsw and the simulator with their rerun
         arguments, a restarted one into a part of its own (``fsw.restart1.rrd``: the first
-        part is not overwritten, and the merge takes every part)."""
+        part is not overwritten, and the merge takes every part). ``held``: the simulator
+        starts up and waits for :meth:`release_simulator` (``--start-on-stdin``)."""
         argv = self.argv[name]
         if name in RECORDED:
             n = sum(r["process"] == name for r in self.restarts)
             argv = argv + self._rerun_args(f"{name}.restart{n + 1}.rrd" if again else f"{name}.rrd")
-        return self.procs.start(name, argv, self.work, again=again)
+        if held:
+            argv = argv + ["--start-on-stdin"]
+        return self.procs.start(name, argv, self.work, again=again, stdin_pipe=held)
 
     def start_hub_and_fsw(self) -> None:
         """The CAN hub, then the flight software, until its first heartbeat on the signed ground link."""
@@ -370,6 +380,7 @@ class _Flight:
             "--key", str(self.key_path), "--state-dir", str(work / "state"), "--can-channel", self.channel, *self.clock,
             *gnc_args]
         fsw = self._start("fsw")
+        self.start_simulator()  # its start-up (imports, model, kernels) beside the fsw's, held until released
         self.gcs = gcs = open_link(f"udpout:127.0.0.1:{self.ground_port}", SYSID_GCS, COMPID_GCS_LAUNCHER)
         if self.args.tlog:
             self.tlog = TelemetryLog(gcs, self.args.tlog)
@@ -468,6 +479,8 @@ class _Flight:
                      f"({self.fence_result.round_trip_s * 1e3:.1f} ms)")
 
     def start_simulator(self) -> None:
+        """The simulator started, held: it starts up beside the flight software and flies when
+        :meth:`release_simulator` says so (``--start-on-stdin``)."""
         argv = [sys.executable, "-m", "simulator.app", "--scenario", str(self.scn.path),
                 "--sensors", f"udpout:127.0.0.1:{self.sim_sensor_port or self.sensor_port}",
                 "--truth", f"udpout:127.0.0.1:{self.truth_port}", "--state-dir", str(self.work / "sim_state"),
@@ -477,8 +490,17 @@ class _Flight:
         if self.args.sim_campaign is not None:
             argv += ["--campaign", str(self.args.sim_campaign), "--shot", str(self.args.sim_shot)]
         self.argv["sim"] = argv
+        self._start("sim", held=True)
+
+    def release_simulator(self) -> None:
+        """The uploads are in: the held simulator flies (it may have refused its input and
+        exited meanwhile: :meth:`follow` reports that)."""
         self.started = time.monotonic()
-        self._start("sim")
+        try:
+            self.sim.stdin.write(b"go\n")
+            self.sim.stdin.close()
+        except OSError:  # BrokenPipeError: it exited
+            pass
         self.say(f"flying scenario {self.scn.name} ({'real time' if self.args.realtime else 'lockstep'}); ports: "
                  f"sensors {self.sensor_port}, ground {self.ground_port} (attach with "
                  f"udpout:127.0.0.1:{self.ground_port}), CAN hub {self.hub_port}")
@@ -564,7 +586,7 @@ class _Flight:
         }
         if summary["sim_time_s"]:
             # the lockstep rate of the flight itself, from the simulator's first state to touchdown
-            # (wall_time_s also holds the simulator's start-up: imports, the 6DOF kernel's compile)
+            # (wall_time_s, from the simulator's release, also holds what is left of its start-up)
             summary["sim_s_per_wall_s"] = round(summary["sim_time_s"] / self.flight_wall_s, 2)
         return summary
 

@@ -38,6 +38,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import select
 import sys
 import time
 from pathlib import Path
@@ -74,6 +75,8 @@ wall time of a flight by ten)."""
 
 FSW_SILENT_LIMIT_S = 30.0
 """Lockstep: give up when the flight software has not answered for this long (wall)."""
+START_POLL_S = 0.2
+"""``--start-on-stdin``: how often the wait for the start line looks whether it was stopped (s)."""
 TRUTH_DIVIDER = 5
 TOUCHDOWN_REPEATS = 5
 DEFAULT_SCENARIO = "default"
@@ -272,8 +275,19 @@ class Simulator:
 
     # ------------------------------------------------------------------ loops
 
+    def wait_for_start(self) -> bool:
+        """``--start-on-stdin``: True once a line comes on stdin; False on end of input or when
+        stopped (SIGTERM, SIGINT) meanwhile."""
+        while self.running:
+            if select.select([sys.stdin], [], [], START_POLL_S)[0]:
+                return bool(sys.stdin.readline())
+        return False
+
     def run(self) -> dict | None:
         self.world.warm_up()
+        if self.args.start_on_stdin and not self.wait_for_start():
+            self.say("stopped before the first frame")
+            return None
         if self.args.realtime:  # the clock starts now, at the world's time (0, or a checkpoint's)
             self.world.stamp_offset_s = time.monotonic() - self.world.t_s
         silent_since = time.monotonic()
@@ -360,6 +374,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--sensors", default="udpout:127.0.0.1:14600", help="sensor link URL to the flight software")
     p.add_argument("--truth", help="truth link URL to the ground station, e.g. udpout:127.0.0.1:14650")
     p.add_argument("--realtime", action="store_true", help="run on the monotonic clock instead of lockstep")
+    p.add_argument("--start-on-stdin", action="store_true", help="start up (scenario, model, compiled kernels), "
+                   "then wait for a line on stdin before the first frame (the launcher starts the simulator while "
+                   "the flight software starts, and lets it fly once the uploads are in); end of input: no flight")
     p.add_argument("--state-dir", metavar="DIR", help="keep a checkpoint of each frame here; started again with the "
                    "same arguments after being killed, the simulator goes on from it (simulator/checkpoint.py)")
     add_bus_and_recording_arguments(p, "flight software")
