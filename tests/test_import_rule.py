@@ -62,6 +62,8 @@ from pathlib import Path
 
 import pytest
 
+from tests.e2e.helpers import ENV
+
 ROOT = Path(__file__).resolve().parents[1]
 PROJECT = ("links", "flightsw", "simulator", "groundstation")
 ALLOWED = {
@@ -273,7 +275,7 @@ def transitive_violations(module: str, root: Path = ROOT) -> list[str]:
     interpreter, each with the chain of modules that loaded it (nearest first)."""
     forbidden = sorted(set(FORBIDDEN_IN_CORES) - CLOCKS)
     result = subprocess.run([sys.executable, "-c", PROBE, module, json.dumps(forbidden)], cwd=root,
-                            capture_output=True, text=True, timeout=120)
+                            capture_output=True, text=True, timeout=120, env=ENV)  # ENV: the session's bytecode
     assert result.returncode == 0, f"importing {module} failed:\n{result.stderr}"
     report = json.loads(result.stdout.splitlines()[-1])
     assert report["before"] == [], f"the interpreter loaded {report['before']} before {module}: the probe means nothing"

@@ -32,8 +32,12 @@ def test_a_thesis_case_is_its_base_campaign_with_the_thesis_gnc(name):
     assert draw_shot(config, 0, 7).drawn == draw_shot(base, 0, 7).drawn
 
 
-@pytest.mark.parametrize("name", sorted(CASES))
+@pytest.mark.parametrize("name", [name if name == "thesis_mpc_windy" else pytest.param(name, marks=pytest.mark.slow)
+                                  for name in sorted(CASES)])
 def test_a_thesis_case_flies_at_smoke_size(tmp_path, name):
+    """The MPC case in the default run; the others on demand (-m slow): their trackers land the
+    default flight in tests/flightsw/control/test_pcon_trackers.py, and every case's
+    configuration is checked above."""
     summary = run_campaign(load(name), 0, tmp_path / name, shots=SHOTS, workers=1, progress=False)
     rows = read_table(tmp_path / name)
     assert summary["complete"] and summary["errors"] == 0 and len(rows) == SHOTS

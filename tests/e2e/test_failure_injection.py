@@ -5,6 +5,8 @@ with the default configuration (``gnc.failure_injection = 0``) every injection i
 
 import time
 
+import pytest
+
 from flightsw.failures import GPS, RADALT
 from links.mavlink.connection import COMPID_FSW, SYSID_GCS, SYSID_VEHICLE, dialect, open_link
 from tests.e2e.helpers import gcs, project_processes, run, start_fsw_by_hand, stop
@@ -24,6 +26,8 @@ def status_after(ground, since_s):
             return msg
 
 
+@pytest.mark.slow  # 18.5 s; in the default run, MAVProxy's signed injection is taken (test_mavproxy.py) and
+#                   forged and unsigned commands are refused (test_signing_attacks.py, test_fuzz_handlers.py)
 def test_a_signed_injection_is_taken_and_answered_an_unsigned_or_forged_one_is_not(tmp_path):
     (tmp_path / "gnc.toml").write_text("failure_injection = 1\n")
     hub, fsw, ground, key = start_fsw_by_hand(tmp_path, "--gnc", str(tmp_path / "gnc.toml"))

@@ -84,6 +84,7 @@ def test_the_windy_flight_survives_a_flight_software_killed_at_1000_m(tmp_path):
     assert project_processes() == []
 
 
+@pytest.mark.slow  # 18 s; in the default run, the fsw killed and restarted reconnects to the hub (the two tests above)
 def test_a_can_hub_killed_at_900_m_is_restarted_and_both_ends_reconnect(tmp_path):
     """``[faults] kill_hub_below_m = 900``: the fsw and the simulator lose the bus, keep running,
     and reconnect once the supervisor has started the hub again; the lockstep barrier holds the
@@ -104,6 +105,7 @@ def test_a_can_hub_killed_at_900_m_is_restarted_and_both_ends_reconnect(tmp_path
     assert project_processes() == []
 
 
+@pytest.mark.slow  # 24 s; in the default run, a resumed world flies on bit for bit (tests/simulator/test_checkpoint.py)
 def test_a_simulator_killed_at_900_m_goes_on_from_its_checkpoint_and_lands_as_without_the_kill(tmp_path):
     """``[faults] kill_sim_below_m = 900``: the supervisor starts the simulator again, it
     resumes from the checkpoint of the frame it was about to send, the flight software answers
@@ -134,6 +136,8 @@ def test_a_simulator_killed_at_900_m_goes_on_from_its_checkpoint_and_lands_as_wi
     assert project_processes() == []
 
 
+@pytest.mark.slow  # 33 s; in the default run, the relays' loss (tests/links/test_faultrelay.py), the re-requested
+#                   upload item and the cut upload (test_an_upload_cut_in_half_leaves_the_old_table_active)
 def test_the_windy_flight_through_lossy_links_uploads_and_lands_as_without_loss(tmp_path):
     """``lossy_links``: 20 % of the sensor datagrams and 30 % of the ground link's, both ways,
     lost in fault relays. The uploads complete (a lost ACK is answered again), and the lockstep

@@ -6,6 +6,7 @@ from the real rerun recording."""
 import json
 
 import numpy as np
+import pytest
 from rerun.chunk import RrdReader
 
 from flightsw.guidance.problem import PolygonZone
@@ -83,6 +84,8 @@ def _recorded_paths(rrd):
     return paths, truth
 
 
+@pytest.mark.slow  # 24 s; in the default run, the same flight's plans and track against the zone in process
+#                   (tests/flightsw/test_no_fly_zone_flight.py) and launched with MAVProxy's fence (test_mavproxy)
 def test_the_no_fly_zone_flight_over_the_hil_stack(tmp_path):
     result = run(gcs("launch", "--scenario", "no_fly_zone", "--summary", str(tmp_path / "summary.json"),
                      "--rrd", str(tmp_path / "flight.rrd"), "--quiet"), tmp_path)

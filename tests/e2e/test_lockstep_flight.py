@@ -92,6 +92,7 @@ def test_the_in_process_flight_is_the_launched_flight(flight):
     assert in_process.frames == launched["frames"]["count"]
 
 
+@pytest.mark.slow  # 21 s; in the default run, the launched default flight is its in-process flight, bit for bit
 def test_a_turbulent_flight_replays_bit_for_bit_from_its_seed(tmp_path):
     """The launched windy flight of seed 11 (gusts, sensor noise) flown again from its seed, in
     process: the same touchdown, bit for bit; another seed, another flight."""

@@ -33,7 +33,13 @@ def simulator_running() -> bool:
     return False
 
 
-@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT, signal.SIGKILL], ids=lambda s: s.name)
+# SIGTERM in the default run (issue 13); the other three on demand (-m slow), 5.5 s a launch
+ON_DEMAND = pytest.mark.slow
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, pytest.param(signal.SIGHUP, marks=ON_DEMAND),
+                                 pytest.param(signal.SIGINT, marks=ON_DEMAND),
+                                 pytest.param(signal.SIGKILL, marks=ON_DEMAND)], ids=lambda s: s.name)
 def test_a_launch_stopped_mid_flight_leaves_no_process_behind(tmp_path, sig):
     assert project_processes() == []
     # started as a shell starts a background job: with SIGINT ignored (CI's runner does that too)
