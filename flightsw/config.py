@@ -33,7 +33,7 @@ class ConfigError(ValueError):
 
 
 _MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "terguid_excess_max_m", "terminal_guidance", "terminal_time_margin", "fault_hold_s",
-                          "radalt_gps_tolerance_fraction", "tracker", "tracker_hdr", "guidance_fallback", "fallback_margin_guard_s", "final_corrections", "failure_injection",
+                          "radalt_gps_tolerance_fraction", "tracker", "tracker_hdr", "guidance_fallback", "fallback_margin_guard_s", "fallback_margin_floor_mps", "final_corrections", "failure_injection",
                           "tracker_model", "h_preflare_m", "preflare_delta_a_max",
                           "k_hdr_rate", "nav_filter", "nav_air_data", "final_law",
                           "wind_bias_correlation_m", "nfz_margin_m", "final_gate_once",
@@ -193,6 +193,11 @@ class GncConfig:
     error in the wind below puts the target out of reach. 60 s shortened the windy tail on the
     tuning seeds, but it stays off: its paths turn late, and the no_fly_zone scenario then ends
     in the backup (README, issue 11)."""
+    fallback_margin_floor_mps: float = 0.0
+    """With ``fallback_margin_guard_s`` > 0: 0, the candidate of most wind margin; > 0 (m/s), the
+    path the fallback flies without the guard (the first, or the closest to the plan in force)
+    unless its margin is under this floor: then the first closest of those at or over it, and
+    with none, the one of most margin."""
     final_corrections: int = 1
     """1: TERGUID hands over to Final Corrections at h_final_m (6.2); 0: TERGUID flies on to the
     flare, as the thesis' Monte Carlo campaigns flew (section 7.2: Final Corrections off)."""

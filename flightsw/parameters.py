@@ -46,6 +46,7 @@ SHORT_IDS = {
     "terguid_final_leg": "TERGUID_FIN_LEG",
     "guidance_fallback": "GUID_FALLBACK",
     "fallback_margin_guard_s": "FALLBK_MARGIN_S",
+    "fallback_margin_floor_mps": "FALLBK_FLOOR_MPS",
     "final_corrections": "FINAL_CORR",
     "suboptimal_trg_thrs": "SUBOPT_TRG_THRS",
     "fc_lateral_lookahead_m": "FC_LAT_LOOKAHEAD",
@@ -72,7 +73,7 @@ AT_START = frozenset({
     "airspeed_mps", "sink_mps", "sink_per_hdr_m",        # the air-data filter's priors (built at its reset)
     "wind_bias_correlation_m",
     "terminal_guidance", "guidance_fallback",            # whether and how terminal guidance is built
-    "fallback_margin_guard_s",
+    "fallback_margin_guard_s", "fallback_margin_floor_mps",
     "tracker", "tracker_hdr", "tracker_model",           # which tracker, on which model
     "hdr_per_delta_a_deg_s", "t_hdr_s",                  # the trackers' model and gains
 })

@@ -47,7 +47,7 @@ from __future__ import annotations
 import functools
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -468,7 +468,9 @@ def _fallback_plan(ctx: _Context, started: float, mode: str, previous: Plan | No
     path clear of the no-fly zones; with a previous plan, the closest of the first
     ``fallback_candidates`` such paths (continuity between re-plans). With
     ``params.fallback_margin_guard_s`` > 0, the one of most :func:`wind_margin_mps` of the first
-    ``fallback_candidates`` (the first of equals), with or without a previous plan.
+    ``fallback_candidates`` (the first of equals), with or without a previous plan; with
+    ``params.fallback_margin_floor_mps`` > 0 as well, the usual choice among those of at least
+    that margin, and the one of most margin only when none has it.
 
     Candidates are judged on their evaluation samples (:func:`_path_class`, the distance to
     the previous plan); only the one chosen is resampled to the control rate (:func:`_finish`)
@@ -477,6 +479,12 @@ def _fallback_plan(ctx: _Context, started: float, mode: str, previous: Plan | No
     radius = ctx.v / (p.fallback_turn_rate_deg_s * DEG)
     with_previous = previous is not None and previous.t_s.size >= 2
     by_margin = p.fallback_margin_guard_s > 0.0
+    floor = p.fallback_margin_floor_mps
+    if by_margin and floor > 0.0 and not with_previous:  # the path flown without the guard, if it has the margin
+        usual = _fallback_plan(replace(ctx, params=p.replace(fallback_margin_guard_s=0.0)), started, mode)
+        if usual is None or wind_margin_mps(usual.t_s, usual.north_wf_m, usual.east_wf_m, usual.path_time_s, ctx.pf,
+                                            ctx.v, p.fallback_margin_guard_s) >= floor:
+            return usual
     compare = with_previous or by_margin
     candidates: list[tuple[float, float, np.ndarray, np.ndarray, np.ndarray, np.ndarray, object]] = []
 
@@ -502,8 +510,12 @@ def _fallback_plan(ctx: _Context, started: float, mode: str, previous: Plan | No
             if plan.status == "optimal":
                 return plan
             continue
-        key = (-wind_margin_mps(t, n, e, path_time, ctx.pf, ctx.v, p.fallback_margin_guard_s) if by_margin
-               else _plan_distance(ctx, t, n, e, previous))
+        distance = _plan_distance(ctx, t, n, e, previous) if with_previous else 0.0
+        if by_margin:
+            margin = wind_margin_mps(t, n, e, path_time, ctx.pf, ctx.v, p.fallback_margin_guard_s)
+            key = (0, distance) if floor > 0.0 and margin >= floor else (1, -margin)
+        else:
+            key = distance
         candidates.append((key, path_time, t, n, e, hdg, path))
         if len(candidates) >= p.fallback_candidates:
             break

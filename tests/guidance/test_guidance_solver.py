@@ -261,6 +261,36 @@ def test_the_fallback_by_wind_margin_keeps_slack_where_the_first_path_has_none(h
     assert margin["margin"] > 1.0
 
 
+def test_a_margin_floor_gives_a_path_of_at_least_the_floor_and_not_always_the_most():
+    """With a floor, the fallback flies the first candidate of at least the floor's margin (the
+    first valid path when it has it; the first family's never has: a straight final from far
+    downwind), and the one of most margin only when none reaches the floor."""
+    guard_s, v = 60.0, 17.0
+    floor = P.replace(fallback_margin_guard_s=guard_s, fallback_margin_floor_mps=1.0)
+    most = P.replace(fallback_margin_guard_s=guard_s)
+
+    def margin(plan, airspeed_mps=v):  # about the target's air position: the path's end (wind-fixed frame)
+        target = (plan.north_wf_m[-1], plan.east_wf_m[-1])
+        return wind_margin_mps(plan.t_s, plan.north_wf_m, plan.east_wf_m, plan.path_time_s, target, airspeed_mps,
+                               guard_s)
+
+    shot_46 = GuidanceProblem(StartState(-1077.0, 2158.0, 0.0, 0.0), TargetState(0.0, 0.0, -math.pi / 2), v, 300.0)
+    assert margin(solve(shot_46, P)) < 0.05 and margin(solve(shot_46, floor)) >= 1.0
+    rng, compared, other = np.random.default_rng(4), 0, 0
+    for _ in range(60):
+        problem = scenarios.random_problem(rng, "auto")
+        first = solve(problem, P)
+        if not first.fallback_used:
+            continue
+        chosen, best, v_i = solve(problem, floor), solve(problem, most), problem.airspeed_mps
+        assert chosen.fallback_used and chosen.status == "optimal"
+        assert margin(first, v_i) < 1.0  # the first family's long final
+        assert margin(chosen, v_i) >= min(1.0, margin(best, v_i)) - 1e-6
+        compared += 1
+        other += not np.array_equal(chosen.north_wf_m, best.north_wf_m)
+    assert compared >= 5 and other >= 1
+
+
 def test_wind_margin_of_a_straight_line_is_zero_and_of_a_detour_is_positive():
     t = np.linspace(0.0, 100.0, 101)
     straight = wind_margin_mps(t, 1000.0 - 10.0 * t, 0.0 * t, 100.0, (0.0, 0.0), 10.0, 10.0)
