@@ -68,3 +68,39 @@ def test_a_launch_stopped_mid_flight_leaves_no_process_behind(tmp_path, sig):
         assert launcher.returncode == 128 + sig, err
         assert f"stopped by {sig.name}; the processes it started are stopped" in err
         assert "Traceback" not in err, err
+
+
+@pytest.mark.parametrize("how", ["end_of_input", "SIGTERM"])
+def test_a_held_simulator_stops_before_its_first_frame(tmp_path, how):
+    """``--start-on-stdin`` (the launcher's held start): without its start line, at the end of
+    input or on SIGTERM, the simulator sends no frame and exits 0 at once."""
+    import socket
+
+    from tests.e2e.helpers import start_hub, stop
+
+    listener = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    listener.bind(("127.0.0.1", 0))
+    listener.settimeout(0.0)
+    hub, hub_port = start_hub(tmp_path)
+    log = open(tmp_path / "sim.log", "w")
+    proc = subprocess.Popen([sys.executable, "-m", "simulator.app", "--scenario", "short", "--sensors",
+                             f"udpout:127.0.0.1:{listener.getsockname()[1]}", "--can-channel",
+                             f"ws://127.0.0.1:{hub_port}/", "--start-on-stdin"], stdin=subprocess.PIPE, stdout=log,
+                            stderr=subprocess.STDOUT, env=ENV, start_new_session=True)
+    try:
+        time.sleep(2.0)  # starting up or held: not flying either way
+        assert proc.poll() is None, (tmp_path / "sim.log").read_text()
+        if how == "SIGTERM":
+            proc.send_signal(signal.SIGTERM)
+        else:
+            proc.stdin.close()
+        assert proc.wait(timeout=5) == 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        stop(hub)
+        log.close()
+        with pytest.raises(BlockingIOError):
+            listener.recv(4096)  # not one sample sent
+        listener.close()
+    assert "stopped before the first frame" in (tmp_path / "sim.log").read_text()
