@@ -363,7 +363,8 @@ class _Flight:
         return self.procs.start(name, argv, self.work, again=again, stdin_pipe=held)
 
     def start_hub_and_fsw(self) -> None:
-        """The CAN hub, then the flight software, until its first heartbeat on the signed ground link."""
+        """The CAN hub, then the flight software (and the simulator, held, starting up beside it),
+        until the flight software's first heartbeat on the signed ground link."""
         py, work, scn = sys.executable, self.work, self.scn
         gnc_args: list[str] = []
         gnc_path = work / "gnc.toml"

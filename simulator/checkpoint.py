@@ -47,6 +47,8 @@ SLOT_BYTES = 1 << 20
 _HEADER = struct.Struct("<4sHQII")
 """Slot header: magic, format, frame index, payload length (bytes), payload CRC-32."""
 _MAGIC = b"PFCK"
+_FLOAT_ARRAY_MAX = 64
+"""Float arrays up to this many elements are pickled as lists (the world's states and vectors)."""
 
 
 def _generator(bit_generator: str, state: dict) -> np.random.Generator:
@@ -67,7 +69,7 @@ class _Pickler(pickle.Pickler):
         if type(obj) is np.random.Generator:
             bits = obj.bit_generator
             return _generator, (type(bits).__name__, bits.state)
-        if type(obj) is np.ndarray and obj.dtype == np.float64 and obj.ndim == 1 and obj.size <= 64:
+        if type(obj) is np.ndarray and obj.dtype == np.float64 and obj.ndim == 1 and obj.size <= _FLOAT_ARRAY_MAX:
             return _float_array, (obj.tolist(),)
         return NotImplemented
 

@@ -510,12 +510,14 @@ def _fallback_plan(ctx: _Context, started: float, mode: str, previous: Plan | No
             if plan.status == "optimal":
                 return plan
             continue
-        distance = _plan_distance(ctx, t, n, e, previous) if with_previous else 0.0
         if by_margin:
             margin = wind_margin_mps(t, n, e, path_time, ctx.pf, ctx.v, p.fallback_margin_guard_s)
-            key = (0, distance) if floor > 0.0 and margin >= floor else (1, -margin)
+            if floor > 0.0 and margin >= floor:  # the usual order among those over the floor
+                key = (0, _plan_distance(ctx, t, n, e, previous) if with_previous else 0.0)
+            else:
+                key = (1, -margin)
         else:
-            key = distance
+            key = _plan_distance(ctx, t, n, e, previous)
         candidates.append((key, path_time, t, n, e, hdg, path))
         if len(candidates) >= p.fallback_candidates:
             break

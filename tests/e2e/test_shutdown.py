@@ -5,13 +5,14 @@ Checked by pid: the processes of this test session that are still there afterwar
 
 import os
 import signal
+import socket
 import subprocess
 import sys
 import time
 
 import pytest
 
-from tests.e2e.helpers import ENV, project_processes
+from tests.e2e.helpers import ENV, project_processes, start_hub, stop
 
 
 def wait_for(predicate, timeout_s: float, what: str):
@@ -74,10 +75,6 @@ def test_a_launch_stopped_mid_flight_leaves_no_process_behind(tmp_path, sig):
 def test_a_held_simulator_stops_before_its_first_frame(tmp_path, how):
     """``--start-on-stdin`` (the launcher's held start): without its start line, at the end of
     input or on SIGTERM, the simulator sends no frame and exits 0 at once."""
-    import socket
-
-    from tests.e2e.helpers import start_hub, stop
-
     listener = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     listener.bind(("127.0.0.1", 0))
     listener.settimeout(0.0)
