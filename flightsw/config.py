@@ -37,10 +37,12 @@ _MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "terguid_excess_max_m", "terminal_gu
                           "tracker_model", "h_preflare_m", "preflare_delta_a_max",
                           "k_hdr_rate", "nav_filter", "nav_air_data", "final_law",
                           "wind_bias_correlation_m", "nfz_margin_m", "final_gate_once",
-                          "wp1_upwind_m", "loiter_exit_margin_m", "terguid_final_leg"})
+                          "wp1_upwind_m", "loiter_exit_margin_m", "terguid_final_leg",
+                          "sink_plan_floor", "sink_plan_band_mps"})
 
 _SWITCHES = ("terminal_guidance", "guidance_fallback", "final_corrections", "tracker_hdr", "tracker_model", "nav_filter",
-             "nav_air_data", "final_law", "final_gate_once", "terguid_final_leg", "failure_injection")
+             "nav_air_data", "sink_plan_floor", "final_law", "final_gate_once", "terguid_final_leg",
+             "failure_injection")
 """The on/off parameters: integers 0 or 1."""
 
 _SIGNED = frozenset({"wp1_upwind_m", "wp1_cross_m"})
@@ -103,8 +105,24 @@ class GncConfig:
     nav_air_data: int = 1
     """1: TERGUID plans with the navigation's estimated sea-level airspeed and sink (thesis Fig.
     7-3: a canopy heavier or draggier than the planning one sinks faster, so the plan's time to
-    the ground is wrong by as much); 0, or while the navigation has no estimate (the
-    pass-through navigation has none): the configured ``airspeed_mps`` and ``sink_mps``."""
+    the ground is wrong by as much), each where the navigation has one: the filter estimates
+    both, the pass-through navigation the sink only; 0, or without an estimate: the configured
+    ``airspeed_mps`` and ``sink_mps``."""
+    sink_plan_floor: int = 1
+    """1: the sink TERGUID and Final Corrections plan with is at least the configured
+    ``sink_mps``: the estimate where it is faster (beyond ``sink_plan_band_mps``), ``sink_mps``
+    where it is slower. The two errors are not alike: a time to the ground over-predicted lets a
+    plan spend the excess in loops far from the target, and the shortfall found later cannot be
+    flown back; one under-predicted leaves an excess that the re-plans spend near it. Tuning
+    seeds, the pass-through navigation's sink estimate (``windy`` seed 1, 60 shots): 1σ 143.9 m
+    with the configured sink alone, 181.5-196.9 m with the estimate as it is (sink noise 0.5 or
+    3.0 m/s), 111.7 m with this floor and band; (``calm`` seed 1, 40 shots) 67.9 m against 44.5 m.
+    0: the estimate as it is."""
+    sink_plan_band_mps: float = 0.3
+    """With ``sink_plan_floor``: the estimated sink replaces ``sink_mps`` only when it is faster by
+    more than this (m/s). Light turbulence moves the estimate of a canopy that sinks as configured
+    by +-0.15 m/s (the ``no_fly_zone`` flight: 4.21-4.52 m/s about 4.37), and a plan on the edge
+    of its time would take each such move as a shortfall."""
 
     # --- guidance (simple homing / energy management / final approach) ---
     wind_bias_correlation_m: float = 500.0

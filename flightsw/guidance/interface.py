@@ -92,10 +92,16 @@ def bias_correlation_m(config) -> float:
 
 
 def planning_air_data(config, nav: NavState) -> tuple[float, float]:
-    """Sea-level (airspeed_mps, sink_mps) TERGUID plans with: the navigation's estimate when
-    ``config.nav_air_data`` is on and the navigation has one (finite), else the configured
-    ``airspeed_mps`` and ``sink_mps`` (``config`` a flightsw.config.GncConfig)."""
-    if config.nav_air_data and math.isfinite(nav.airspeed_sl_mps) and math.isfinite(nav.sink_sl_mps) \
-            and nav.airspeed_sl_mps > 0.0 and nav.sink_sl_mps > 0.0:
-        return nav.airspeed_sl_mps, nav.sink_sl_mps
-    return config.airspeed_mps, config.sink_mps
+    """Sea-level (airspeed_mps, sink_mps) TERGUID plans with (``config`` a flightsw.config.GncConfig):
+    each the navigation's estimate when ``config.nav_air_data`` is on and the navigation has one
+    (finite, positive), else the configured ``airspeed_mps`` or ``sink_mps``; with
+    ``config.sink_plan_floor``, the estimated sink only when it is faster than ``sink_mps`` by
+    more than ``sink_plan_band_mps`` (the config fields say why)."""
+    airspeed, sink = config.airspeed_mps, config.sink_mps
+    if config.nav_air_data:
+        if math.isfinite(nav.airspeed_sl_mps) and nav.airspeed_sl_mps > 0.0:
+            airspeed = nav.airspeed_sl_mps
+        if math.isfinite(nav.sink_sl_mps) and nav.sink_sl_mps > 0.0:
+            faster = nav.sink_sl_mps > sink + config.sink_plan_band_mps
+            sink = nav.sink_sl_mps if faster or not config.sink_plan_floor else sink
+    return airspeed, sink

@@ -90,6 +90,46 @@ def _joseph(x: np.ndarray, p: np.ndarray, h: np.ndarray, r: np.ndarray, z: np.nd
     return x + k @ y, 0.5 * (p + p.T), True
 
 
+class SinkFilter:
+    """The vertical air-data filter ``[s_0, k]``: ``v_d sqrt(sigma) = s_0 + k |r|`` (module
+    docstring), the still-air sea-level sink ``s_0`` (m/s, positive down) and the extra sink per
+    yaw rate ``k`` (m/s per rad/s, thesis eq. 50's K_psidot). Shared by the navigation filter
+    (inside :class:`AirDataFilter`) and the pass-through navigation, which has no other
+    air-data state. ``sink_sl_mps`` and ``turn_sink_m`` are the priors."""
+
+    def __init__(self, params: NavParams, sink_sl_mps: float, turn_sink_m: float) -> None:
+        self.params = params
+        self._prior = (sink_sl_mps, turn_sink_m)
+        self.x = np.zeros(2)
+        self.p = np.zeros((2, 2))
+
+    def start(self) -> None:
+        """Back to the priors."""
+        prm, (s0, k0) = self.params, self._prior
+        self.x = np.array([s0, k0])
+        self.p = np.diag([prm.sink_sigma_mps**2, prm.turn_sink_sigma_m**2])
+
+    def predict(self, dt_s: float) -> None:
+        """The sink walks for ``dt_s`` seconds (``NavParams.sink_walk_mps_s``)."""
+        self.p[0, 0] += self.params.sink_walk_mps_s**2 * dt_s
+
+    def update(self, v_down_mps: float, yaw_rate_rad_s: float, sqrt_sigma: float) -> bool:
+        """Fuse one GPS vertical ground velocity (m/s, positive down; still air assumed
+        vertically) at the body yaw rate ``yaw_rate_rad_s`` and the density ratio's root
+        ``sqrt_sigma``; False if the gate refused it or a value is not finite."""
+        if not (math.isfinite(v_down_mps) and math.isfinite(yaw_rate_rad_s) and math.isfinite(sqrt_sigma)):
+            return False
+        h = np.array([[1.0, abs(yaw_rate_rad_s)]])
+        self.x, self.p, ok = _joseph(self.x, self.p, h, np.array([[self.params.sink_noise_mps**2]]),
+                                     np.array([v_down_mps * sqrt_sigma]), self.params.gate_sigma)
+        return ok
+
+    @property
+    def sink_sl_mps(self) -> float:
+        """Sea-level still-air sink in straight flight, ``s_0`` (m/s, positive down)."""
+        return float(self.x[0])
+
+
 class AirDataFilter:
     """Horizontal ``[w_n, w_e, a_x, a_y, c]`` and vertical ``[s_0, k]`` linear Kalman filters.
 
@@ -98,11 +138,10 @@ class AirDataFilter:
 
     def __init__(self, params: NavParams, airspeed_sl_mps: float, sink_sl_mps: float, turn_sink_m: float) -> None:
         self.params = params
-        self._prior = (airspeed_sl_mps, sink_sl_mps, turn_sink_m)
+        self._airspeed_prior_sl_mps = airspeed_sl_mps
         self.x_h = np.zeros(5)
         self.p_h = np.zeros((5, 5))
-        self.x_v = np.zeros(2)
-        self.p_v = np.zeros((2, 2))
+        self.sink = SinkFilter(params, sink_sl_mps, turn_sink_m)
         self._t_s: float | None = None
         self.refused = 0
         """Velocity updates refused by the gate (a fix far from the model)."""
@@ -114,12 +153,11 @@ class AirDataFilter:
 
     def start(self, t_s: float, table_wind_ne_mps: tuple[float, float]) -> None:
         """Initialise at the table's wind and the prior air data (the first fix)."""
-        prm, (v0, s0, k0) = self.params, self._prior
+        prm, v0 = self.params, self._airspeed_prior_sl_mps
         self.x_h = np.array([table_wind_ne_mps[0], table_wind_ne_mps[1], v0, 0.0, prm.sideslip_per_rate_mps])
         self.p_h = np.diag([prm.table_wind_sigma_mps**2] * 2 + [prm.air_velocity_sigma_mps**2] * 2
                            + [prm.sideslip_per_rate_sigma_mps**2])
-        self.x_v = np.array([s0, k0])
-        self.p_v = np.diag([prm.sink_sigma_mps**2, prm.turn_sink_sigma_m**2])
+        self.sink.start()
         self._t_s, self._estimate = t_s, None
 
     def predict(self, t_s: float, hold_air_data: bool = False) -> None:
@@ -135,7 +173,7 @@ class AirDataFilter:
             q_a = prm.air_velocity_walk_mps_s**2 * dt
             self.p_h[2, 2] += q_a
             self.p_h[3, 3] += q_a
-            self.p_v[0, 0] += prm.sink_walk_mps_s**2 * dt
+            self.sink.predict(dt)
 
     def update_ground_velocity(self, v_ne_mps: tuple[float, float], yaw_rad: float, yaw_rate_rad_s: float,
                                sqrt_sigma: float) -> bool:
@@ -155,9 +193,7 @@ class AirDataFilter:
 
     def update_sink(self, v_down_mps: float, yaw_rate_rad_s: float, sqrt_sigma: float) -> bool:
         """Fuse one GPS vertical ground velocity (m/s, positive down; still air assumed vertically)."""
-        h = np.array([[1.0, abs(yaw_rate_rad_s)]])
-        self.x_v, self.p_v, ok = _joseph(self.x_v, self.p_v, h, np.array([[self.params.sink_noise_mps**2]]),
-                                         np.array([v_down_mps * sqrt_sigma]), self.params.gate_sigma)
+        ok = self.sink.update(v_down_mps, yaw_rate_rad_s, sqrt_sigma)
         self._estimate = None
         return ok
 
@@ -173,7 +209,7 @@ class AirDataFilter:
             g = np.array([a_x, a_y]) / v if v > 0.0 else np.array([1.0, 0.0])
             v_sigma = math.sqrt(max(float(g @ p[2:4, 2:4] @ g), 0.0))
             self._estimate = AirData((float(x[0]), float(x[1])), (math.sqrt(p[0, 0]), math.sqrt(p[1, 1])), v, v_sigma,
-                                     float(self.x_v[0]), math.sqrt(self.p_v[0, 0]), float(self.x_v[1]),
+                                     self.sink.sink_sl_mps, math.sqrt(self.sink.p[0, 0]), float(self.sink.x[1]),
                                      math.atan2(a_y, a_x))
         return self._estimate
 

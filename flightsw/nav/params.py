@@ -91,7 +91,11 @@ class NavParams:
     """Random walk of the sea-level sink (m/s per sqrt(s))."""
     turn_sink_sigma_m: float = 3.0
     """Prior 1-sigma of the extra sink per yaw rate (m/s per rad/s, about ``sink_per_hdr_m``)."""
-    sink_noise_mps: float = 0.5
-    """Noise of a GPS vertical velocity against the sink model (m/s): vertical gusts."""
+    sink_noise_mps: float = 3.0
+    """Noise of a GPS vertical velocity against the sink model (m/s): vertical gusts, correlated
+    over tens of seconds. With 0.5 the estimate of a canopy that sinks as configured swung from
+    4.14 to 4.83 m/s in the ``no_fly_zone`` flight's light turbulence; with 3.0 from 4.06 to
+    4.57 m/s, and a canopy 25 % faster is still found within 0.25 m/s in 60 s
+    (tests/flightsw/nav/test_filter_nav.py)."""
     air_data_min_height_m: float = 15.0
     """Below this height (the flare's brakes, the ground's shear) the air-data states are held."""

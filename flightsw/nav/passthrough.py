@@ -6,7 +6,10 @@ height above ground from the radar altimeter when it is valid (0-1500 m), otherw
 GPS altitude above the landing point. There is no air-data sensor: the air velocity comes
 from the IMU yaw and the trim airspeed at the local density, and the wind estimate is the
 GPS ground velocity minus it, low-pass filtered, starting at the uplinked table's wind
-(:class:`PassThroughNav`).
+(:class:`PassThroughNav`). The still-air sink is estimated from the GPS vertical velocity by the
+navigation filter's own vertical air-data filter (flightsw/nav/air_data.py ``SinkFilter``): the
+dispersed canopies sink 4.0 to 5.6 m/s against the configured 4.37, and the time to the ground
+every TERGUID plan is built on is the height over the sink.
 """
 
 from __future__ import annotations
@@ -15,6 +18,8 @@ import math
 from dataclasses import dataclass
 
 from flightsw.config import GncConfig
+from flightsw.nav.air_data import SinkFilter
+from flightsw.nav.params import NavParams
 from links.atmosphere import density_ratio
 from links.geodesy import geodetic_to_ned
 from links.messages import INVALID, GpsSample, ImuSample, LandingPoint, NavState, RadaltSample
@@ -54,14 +59,23 @@ class PassThroughNav:
     The wind estimate is the GPS ground velocity minus that air velocity, low-pass filtered
     with ``WIND_TIME_CONSTANT_S`` and frozen in turns faster than ``WIND_MAX_RATE_DEG_S``
     (the sideslip of a turn would bias it). It starts at the uplinked table's wind.
+
+    The sea-level still-air sink is the :class:`SinkFilter` on each new GPS fix's vertical
+    velocity, at the frame's yaw rate, from the configured ``sink_mps`` as prior; held below
+    ``NavParams.air_data_min_height_m`` (the flare's brakes). The airspeed is not estimated
+    (``airspeed_sl_mps`` NaN): on a straight leg it cannot be told from the wind.
     """
 
-    def __init__(self, config: GncConfig) -> None:
+    def __init__(self, config: GncConfig, params: NavParams | None = None) -> None:
         self.config = config
+        self.params = params if params is not None else NavParams()
         self._wind: tuple[float, float] | None = None
         self._t_s: float | None = None
         self._fix: tuple[GpsSample, LandingPoint, tuple[float, float, float]] | None = None
         """The last fix converted to NED (a fix comes at 5 Hz, frames at 25 Hz)."""
+        self._sink = SinkFilter(self.params, config.sink_mps, config.sink_per_hdr_m)
+        self._sink_t_s: float | None = None
+        """Time of the last fix the sink filter took (s); None: not started."""
 
     def _fix_ned_m(self, gps: GpsSample, lp: LandingPoint) -> tuple[float, float, float]:
         if self._fix is None or self._fix[0] is not gps or self._fix[1] is not lp:
@@ -72,6 +86,7 @@ class PassThroughNav:
     def reset(self) -> None:
         """Forget the wind estimate (after a fault): it restarts from the uplinked table."""
         self._wind, self._t_s, self._fix = None, None, None
+        self._sink_t_s = None
 
     def update(self, inp: NavInput) -> NavState:
         if inp.gps is None or inp.gps.fix_type < 3 or inp.imu is None or inp.landing_point is None:
@@ -87,10 +102,26 @@ class PassThroughNav:
             height, source = -pos[2], "gps"
         euler = quat_to_euler(inp.imu.quat_wxyz)
         table_wind = inp.wind_table.wind_ne_mps(height)
-        wind = self._estimate_wind(inp.t_s, (vn, ve), euler[2], inp.imu.omega_body_rad_s[2], lp.alt_m + height,
-                                   table_wind)
+        yaw_rate = inp.imu.omega_body_rad_s[2]
+        wind = self._estimate_wind(inp.t_s, (vn, ve), euler[2], yaw_rate, lp.alt_m + height, table_wind)
+        sink = self._estimate_sink(inp.gps, yaw_rate, height, lp.alt_m)
         return NavState(inp.t_s, True, pos, (vn, ve, vd), euler, inp.imu.omega_body_rad_s, height, source,
-                        wind, euler[2], table_wind)
+                        wind, euler[2], table_wind, sink_sl_mps=sink)
+
+    def _estimate_sink(self, gps: GpsSample, yaw_rate_rad_s: float, height_m: float, landing_alt_m: float) -> float:
+        """The sea-level still-air sink after this frame (m/s): a new fix's vertical velocity
+        fused above ``air_data_min_height_m``, the walk since the last one; held below it."""
+        f = self._sink
+        if self._sink_t_s is None:
+            f.start()
+            self._sink_t_s, new_fix = gps.t_s, True
+        else:
+            new_fix = gps.t_s > self._sink_t_s
+        if new_fix and height_m >= self.params.air_data_min_height_m:
+            f.predict(gps.t_s - self._sink_t_s)
+            self._sink_t_s = gps.t_s
+            f.update(gps.v_ned_mps[2], yaw_rate_rad_s, math.sqrt(density_ratio(landing_alt_m + height_m)))
+        return f.sink_sl_mps
 
     def _estimate_wind(self, t_s: float, v_ne_mps, yaw_rad: float, yaw_rate_rad_s: float, alt_amsl_m: float,
                        table_wind: tuple[float, float]) -> tuple[float, float]:
