@@ -64,6 +64,7 @@ SHORT_IDS = {
     "radalt_range_max_m": "RADALT_RANGE_MAX",
     "radalt_gps_tolerance_m": "RADALT_GPS_TOL_M",
     "radalt_gps_tolerance_fraction": "RADALT_GPS_TOLFR",
+    "sink_plan_band_mps": "SINK_PLAN_BAND",
 }
 """Parameter ids of the fields whose names do not fit 16 characters."""
 
