@@ -94,7 +94,7 @@ class GncConfig:
     nav_filter: int = 0
     """1: the navigation filter (flightsw/nav/estimator.py: a strapdown Kalman filter on the IMU
     corrected by GPS, baro and radar, and the wind and air-data filter); 0: the pass-through
-    navigation (flightsw/nav/passthrough.py: the last fix, the IMU, a low-passed wind). The
+    navigation (flightsw/nav/passthrough.py: the last fix, the IMU, a low-passed wind, the still-air sink). The
     filter's tuning: flightsw/nav/params.py. Not yet the default: on the tuning seeds (windy,
     seed 1, first 56 shots) it flew the miss p50/p90 from 85.8/428.9 m to 104.2/604.0 m. Its
     estimates are better (the airspeed within 0.5 m/s, the sink of a canopy 27 % off the
@@ -114,9 +114,9 @@ class GncConfig:
     where it is slower. The two errors are not alike: a time to the ground over-predicted lets a
     plan spend the excess in loops far from the target, and the shortfall found later cannot be
     flown back; one under-predicted leaves an excess that the re-plans spend near it. Tuning
-    seeds, the pass-through navigation's sink estimate (``windy`` seed 1, 60 shots): 1σ 143.9 m
-    with the configured sink alone, 181.5-196.9 m with the estimate as it is (sink noise 0.5 or
-    3.0 m/s), 111.7 m with this floor and band; (``calm`` seed 1, 40 shots) 67.9 m against 44.5 m.
+    seeds, the pass-through navigation's sink estimate (``windy`` seed 1, 60 shots): 1σ 143.8 m
+    with the configured sink alone, 180.1 m with the estimate as it is, 111.4 m with this floor
+    and band; (``calm`` seed 1, 40 shots) 68.4 m against 46.1 m. The reporting seeds: README.
     0: the estimate as it is."""
     sink_plan_band_mps: float = 0.3
     """With ``sink_plan_floor``: the estimated sink replaces ``sink_mps`` only when it is faster by
