@@ -84,7 +84,8 @@ class PassThroughNav:
         return self._fix[2]
 
     def reset(self) -> None:
-        """Forget the wind estimate (after a fault): it restarts from the uplinked table."""
+        """Forget the wind and sink estimates (after a fault): they restart from the uplinked
+        table and the configured sink."""
         self._wind, self._t_s, self._fix = None, None, None
         self._sink_t_s = None
 
