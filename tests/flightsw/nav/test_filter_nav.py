@@ -182,13 +182,20 @@ def test_the_chain_flies_the_default_scenario_on_the_filter_with_its_air_data():
 def test_both_navigations_find_the_sink_of_a_canopy_that_sinks_faster_than_configured(kind):
     """A dispersed canopy of the calm campaign (seed 1, shot 0) sinks about 25 % faster than the
     configured 4.37 m/s: in 60 s of straight flight in still air each navigation's sea-level sink
-    comes within 0.25 m/s of the true one, from the configured value as its prior."""
+    comes within 0.25 m/s of the true one, from the configured value as its prior, and a reset
+    (after a fault) starts it again from there."""
     shot = draw_shot(load_campaign("calm"), 1, 0)
     world = World(shot.scenario, vehicle=shot.vehicle, sensor_noise=shot.sensor_noise, sensor_bias=shot.sensor_bias)
-    out = fly(world, kind(GncConfig()), 60.0, command=LineDeflection(0.0, 0.0))
+    nav = kind(GncConfig())
+    out = fly(world, nav, 60.0, command=LineDeflection(0.0, 0.0))
     true_sl = [float(t.v_ned_mps[2]) * math.sqrt(density_ratio(lp_alt - float(t.pos_ned_m[2])))
                for t, lp_alt, _ in out[-25 * 10:]]  # the last 10 s
     estimate = out[-1][2].sink_sl_mps
     assert float(np.mean(true_sl)) > GncConfig().sink_mps + 0.8  # the canopy is the fast one
     assert out[0][2].sink_sl_mps == pytest.approx(GncConfig().sink_mps, abs=0.3)
     assert estimate == pytest.approx(float(np.mean(true_sl)), abs=0.25)
+
+    # after a fault (PNAV reset) the estimate starts again from the configured sink
+    nav.reset()
+    again = fly(world, nav, 0.2, command=LineDeflection(0.0, 0.0))[0][2].sink_sl_mps
+    assert again == pytest.approx(GncConfig().sink_mps, abs=0.3)
