@@ -95,7 +95,7 @@ class NavParams:
     """Noise of a GPS vertical velocity against the sink model (m/s): vertical gusts, correlated
     over tens of seconds. With 0.5 the estimate of a canopy that sinks as configured swung from
     4.14 to 4.83 m/s in the ``no_fly_zone`` flight's light turbulence; with 3.0 from 4.06 to
-    4.57 m/s, and a canopy 25 % faster is still found within 0.25 m/s in 60 s
-    (tests/flightsw/nav/test_filter_nav.py)."""
+    4.57 m/s, and a canopy 25 % faster is still found within 0.25 m/s after 8 s of straight
+    flight, by either navigation (0.2 s with 0.5; tests/flightsw/nav/test_filter_nav.py allows 60 s)."""
     air_data_min_height_m: float = 15.0
     """Below this height (the flare's brakes, the ground's shear) the air-data states are held."""
