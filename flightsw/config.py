@@ -38,7 +38,7 @@ _MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "terguid_excess_max_m", "terminal_gu
                           "k_hdr_rate", "nav_filter", "nav_air_data", "final_law",
                           "wind_bias_correlation_m", "nfz_margin_m", "final_gate_once",
                           "wp1_upwind_m", "loiter_exit_margin_m", "terguid_final_leg",
-                          "sink_plan_floor", "sink_plan_band_mps"})
+                          "sink_plan_floor", "sink_plan_band_mps", "fc_delta_s_trim"})
 
 _SWITCHES = ("terminal_guidance", "guidance_fallback", "final_corrections", "tracker_hdr", "tracker_model", "nav_filter",
              "nav_air_data", "sink_plan_floor", "final_law", "final_gate_once", "terguid_final_leg",
@@ -241,6 +241,13 @@ class GncConfig:
     fc_delta_s_max: float = 0.5
     """Final Corrections: the most symmetric deflection the brakes use for an overshoot (fraction
     of stroke); above it the turn rate falls off (2.97 deg/s at 0.5) and steering would suffer."""
+    fc_delta_s_trim: float = 0.0
+    """Final Corrections with ``terguid_final_leg``: the symmetric deflection the straight final
+    glide from ``h_final_m`` is planned at (fraction of stroke). The final approach fix is placed
+    for the airspeed ``fc_airspeed_per_delta_s_mps`` times (this - ``delta_s_terminal``) slower
+    than the planning airspeed, so Final Corrections reach it holding this deflection and can
+    let the brakes off for an undershoot as well as pull them for an overshoot. 0: planned
+    unbraked, an undershoot cannot be flown out."""
     h_final_m: float = 400.0
     """h_ThrsT2FC: final corrections below this height (m), thesis eq. 230."""
     dhdg_final_deg: float = 10.0
@@ -368,6 +375,9 @@ class GncConfig:
         if self.fc_delta_s_max > 1.0 or self.fc_intercept_max_deg >= 90.0:
             raise ConfigError(f"gnc.fc_delta_s_max must be within (0, 1] and gnc.fc_intercept_max_deg below 90, got "
                               f"{self.fc_delta_s_max!r} and {self.fc_intercept_max_deg!r}")
+        if self.fc_delta_s_trim > self.fc_delta_s_max:
+            raise ConfigError(f"gnc.fc_delta_s_trim: must be at most gnc.fc_delta_s_max ({self.fc_delta_s_max!r}), "
+                              f"got {self.fc_delta_s_trim!r}")
         if self.preflare_delta_a_max > 1.0:
             raise ConfigError(f"gnc.preflare_delta_a_max: must be within [0, 1], got {self.preflare_delta_a_max!r}")
         if 0.0 < self.h_preflare_m <= self.h_flare_m:

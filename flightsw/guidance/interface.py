@@ -91,17 +91,18 @@ def bias_correlation_m(config) -> float:
     return config.wind_bias_correlation_m if config.wind_bias_correlation_m > 0.0 else math.inf
 
 
-def planning_air_data(config, nav: NavState) -> tuple[float, float]:
+def planning_air_data(config, nav: NavState, floor: bool = True) -> tuple[float, float]:
     """Sea-level (airspeed_mps, sink_mps) TERGUID plans with (``config`` a flightsw.config.GncConfig):
     each the navigation's estimate when ``config.nav_air_data`` is on and the navigation has one
     (finite, positive), else the configured ``airspeed_mps`` or ``sink_mps``; with
     ``config.sink_plan_floor``, the estimated sink only when it is faster than ``sink_mps`` by
-    more than ``sink_plan_band_mps`` (the config fields say why)."""
+    more than ``sink_plan_band_mps`` (the config fields say why). ``floor`` False: the estimate as
+    it is, for a prediction that must not lean either way (Final Corrections' brakes)."""
     airspeed, sink = config.airspeed_mps, config.sink_mps
     if config.nav_air_data:
         if math.isfinite(nav.airspeed_sl_mps) and nav.airspeed_sl_mps > 0.0:
             airspeed = nav.airspeed_sl_mps
         if math.isfinite(nav.sink_sl_mps) and nav.sink_sl_mps > 0.0:
             faster = nav.sink_sl_mps > sink + config.sink_plan_band_mps
-            sink = nav.sink_sl_mps if faster or not config.sink_plan_floor else sink
+            sink = nav.sink_sl_mps if faster or not (floor and config.sink_plan_floor) else sink
     return airspeed, sink

@@ -88,12 +88,16 @@ class TerminalGuidance:
                            backup_recoveries=0)
         """The cumulative counts of TerminalStatus (kept through :meth:`reset`: they are the flight's)."""
         self._final_times_s: dict[tuple[float, float], float] = {}
+        self._final_leg_dropped = False
+        """With ``terguid_final_leg``: the final approach fix was once out of reach (the pre-check
+        of eq. 227 failed on it), so the plans end at the landing point from then on."""
 
     def reset(self) -> None:
         """Drop the plan in force and the counters (after a fault): the next cycle searches afresh."""
         self.plan, self.plan_t0_s, self._tau_s = None, 0.0, 0.0
         self.pgui_cycle_counter = self.sol_lost_counter = 0
         self.backup_active = False
+        self._final_leg_dropped = False
         self.status = NO_STATUS
 
     def reconfigure(self, config: GncConfig) -> None:
@@ -127,7 +131,7 @@ class TerminalGuidance:
             t_s = self._final_times_s[key] = fall_time_s(self.config.h_final_m, sink_mps, landing_alt_m)
         return t_s
 
-    def _problem(self, inp: GuidanceInput) -> tuple[GuidanceProblem, float]:
+    def _problem(self, inp: GuidanceInput, final_leg: bool = True) -> tuple[GuidanceProblem, float]:
         """This cycle's guidance problem and the time of the straight final leg after it (s).
 
         The plan ends at the landing point's air position on the approach heading; with
@@ -135,7 +139,12 @@ class TerminalGuidance:
         final approach fix: the point of the approach line whose straight glide from h_ThrsT2FC
         reaches the landing point's air position, ``h_final V / sink`` before it in the air frame
         of touchdown (the frame the solver plans in, eqs. 199-201), in the time left above
-        h_ThrsT2FC. The vehicle then comes to the gate of section 6.2 on the approach heading."""
+        h_ThrsT2FC. The vehicle then comes to the gate of section 6.2 on the approach heading.
+        ``V`` is the airspeed at ``fc_delta_s_trim``, the deflection Final Corrections are to
+        hold there, ``sink`` the planning sink (with its floor: the estimate as it is placed the
+        fix further out for a slow canopy and cost the windy tuning seeds, README).
+        Once the fix is out of reach (``final_leg`` False, or the latch of :meth:`_search`) the
+        plan ends at the landing point."""
         nav = inp.nav
         bias = wind_bias_ne_mps(nav)
         # the uplinked table as it is (shared, never copied): the knowledge error rides beside it
@@ -148,9 +157,10 @@ class TerminalGuidance:
         t_m = t_ground - self.config.terminal_time_margin * (t_ground - t_final)
         c, chi = self.config, inp.approach_heading_rad
         leg_s, target = 0.0, TargetState(0.0, 0.0, chi)
-        if c.terguid_final_leg and c.final_corrections and h > c.h_final_m:
+        if final_leg and c.terguid_final_leg and c.final_corrections and h > c.h_final_m:
             leg_s = t_final
-            leg_m = c.h_final_m * v_sl / sink_sl  # the straight glide's air path (density-free)
+            v_leg = v_sl - c.fc_airspeed_per_delta_s_mps * (c.fc_delta_s_trim - c.delta_s_terminal)
+            leg_m = c.h_final_m * v_leg / sink_sl  # the straight glide's air path (density-free)
             target = TargetState(-leg_m * math.cos(chi), -leg_m * math.sin(chi), chi)
         return GuidanceProblem(
             StartState(nav.pos_ned_m[0], nav.pos_ned_m[1], nav.air_heading_rad, nav.omega_body_rad_s[2]),
@@ -163,9 +173,18 @@ class TerminalGuidance:
 
         Turning sinks ``sink_per_hdr_m * |hdr|`` faster than straight flight, so a plan with
         much turning reaches the ground before T_m; the second solve uses the time that the
-        first plan's mean |hdr| gives. Plans that barely turn are kept as they are."""
-        problem, leg_s = self._problem(inp)
+        first plan's mean |hdr| gives. Plans that barely turn are kept as they are.
+
+        With ``terguid_final_leg``, a pre-check (227) that fails on the final approach fix is
+        tried again on the landing point, and the plans end there for the rest of the flight
+        (until a :meth:`reset`): a vehicle short of the fix's energy makes for the target
+        rather than for a point it cannot reach."""
+        problem, leg_s = self._problem(inp, final_leg=not self._final_leg_dropped)
         plan = solve(problem, self.params, self.plan)
+        if plan.status == "backup" and leg_s:  # the final approach fix is out of reach: the landing point
+            self._final_leg_dropped = True
+            problem, leg_s = self._problem(inp, final_leg=False)
+            plan = solve(problem, self.params, self.plan)
         if plan.status == "backup" or plan.hdr_rad_s.size == 0:
             return plan
         extra_sink = self.config.sink_per_hdr_m * float(np.mean(np.abs(plan.hdr_rad_s)))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import pytest
 
@@ -11,7 +12,7 @@ from flightsw.guidance.final import FinalCorrections
 from flightsw.guidance.interface import GuidanceInput
 from flightsw.modes.submode import Submode
 from links.messages import NavState
-from links.wind_table import NO_TABLE
+from links.wind_table import NO_TABLE, WindTable
 
 APPROACH_DEG = 30.0
 
@@ -59,3 +60,56 @@ def test_it_crabs_into_a_crosswind_on_the_line():
     from_right = (-4.0 * -math.sin(a), -4.0 * math.cos(a))  # 4 m/s towards the left of the approach
     out = law.update(_inp(-1000.0, 0.0, wind_ne=from_right))
     assert _relative_deg(out) == pytest.approx(math.degrees(math.asin(4.0 / 16.9)), abs=1.5)  # into the wind, right
+
+
+def _braked(**changes) -> GncConfig:
+    """A terminal phase flown at delta_s_terminal 0.25: the planning airspeed is that trim's."""
+    return GncConfig(delta_s_terminal=0.25, airspeed_mps=15.4, **changes)
+
+
+def test_an_undershoot_lets_the_brakes_off_below_the_terminal_deflection():
+    c = _braked()
+    law = FinalCorrections(c)
+    glide_m = 300.0 * c.airspeed_mps / c.sink_mps  # the touchdown straight ahead at the terminal trim
+    on_target = law.update(_inp(-glide_m, 0.0))
+    short = law.update(_inp(-glide_m - 30.0, 0.0))  # 60 m takes the whole 0.25 off from 300 m
+    very_short = law.update(_inp(-glide_m - 600.0, 0.0))
+    long = law.update(_inp(-glide_m + 30.0, 0.0))
+    # the terminal trim itself when the glide ends on the landing point (the prediction is the
+    # ISA fall time, a little shorter than h / sink: a hair below it)
+    assert on_target.delta_s_cmd == pytest.approx(c.delta_s_terminal, abs=0.02)
+    assert 0.0 < short.delta_s_cmd < on_target.delta_s_cmd < long.delta_s_cmd < c.fc_delta_s_max
+    assert very_short.delta_s_cmd == 0.0  # all off: the longest glide there is
+
+
+def _with_sink(inp: GuidanceInput, sink_sl_mps: float) -> GuidanceInput:
+    return replace(inp, nav=replace(inp.nav, sink_sl_mps=sink_sl_mps))
+
+
+def test_the_brakes_judge_the_glide_by_the_estimated_sink_as_it_is():
+    """The planning floor (the configured sink unless the estimate is faster) would take a slow
+    canopy's long glide for a short one and leave the brakes off: Final Corrections predict
+    with the estimate."""
+    c = GncConfig(nav_air_data=1, sink_plan_floor=1)
+    law = FinalCorrections(c)
+    inp = _inp(-1100.0, 0.0)  # at 300 m, about on target at the configured sink
+    configured = law.update(inp)
+    slow = law.update(_with_sink(inp, c.sink_mps - 0.8))   # glides 22 % further: overshoots
+    fast = law.update(_with_sink(inp, c.sink_mps + 0.8))   # glides 15 % shorter: undershoots
+    assert fast.delta_s_cmd == 0.0 < configured.delta_s_cmd < slow.delta_s_cmd
+
+
+def test_the_touchdown_prediction_takes_the_wind_table_below_the_vehicle():
+    """A tailwind of 2 m/s at the vehicle that the table says dies out towards the ground
+    carries the canopy less far than 2 m/s all the way down: fewer brakes."""
+    a = math.radians(APPROACH_DEG)
+    tail = (2.0 * math.cos(a), 2.0 * math.sin(a))
+    table = WindTable.from_columns([0.0, 300.0], [0.0, tail[0]], [0.0, tail[1]])
+    law = FinalCorrections(GncConfig(wind_bias_correlation_m=0.0))  # the error held to the ground
+    inp = _inp(-1170.0, 0.0, wind_ne=tail)  # 90 m long with 2 m/s to the ground, 20 m with the table
+    constant = law.update(inp)   # no table: the estimate at the vehicle held to the ground
+    dying = law.update(replace(inp, wind_table=table, landing_alt_m=inp.landing_alt_m,
+                               nav=replace(inp.nav, wind_table_ne_mps=tail)))
+    assert 0.0 < dying.delta_s_cmd < constant.delta_s_cmd
+    # the drift reported is the one the prediction used: half the tailwind on average
+    assert math.hypot(*dying.drift_ne_m) == pytest.approx(0.5 * math.hypot(*constant.drift_ne_m), rel=0.02)

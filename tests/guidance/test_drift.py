@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from flightsw.config import GncConfig
-from flightsw.guidance.interface import GuidanceInput, bias_correlation_m
+from flightsw.guidance.interface import GuidanceInput, bias_correlation_m, planning_air_data
 from flightsw.guidance.simple import SimpleGuidance
 from flightsw.guidance.solver import solve
 from flightsw.guidance.terminal import TerminalGuidance
@@ -177,3 +177,36 @@ def test_terguid_solves_with_the_same_drift_at_its_maneuver_time():
     again = solve(replace(problem, wind=shifted, wind_bias_ne_mps=(0.0, 0.0)), terminal.params)
     assert again.drift_ne_m == pytest.approx(plan.drift_ne_m, rel=1e-9)
     assert np.allclose(again.north_m, plan.north_m, atol=1e-6) and np.allclose(again.east_m, plan.east_m, atol=1e-6)
+
+
+def test_the_final_approach_fix_is_placed_for_the_final_glide_at_its_trim_and_estimated_sink():
+    """With ``terguid_final_leg`` the plan ends at the final approach fix, ``h_final V / sink``
+    before the landing point along the approach (air frame): V the airspeed at
+    ``fc_delta_s_trim`` (slower than the planning airspeed by ``fc_airspeed_per_delta_s_mps``
+    per unit of deflection), the sink the planning sink: a faster estimate moves the fix in, a
+    slower one (under the floor) leaves it where the configured sink puts it."""
+    base = GncConfig(terguid_final_leg=1, final_corrections=1, final_law=1)
+    chi = 0.0  # the approach heading of _input
+    slow_sink = base.sink_mps - 0.7  # a slow canopy: the planning floor keeps the configured sink
+
+    def fix(config, sink_sl_mps=float("nan")):
+        inp = _input(1200.0, Submode.TERGUID)
+        inp = replace(inp, nav=replace(inp.nav, sink_sl_mps=sink_sl_mps))
+        problem, leg_s = TerminalGuidance(config)._problem(inp)
+        planning_sink = planning_air_data(config, inp.nav)[1]
+        assert leg_s == pytest.approx(fall_time_s(config.h_final_m, planning_sink, LP_ALT_M))
+        assert problem.target.heading_rad == chi and problem.target.east_m == pytest.approx(0.0)
+        return problem.target.north_m
+
+    unbraked = fix(base)
+    assert unbraked == pytest.approx(-base.h_final_m * base.airspeed_mps / base.sink_mps)
+    trimmed = replace(base, fc_delta_s_trim=0.25)
+    v_trim = base.airspeed_mps - 0.25 * base.fc_airspeed_per_delta_s_mps
+    assert fix(trimmed) == pytest.approx(-base.h_final_m * v_trim / base.sink_mps)
+    assert fix(trimmed, slow_sink) == pytest.approx(-base.h_final_m * v_trim / base.sink_mps)
+    fast_sink = base.sink_mps + 0.7
+    assert fix(trimmed, fast_sink) == pytest.approx(-base.h_final_m * v_trim / fast_sink)
+    # below h_ThrsT2FC the plan ends at the landing point itself
+    low = _input(300.0, Submode.TERGUID)
+    problem, leg_s = TerminalGuidance(trimmed)._problem(low)
+    assert leg_s == 0.0 and (problem.target.north_m, problem.target.east_m) == (0.0, 0.0)
