@@ -70,11 +70,23 @@ class LaunchInputError(LaunchError):
     simulator refused its input, e.g. a campaign shot out of range)."""
 
 
+def free_ports(count: int, kind: int = socket.SOCK_DGRAM) -> list[int]:
+    """``count`` different ports on 127.0.0.1 that are free now (the OS picks them). All are held
+    until the last is picked: ports taken one by one, each socket closed before the next bind,
+    can come back equal, and two processes then contend for one port."""
+    sockets = [socket.socket(socket.AF_INET, kind) for _ in range(count)]
+    try:
+        for s in sockets:
+            s.bind(("127.0.0.1", 0))
+        return [s.getsockname()[1] for s in sockets]
+    finally:
+        for s in sockets:
+            s.close()
+
+
 def free_port(kind: int = socket.SOCK_DGRAM) -> int:
-    """A port on 127.0.0.1 that is free now (the OS picks it)."""
-    with socket.socket(socket.AF_INET, kind) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+    """A port on 127.0.0.1 that is free now (the OS picks it); several at once: :func:`free_ports`."""
+    return free_ports(1, kind)[0]
 
 
 @dataclass
@@ -305,19 +317,20 @@ class _Flight:
         self.args, self.scn, self.work, self.procs = args, scn, work, procs
         self.say = (lambda text: None) if args.quiet else (lambda text: print(text, flush=True))
         self.hub_port = args.hub_port or free_port(socket.SOCK_STREAM)
-        self.sensor_port, self.truth_port = args.sensor_port or free_port(), free_port()
-        self.ground_port = args.ground_port or free_port()
+        udp = free_ports(5)  # sensors, truth, ground and the two relays' inner ports: all different
+        self.sensor_port, self.truth_port = args.sensor_port or udp[0], udp[1]
+        self.ground_port = args.ground_port or udp[2]
         """The ground port users attach to (the fault relay's when [faults.ground_link] asks for one)."""
         seed = args.seed if args.seed is not None else scn.seed
         self.relays: dict[str, UdpRelay] = {}
         """[faults.<link>]: the relay in that link (links/faultrelay.py), keyed by link."""
         self.sim_sensor_port = self.fsw_ground_port = None
         if scn.sensor_link_faults.any:  # the simulator sends to the relay, the relay to the fsw
-            self.sim_sensor_port = free_port()
+            self.sim_sensor_port = udp[3]
             self.relays["sensor_link"] = UdpRelay(self.sim_sensor_port, self.sensor_port, scn.sensor_link_faults,
                                                   scn.sensor_link_faults, seed)
         if scn.ground_link_faults.any:  # the fsw listens behind the relay, the ground talks to the relay
-            self.fsw_ground_port = free_port()
+            self.fsw_ground_port = udp[4]
             self.relays["ground_link"] = UdpRelay(self.ground_port, self.fsw_ground_port, scn.ground_link_faults,
                                                   scn.ground_link_faults, seed + 1)
         for relay in self.relays.values():

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from flightsw.config import ConfigError, GncConfig
-from groundstation.launcher import free_port
+from groundstation.launcher import free_port, free_ports
 from links.can.bus import hub_channel
 from links.scenario import SCENARIO_DIR, ScenarioError, gnc_toml, load
 from simulator.dynamics import make_model
@@ -153,7 +153,8 @@ def test_parafoil_fsw_refuses_a_bad_gnc_file_before_it_opens_a_link(tmp_path, te
     path = tmp_path / "gnc.toml"
     path.write_bytes(text if isinstance(text, bytes) else text.encode())
     # free ports and no CAN hub: had the file been taken, the process would stop at the bus
-    links = ["--sensors", f"udpin:127.0.0.1:{free_port()}", "--ground", f"udpin:127.0.0.1:{free_port()}",
+    sensors, ground = free_ports(2)
+    links = ["--sensors", f"udpin:127.0.0.1:{sensors}", "--ground", f"udpin:127.0.0.1:{ground}",
              "--can-channel", hub_channel(free_port(socket.SOCK_STREAM))]
     result = subprocess.run([sys.executable, "-m", "flightsw.app", "--gnc", str(path), *links], capture_output=True,
                             text=True, cwd=tmp_path, timeout=60)

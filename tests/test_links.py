@@ -153,3 +153,25 @@ def test_a_truncated_datagram_cannot_swallow_the_next_one():
     assert [m.get_type() for m in second] == ["PARAFOIL_RADALT"] and second[0].height_agl_m == 275.0
     garbage_then_good = parse_datagram(parser, b"\x00\xff\x13" + good)
     assert [m.get_type() for m in garbage_then_good][-1] == "PARAFOIL_RADALT"
+
+
+def test_free_ports_drawn_together_are_different_and_free():
+    """Ports taken together are held until the last is picked (two taken one by one can be the
+    same port, and the second process to bind it then fails: a flaky start)."""
+    import socket
+
+    from groundstation.launcher import free_ports
+
+    for kind in (socket.SOCK_DGRAM, socket.SOCK_STREAM):
+        for _ in range(50):
+            ports = free_ports(5, kind)
+            assert len(set(ports)) == 5
+        held = []
+        try:
+            for port in ports:  # free once returned: each can be bound on loopback
+                s = socket.socket(socket.AF_INET, kind)
+                held.append(s)
+                s.bind(("127.0.0.1", port))
+        finally:
+            for s in held:
+                s.close()

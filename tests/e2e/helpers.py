@@ -13,7 +13,7 @@ import tempfile
 import uuid
 from pathlib import Path
 
-from groundstation.launcher import free_port, wait_for_tcp  # noqa: F401  (re-exported for the tests)
+from groundstation.launcher import free_port, free_ports, wait_for_tcp  # noqa: F401  (re-exported for the tests)
 
 SESSION_TAG = f"PARAFOIL_TEST_SESSION={uuid.uuid4()}"
 """Every process this test session starts inherits this variable, so leftovers can be found by
@@ -80,12 +80,12 @@ def start_fsw_by_hand(cwd: Path, *extra: str) -> tuple[subprocess.Popen, subproc
     from links.can.bus import hub_channel
 
     hub, hub_port = start_hub(cwd)
-    ground = free_port()
+    ground, sensors = free_ports(2)
     key = cwd / "k.key"
     if run(gcs("keygen", str(key)), cwd).returncode != 0:
         stop(hub)
         raise RuntimeError("parafoil-gcs keygen failed")
-    fsw = start([sys.executable, "-m", "flightsw.app", "--sensors", f"udpin:127.0.0.1:{free_port()}",
+    fsw = start([sys.executable, "-m", "flightsw.app", "--sensors", f"udpin:127.0.0.1:{sensors}",
                  "--ground", f"udpin:127.0.0.1:{ground}", "--key", str(key),
                  "--can-channel", hub_channel(hub_port), *extra], cwd, "fsw.log")
     return hub, fsw, ground, key

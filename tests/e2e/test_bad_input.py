@@ -17,7 +17,7 @@ import pytest
 from links.can.bus import hub_channel
 from links.scenario import SCENARIO_DIR, SEED_MAX, load
 from links.wind_table import VERSION_MAX
-from tests.e2e.helpers import free_port, gcs, project_processes, run, start_hub, stop
+from tests.e2e.helpers import free_port, free_ports, gcs, project_processes, run, start_hub, stop
 
 GOOD_PROBLEM = {"id": "good", "start": {"north_m": -500, "east_m": 900, "heading_deg": 180},
                 "target": {"north_m": 0, "east_m": 0, "heading_deg": 0}, "airspeed_mps": 15, "maneuver_time_s": 300}
@@ -80,8 +80,9 @@ def test_flight_software_and_simulator_say_which_recording_they_cannot_open(tmp_
     hub, hub_port = start_hub(tmp_path)
     rrd = tmp_path / "missing" / "part.rrd"
     try:
-        fsw = run([sys.executable, "-m", "flightsw.app", "--sensors", f"udpin:127.0.0.1:{free_port()}",
-                   "--ground", f"udpin:127.0.0.1:{free_port()}", "--can-channel", hub_channel(hub_port),
+        sensors, ground = free_ports(2)
+        fsw = run([sys.executable, "-m", "flightsw.app", "--sensors", f"udpin:127.0.0.1:{sensors}",
+                   "--ground", f"udpin:127.0.0.1:{ground}", "--can-channel", hub_channel(hub_port),
                    "--rrd", str(rrd)], tmp_path, 60)
         sim = run([sys.executable, "-m", "simulator.app", "--scenario", "short", "--sensors",
                    f"udpout:127.0.0.1:{free_port()}", "--can-channel", hub_channel(hub_port), "--rrd", str(rrd)],

@@ -10,7 +10,7 @@ from links.can import codec
 from links.can.bus import CanConfig, hub_channel, open_bus
 from links.deflection import LineDeflection
 from links.mavlink.connection import SYSID_GCS, dialect, open_link
-from tests.e2e.helpers import free_port, gcs, project_processes, run, start, start_hub, stop
+from tests.e2e.helpers import free_port, free_ports, gcs, project_processes, run, start, start_hub, stop
 
 
 SIM_START_TIMEOUT_S = 60.0
@@ -29,7 +29,7 @@ def _latest_state(truth, seconds):
 
 def test_simulator_drops_bad_frames_and_goes_neutral_without_commands(tmp_path):
     hub, hub_port = start_hub(tmp_path)
-    truth_port, sensor_port = free_port(), free_port()
+    truth_port, sensor_port = free_ports(2)
     truth = open_link(f"udpin:127.0.0.1:{truth_port}", SYSID_GCS, 1)
     sim = start([sys.executable, "-m", "simulator.app", "--scenario", "short", "--realtime",
                  "--sensors", f"udpout:127.0.0.1:{sensor_port}", "--truth", f"udpout:127.0.0.1:{truth_port}",
@@ -91,8 +91,9 @@ def test_flight_software_refuses_a_port_in_use_with_a_clear_message(tmp_path):
 
 def test_processes_say_when_the_can_hub_is_not_there(tmp_path):
     channel = hub_channel(free_port())
-    fsw = run([sys.executable, "-m", "flightsw.app", "--sensors", f"udpin:127.0.0.1:{free_port()}",
-               "--ground", f"udpin:127.0.0.1:{free_port()}", "--can-channel", channel], tmp_path, 60)
+    sensors, ground = free_ports(2)
+    fsw = run([sys.executable, "-m", "flightsw.app", "--sensors", f"udpin:127.0.0.1:{sensors}",
+               "--ground", f"udpin:127.0.0.1:{ground}", "--can-channel", channel], tmp_path, 60)
     sim = run([sys.executable, "-m", "simulator.app", "--sensors", f"udpout:127.0.0.1:{free_port()}",
                "--can-channel", channel], tmp_path, 60)
     for result in (fsw, sim):

@@ -28,7 +28,7 @@ from links import scenario as scenario_mod
 from links.can.bus import hub_channel
 from links.fence import fence_items, uplinked
 from links.mavlink.connection import COMPID_FSW, SYSID_GCS, SYSID_VEHICLE, dialect, open_link, passphrase_key
-from tests.e2e.helpers import ENV, free_port, gcs, project_processes, run, start, start_hub, stop
+from tests.e2e.helpers import ENV, free_ports, gcs, project_processes, run, start, start_hub, stop
 from tests.e2e.test_signing_attacks import status
 
 PASSPHRASE = "parafoil-bench-7"  # one word: MAVProxy's `signing key` takes the first
@@ -147,7 +147,7 @@ def test_mavproxy_operates_a_vehicle_signed_from_a_passphrase(tmp_path):
     assert run(gcs("keygen", str(key_path), "--passphrase", PASSPHRASE), tmp_path).returncode == 0
     key = passphrase_key(PASSPHRASE)
     hub, hub_port = start_hub(tmp_path)
-    ground, sensors = free_port(), free_port()
+    ground, sensors = free_ports(2)
     fsw = start([sys.executable, "-m", "flightsw.app", "--sensors", f"udpin:127.0.0.1:{sensors}", "--ground",
                  f"udpin:127.0.0.1:{ground}", "--key", str(key_path), "--state-dir", str(tmp_path / "state"),
                  "--can-channel", hub_channel(hub_port)], tmp_path, "fsw.log")
