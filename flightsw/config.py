@@ -38,7 +38,8 @@ _MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "terguid_excess_max_m", "terminal_gu
                           "k_hdr_rate", "nav_filter", "nav_air_data", "final_law",
                           "wind_bias_correlation_m", "nfz_margin_m", "final_gate_once",
                           "wp1_upwind_m", "loiter_exit_margin_m", "terguid_final_leg",
-                          "sink_plan_floor", "sink_plan_band_mps", "fc_delta_s_trim"})
+                          "sink_plan_floor", "sink_plan_band_mps", "fc_delta_s_trim",
+                          "sink_still_air_rms_mps"})
 
 _SWITCHES = ("terminal_guidance", "guidance_fallback", "final_corrections", "tracker_hdr", "tracker_model", "nav_filter",
              "nav_air_data", "sink_plan_floor", "final_law", "final_gate_once", "terguid_final_leg",
@@ -123,6 +124,14 @@ class GncConfig:
     more than this (m/s). Light turbulence moves the estimate of a canopy that sinks as configured
     by +-0.15 m/s (the ``no_fly_zone`` flight: 4.21-4.52 m/s about 4.37), and a plan on the edge
     of its time would take each such move as a shortfall."""
+    sink_still_air_rms_mps: float = 0.35
+    """With ``terguid_final_leg``: where the navigation finds the air vertically still (its
+    ``sink_rough_mps`` below this, m/s), the final approach fix is placed for the estimated sink
+    as it is, slower than ``sink_mps`` too, so a slow canopy's longer glide is planned for; the
+    plans' time keeps the floor. In gusty air the floor places it: the vertical gusts of the
+    final glide are not foreseen by any estimate above. 0.35: the still air of the calm
+    campaign reads 0.06-0.38 m/s after the first 100 s, light turbulence 0.45-0.75, moderate
+    0.87-1.8 (windy seed 1). 0: off."""
 
     # --- guidance (simple homing / energy management / final approach) ---
     wind_bias_correlation_m: float = 500.0

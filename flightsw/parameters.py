@@ -65,6 +65,7 @@ SHORT_IDS = {
     "radalt_gps_tolerance_m": "RADALT_GPS_TOL_M",
     "radalt_gps_tolerance_fraction": "RADALT_GPS_TOLFR",
     "sink_plan_band_mps": "SINK_PLAN_BAND",
+    "sink_still_air_rms_mps": "SINK_STILL_RMS",
 }
 """Parameter ids of the fields whose names do not fit 16 characters."""
 

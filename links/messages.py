@@ -113,6 +113,9 @@ class NavState:
     times sqrt(sigma), ISA; m/s); NaN when not estimated (guidance then plans with its configured one)."""
     sink_sl_mps: float = _NAN
     """Estimated still-air sink in straight flight, sea-level equivalent (m/s, positive down); NaN when not estimated."""
+    sink_rough_mps: float = _NAN
+    """RMS of the GPS vertical velocity about the sink model over the last tens of seconds
+    (m/s): how rough the air is vertically; NaN when not estimated."""
 
 
 INVALID = NavState(0.0, False, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0),

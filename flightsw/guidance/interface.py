@@ -91,6 +91,12 @@ def bias_correlation_m(config) -> float:
     return config.wind_bias_correlation_m if config.wind_bias_correlation_m > 0.0 else math.inf
 
 
+def still_air(config, nav: NavState) -> bool:
+    """The navigation finds the air vertically still: its ``sink_rough_mps`` below
+    ``config.sink_still_air_rms_mps`` (False when either is 0 or NaN)."""
+    return 0.0 < nav.sink_rough_mps < config.sink_still_air_rms_mps
+
+
 def planning_air_data(config, nav: NavState, floor: bool = True) -> tuple[float, float]:
     """Sea-level (airspeed_mps, sink_mps) TERGUID plans with (``config`` a flightsw.config.GncConfig):
     each the navigation's estimate when ``config.nav_air_data`` is on and the navigation has one

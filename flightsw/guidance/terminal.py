@@ -24,7 +24,7 @@ from flightsw.guidance.params import GuidanceParams
 from flightsw.guidance.plan import Plan
 from flightsw.guidance.problem import GuidanceProblem, StartState, TargetState
 from flightsw.guidance.interface import (GuidanceInput, GuidanceOutput, bias_correlation_m, planning_air_data,
-                                        wind_bias_ne_mps)
+                                        still_air, wind_bias_ne_mps)
 from flightsw.guidance.solver import solve
 from flightsw.guidance.wind_frame import descent_drift_ne_m, descent_time_and_airspeed, fall_time_s
 
@@ -141,8 +141,9 @@ class TerminalGuidance:
         of touchdown (the frame the solver plans in, eqs. 199-201), in the time left above
         h_ThrsT2FC. The vehicle then comes to the gate of section 6.2 on the approach heading.
         ``V`` is the airspeed at ``fc_delta_s_trim``, the deflection Final Corrections are to
-        hold there, ``sink`` the planning sink (with its floor: the estimate as it is placed the
-        fix further out for a slow canopy and cost the windy tuning seeds, README).
+        hold there, ``sink`` the planning sink with its floor, or the estimate as it is where the
+        air is still (``sink_still_air_rms_mps``; in gusty air the estimate placed the fix
+        further out for a slow canopy and cost the windy tuning seeds, README).
         Once the fix is out of reach (``final_leg`` False, or the latch of :meth:`_search`) the
         plan ends at the landing point."""
         nav = inp.nav
@@ -160,7 +161,9 @@ class TerminalGuidance:
         if final_leg and c.terguid_final_leg and c.final_corrections and h > c.h_final_m:
             leg_s = t_final
             v_leg = v_sl - c.fc_airspeed_per_delta_s_mps * (c.fc_delta_s_trim - c.delta_s_terminal)
-            leg_m = c.h_final_m * v_leg / sink_sl  # the straight glide's air path (density-free)
+            # the straight glide's air path (density-free); in still air at the sink as it is
+            leg_sink = planning_air_data(c, nav, floor=not still_air(c, nav))[1]
+            leg_m = c.h_final_m * v_leg / leg_sink
             target = TargetState(-leg_m * math.cos(chi), -leg_m * math.sin(chi), chi)
         return GuidanceProblem(
             StartState(nav.pos_ned_m[0], nav.pos_ned_m[1], nav.air_heading_rad, nav.omega_body_rad_s[2]),

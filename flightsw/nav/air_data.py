@@ -102,12 +102,14 @@ class SinkFilter:
         self._prior = (sink_sl_mps, turn_sink_m)
         self.x = np.zeros(2)
         self.p = np.zeros((2, 2))
+        self._rough_m2_s2 = params.sink_rough_prior_mps**2
 
     def start(self) -> None:
         """Back to the priors."""
         prm, (s0, k0) = self.params, self._prior
         self.x = np.array([s0, k0])
         self.p = np.diag([prm.sink_sigma_mps**2, prm.turn_sink_sigma_m**2])
+        self._rough_m2_s2 = prm.sink_rough_prior_mps**2
 
     def predict(self, dt_s: float) -> None:
         """The sink walks for ``dt_s`` seconds (``NavParams.sink_walk_mps_s``)."""
@@ -120,6 +122,8 @@ class SinkFilter:
         if not (math.isfinite(v_down_mps) and math.isfinite(yaw_rate_rad_s) and math.isfinite(sqrt_sigma)):
             return False
         h = np.array([[1.0, abs(yaw_rate_rad_s)]])
+        residual = v_down_mps * sqrt_sigma - float(h[0] @ self.x)
+        self._rough_m2_s2 += self.params.sink_rough_weight * (residual * residual - self._rough_m2_s2)
         self.x, self.p, ok = _joseph(self.x, self.p, h, np.array([[self.params.sink_noise_mps**2]]),
                                      np.array([v_down_mps * sqrt_sigma]), self.params.gate_sigma)
         return ok
@@ -128,6 +132,12 @@ class SinkFilter:
     def sink_sl_mps(self) -> float:
         """Sea-level still-air sink in straight flight, ``s_0`` (m/s, positive down)."""
         return float(self.x[0])
+
+    @property
+    def rough_mps(self) -> float:
+        """RMS of the vertical velocity's residual about the model over the last fixes (m/s,
+        ``NavParams.sink_rough_weight``): vertical gusts, and the receiver's noise."""
+        return math.sqrt(self._rough_m2_s2)
 
 
 class AirDataFilter:

@@ -97,5 +97,12 @@ class NavParams:
     4.14 to 4.83 m/s in the ``no_fly_zone`` flight's light turbulence; with 3.0 from 4.06 to
     4.57 m/s, and a canopy 25 % faster is still found within 0.25 m/s after 8 s of straight
     flight, by either navigation (0.2 s with 0.5; tests/flightsw/nav/test_filter_nav.py allows 60 s)."""
+    sink_rough_weight: float = 0.005
+    """Weight of each fix in the running mean of the squared residual of the GPS vertical
+    velocity about the sink model (-): 0.005 at 5 Hz is about 40 s. Its root is the roughness of
+    the air (vertical gusts), ``NavState.sink_rough_mps``."""
+    sink_rough_prior_mps: float = 1.0
+    """The roughness assumed before any fix (m/s): rough, so that nothing leans on the sink
+    estimate until the air has shown itself still."""
     air_data_min_height_m: float = 15.0
     """Below this height (the flare's brakes, the ground's shear) the air-data states are held."""

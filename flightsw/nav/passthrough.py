@@ -107,7 +107,7 @@ class PassThroughNav:
         wind = self._estimate_wind(inp.t_s, (vn, ve), euler[2], yaw_rate, lp.alt_m + height, table_wind)
         sink = self._estimate_sink(inp.gps, yaw_rate, height, lp.alt_m)
         return NavState(inp.t_s, True, pos, (vn, ve, vd), euler, inp.imu.omega_body_rad_s, height, source,
-                        wind, euler[2], table_wind, sink_sl_mps=sink)
+                        wind, euler[2], table_wind, sink_sl_mps=sink, sink_rough_mps=self._sink.rough_mps)
 
     def _estimate_sink(self, gps: GpsSample, yaw_rate_rad_s: float, height_m: float, landing_alt_m: float) -> float:
         """The sea-level still-air sink after this frame (m/s): a new fix's vertical velocity

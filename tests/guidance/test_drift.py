@@ -184,14 +184,15 @@ def test_the_final_approach_fix_is_placed_for_the_final_glide_at_its_trim_and_es
     before the landing point along the approach (air frame): V the airspeed at
     ``fc_delta_s_trim`` (slower than the planning airspeed by ``fc_airspeed_per_delta_s_mps``
     per unit of deflection), the sink the planning sink: a faster estimate moves the fix in, a
-    slower one (under the floor) leaves it where the configured sink puts it."""
+    slower one (under the floor) leaves it where the configured sink puts it, unless the air is
+    still (``sink_still_air_rms_mps``)."""
     base = GncConfig(terguid_final_leg=1, final_corrections=1, final_law=1)
     chi = 0.0  # the approach heading of _input
     slow_sink = base.sink_mps - 0.7  # a slow canopy: the planning floor keeps the configured sink
 
-    def fix(config, sink_sl_mps=float("nan")):
+    def fix(config, sink_sl_mps=float("nan"), rough_mps=float("nan")):
         inp = _input(1200.0, Submode.TERGUID)
-        inp = replace(inp, nav=replace(inp.nav, sink_sl_mps=sink_sl_mps))
+        inp = replace(inp, nav=replace(inp.nav, sink_sl_mps=sink_sl_mps, sink_rough_mps=rough_mps))
         problem, leg_s = TerminalGuidance(config)._problem(inp)
         planning_sink = planning_air_data(config, inp.nav)[1]
         assert leg_s == pytest.approx(fall_time_s(config.h_final_m, planning_sink, LP_ALT_M))
@@ -206,6 +207,10 @@ def test_the_final_approach_fix_is_placed_for_the_final_glide_at_its_trim_and_es
     assert fix(trimmed, slow_sink) == pytest.approx(-base.h_final_m * v_trim / base.sink_mps)
     fast_sink = base.sink_mps + 0.7
     assert fix(trimmed, fast_sink) == pytest.approx(-base.h_final_m * v_trim / fast_sink)
+    # where the air is still (sink_still_air_rms_mps), the slow canopy's own glide
+    still = replace(trimmed, sink_still_air_rms_mps=0.35)
+    assert fix(still, slow_sink, rough_mps=0.2) == pytest.approx(-base.h_final_m * v_trim / slow_sink)
+    assert fix(still, slow_sink, rough_mps=0.6) == pytest.approx(-base.h_final_m * v_trim / base.sink_mps)
     # below h_ThrsT2FC the plan ends at the landing point itself
     low = _input(300.0, Submode.TERGUID)
     problem, leg_s = TerminalGuidance(trimmed)._problem(low)

@@ -8,16 +8,17 @@ import math
 import pytest
 
 from flightsw.config import GncConfig
-from flightsw.guidance.interface import planning_air_data
+from flightsw.guidance.interface import planning_air_data, still_air
 from links.messages import NavState
 
 NAN = float("nan")
 C = GncConfig()
 
 
-def _nav(airspeed_sl_mps: float = NAN, sink_sl_mps: float = NAN) -> NavState:
+def _nav(airspeed_sl_mps: float = NAN, sink_sl_mps: float = NAN, sink_rough_mps: float = NAN) -> NavState:
     return NavState(0.0, True, (0.0, 0.0, -500.0), (0.0, 0.0, 4.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 500.0,
-                    "radalt", (0.0, 0.0), 0.0, airspeed_sl_mps=airspeed_sl_mps, sink_sl_mps=sink_sl_mps)
+                    "radalt", (0.0, 0.0), 0.0, airspeed_sl_mps=airspeed_sl_mps, sink_sl_mps=sink_sl_mps,
+                    sink_rough_mps=sink_rough_mps)
 
 
 def test_without_estimates_or_with_nav_air_data_off_the_configured_values_are_used():
@@ -48,3 +49,16 @@ def test_without_the_floor_the_estimate_is_taken_as_it_is():
     free = dataclasses.replace(C, sink_plan_floor=0)
     assert planning_air_data(free, _nav(sink_sl_mps=C.sink_mps - 0.8))[1] == pytest.approx(C.sink_mps - 0.8)
     assert planning_air_data(free, _nav(sink_sl_mps=C.sink_mps + 0.1))[1] == pytest.approx(C.sink_mps + 0.1)
+
+
+@pytest.mark.parametrize("rough, threshold, still", [
+    (0.2, 0.35, True),     # the receiver's noise: still air
+    (0.6, 0.35, False),    # vertical gusts
+    (NAN, 0.35, False),    # no roughness known
+    (0.2, 0.0, False),     # off
+])
+def test_still_air_is_a_roughness_below_the_threshold(rough, threshold, still):
+    config = dataclasses.replace(C, sink_still_air_rms_mps=threshold)
+    assert still_air(config, _nav(sink_sl_mps=C.sink_mps - 0.8, sink_rough_mps=rough)) is still
+    # the plans keep their floor whatever the air
+    assert planning_air_data(config, _nav(sink_sl_mps=C.sink_mps - 0.8, sink_rough_mps=rough))[1] == C.sink_mps

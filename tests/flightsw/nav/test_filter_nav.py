@@ -199,3 +199,29 @@ def test_both_navigations_find_the_sink_of_a_canopy_that_sinks_faster_than_confi
     nav.reset()
     again = fly(world, nav, 0.2, command=LineDeflection(0.0, 0.0))[0][2].sink_sl_mps
     assert again == pytest.approx(GncConfig().sink_mps, abs=0.3)
+
+
+def test_the_sink_filter_tells_still_air_from_vertical_gusts():
+    """The running RMS of the vertical velocity about the sink model (``rough_mps``): starts at
+    the rough prior, falls towards the receiver's noise in still air within two minutes of 5 Hz fixes,
+    and stays near the gusts' sigma in gusty air; a restart goes back to the prior."""
+    from flightsw.nav.air_data import SinkFilter
+    from flightsw.nav.params import NavParams
+
+    params = NavParams()
+    rng = np.random.default_rng(7)
+
+    def rough_after(sigma_mps: float, fixes: int = 600) -> SinkFilter:
+        f = SinkFilter(params, 4.37, 3.49)
+        f.start()
+        assert f.rough_mps == pytest.approx(params.sink_rough_prior_mps)
+        for _ in range(fixes):  # 120 s at 5 Hz, straight flight at sea level
+            f.predict(0.2)
+            f.update(3.9 + sigma_mps * float(rng.standard_normal()), 0.0, 1.0)
+        return f
+
+    still, gusty = rough_after(0.05), rough_after(1.0)
+    assert still.rough_mps < 0.35 < 0.7 < gusty.rough_mps < 1.3
+    assert still.sink_sl_mps == pytest.approx(3.9, abs=0.1)
+    still.start()
+    assert still.rough_mps == pytest.approx(params.sink_rough_prior_mps)
