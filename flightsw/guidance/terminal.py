@@ -162,7 +162,7 @@ class TerminalGuidance:
             leg_s = t_final
             v_leg = v_sl - c.fc_airspeed_per_delta_s_mps * (c.fc_delta_s_trim - c.delta_s_terminal)
             # the straight glide's air path (density-free); in still air at the sink as it is
-            leg_sink = planning_air_data(c, nav, floor=not still_air(c, nav))[1]
+            leg_sink = planning_air_data(c, nav, floor=False)[1] if still_air(c, nav) else sink_sl
             leg_m = c.h_final_m * v_leg / leg_sink
             target = TargetState(-leg_m * math.cos(chi), -leg_m * math.sin(chi), chi)
         return GuidanceProblem(
