@@ -2,7 +2,7 @@
 
     parafoil-mc run --config windy --shots 1000 --seed 0 --out runs/windy [--workers K] [--scheduler ADDRESS]
     parafoil-mc replay runs/windy --shot 17 [--rrd shot17.rrd] [--hil [--work DIR]]
-    parafoil-mc report runs/windy [--against runs/calm ...] [--out DIR]
+    parafoil-mc report runs/windy [--against runs/calm ...] [--out DIR] [--bootstrap N]
 
 Exit codes: 0 done; 1 a replay that does not reproduce its row, or a worker (process or Dask
 worker) that died (the folder holds the finished shots: rerun to resume); 2 bad input (a config refused
@@ -78,6 +78,9 @@ def build_parser() -> argparse.ArgumentParser:
     report.add_argument("dir", help="campaign folder")
     report.add_argument("--against", nargs="+", default=[], metavar="DIR", help="campaign folders to compare with")
     report.add_argument("--out", help="report folder (default: DIR/report)")
+    report.add_argument("--bootstrap", type=int_at_least(0), default=None, metavar="N",
+                        help="bootstrap resamples of the confidence intervals and of the shot-for-shot "
+                             "differences against DIR (default 2000; 0: none)")
     return parser
 
 
@@ -205,7 +208,7 @@ def _report(args: argparse.Namespace) -> int:
         raise InputError(f"--out {out}: is a campaign folder; the report's summary.json would replace the "
                          "campaign's (give another folder)")
     try:
-        write_report([out_dir, *against], out)
+        write_report([out_dir, *against], out, resamples=args.bootstrap)
     except ReportError as exc:
         raise InputError(str(exc)) from None
     for name in ("report.md", "touchdown.png", "miss_histogram.png", "summary.json"):

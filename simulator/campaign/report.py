@@ -5,6 +5,10 @@ thesis' Fig. 7-4 to 7-6 and Table 8.
     statistics(table) -> dict                                its accuracy figures
     write_report(dirs, out, labels=None) -> dict[str, dict]  figures, report.md, summary.json
 
+With more than one campaign the report also says how well each figure is known (bootstrap
+intervals) and, for campaigns flown on the same draws as the first, the difference shot for
+shot (simulator/campaign/uncertainty.py).
+
 A campaign directory holds ``shots.parquet`` (written at the end) and/or ``shots.jsonl`` (one
 JSON object a line, appended as shots finish: a partial campaign has only this) and
 ``campaign.json`` (config name, seed, shots). The parquet file is read if present, else the
@@ -283,11 +287,16 @@ def _by_prefix(table: dict[str, np.ndarray], prefix: str, suffix: str, reduce) -
 # the report
 
 
-def write_report(dirs: list[Path], out: Path, labels: list[str] | None = None) -> dict[str, dict]:
+def write_report(dirs: list[Path], out: Path, labels: list[str] | None = None,
+                 resamples: int | None = None) -> dict[str, dict]:
     """Report on the campaigns in ``dirs`` (the first one and those it is compared --against)
     into ``out`` (created if missing): ``touchdown.png``, ``miss_histogram.png``, ``report.md``
     and ``summary.json``. ``labels`` name the campaigns (default: the config name in
-    campaign.json, else the directory name; made unique). Returns label -> :func:`statistics`."""
+    campaign.json, else the directory name; made unique). ``resamples``: bootstrap resamples
+    of the intervals (default uncertainty.BOOTSTRAP_RESAMPLES; 0: no intervals). Returns
+    label -> :func:`statistics`."""
+    from simulator.campaign import uncertainty  # it reads this module's definitions
+
     dirs = [Path(d) for d in dirs]
     if not dirs:
         raise ReportError("no campaign directory given")
@@ -297,11 +306,20 @@ def write_report(dirs: list[Path], out: Path, labels: list[str] | None = None) -
     names = _unique_labels(labels or [c["label"] for c in campaigns], dirs)
     for campaign, name in zip(campaigns, names):
         campaign["label"] = name
+    resamples = uncertainty.BOOTSTRAP_RESAMPLES if resamples is None else resamples
+    first = campaigns[0]["table"]
+    for index, campaign in enumerate(campaigns):
+        campaign["intervals"] = uncertainty.figure_intervals(campaign["table"], resamples)
+        if index:
+            pair = uncertainty.pairing(first, campaign["table"])
+            campaign["paired"] = {"paired": pair.paired, "reason": pair.reason,
+                                  "differences": uncertainty.paired_differences(first, campaign["table"], pair,
+                                                                                resamples)}
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     _plot_touchdown(campaigns, out / "touchdown.png")
     _plot_miss_histogram(campaigns, out / "miss_histogram.png")
-    (out / "report.md").write_text(_markdown(campaigns), encoding="utf-8")
+    (out / "report.md").write_text(_markdown(campaigns, resamples), encoding="utf-8")
     (out / "summary.json").write_text(json.dumps(_summary(campaigns), indent=2) + "\n", encoding="utf-8")
     return {c["label"]: c["stats"] for c in campaigns}
 
@@ -372,7 +390,7 @@ TABLE_HEADER = ("| Campaign | Shots | Landed | 1σ (m) | 3σ (m) | RMS radial (m
                 "Within 150 m (%) |")
 
 
-def _markdown(campaigns: list[dict]) -> str:
+def _markdown(campaigns: list[dict], resamples: int) -> str:
     lines = ["# Landing dispersion", ""]
     lines += [f"- **{c['label']}**: `{c['dir']}`" + _meta_text(c) for c in campaigns]
     lines += ["", TABLE_HEADER, "|" + "---|" * TABLE_HEADER.count(" | ") + "---|"]
@@ -380,6 +398,7 @@ def _markdown(campaigns: list[dict]) -> str:
     lines += ["", f"**Definitions.** {DEFINITIONS}", ""]
     lines += [f"- {c['label']}: {c['stats']['not_landed']} of {c['stats']['shots']} shots did not land "
               "(left out of the accuracy figures)." for c in campaigns]
+    lines += ["", *_uncertainty_section(campaigns, resamples)]
     lines += ["", "## Flight books", "", *_books_table(campaigns), ""]
     lines += ["## Thesis, Table 8 (1000 shots a case), for reference", "",
               "| Case | 1σ (m) | 3σ (m) |", "|---|---|---|"]
@@ -387,6 +406,54 @@ def _markdown(campaigns: list[dict]) -> str:
     lines += ["", f"Requirement: {REQUIREMENT_M:.0f} m (3σ) about the landing point.", "",
               "![touchdown points](touchdown.png)", "", "![miss distance](miss_histogram.png)", ""]
     return "\n".join(lines)
+
+
+def _interval_text(interval, digits: int = 1, signed: bool = False) -> str:
+    """`` [low, high]``, or nothing without an interval."""
+    if interval is None:
+        return ""
+    fmt = (lambda v: f"{round(v, digits) + 0.0:+.{digits}f}") if signed else (lambda v: _fmt(v, digits))
+    return f" [{fmt(interval[0])}, {fmt(interval[1])}]"
+
+
+def _uncertainty_section(campaigns: list[dict], resamples: int) -> list[str]:
+    """The bootstrap intervals of each campaign's figures and, against the first, the paired
+    differences (bold where the interval leaves out 0: a difference the shots resolve)."""
+    from simulator.campaign import uncertainty
+
+    titles = [title for _, title in uncertainty.FIGURES]
+    percent = f"{100 * uncertainty.CONFIDENCE:.0f} %"
+    method = (f"{percent} bootstrap intervals ({resamples} resamples of the landed shots, seed "
+              f"{uncertainty.BOOTSTRAP_SEED}; simulator/campaign/uncertainty.py). A 3σ of fewer than 371 shots is the "
+              "largest radial distance, and its interval mostly says how few shots there are.") if resamples else \
+        "No intervals (`--bootstrap 0`)."
+    lines = ["## How well the figures are known", "", method, "",
+             "| Campaign | " + " | ".join(titles) + " |", "|---|" + "---|" * len(titles)]
+    for c in campaigns:
+        cells = [_fmt(c["stats"][key]) + _interval_text(c["intervals"][key]) for key, _ in uncertainty.FIGURES]
+        lines.append(f"| {c['label']} | " + " | ".join(cells) + " |")
+    if len(campaigns) < 2:
+        return lines + [""]
+    first = campaigns[0]["label"]
+    lines += ["", f"## Shot for shot against {first}", "",
+              f"Each campaign's figure minus {first}'s on the shots both flew with the same draws and both "
+              f"landed, with the {percent} paired bootstrap interval (the same resample for both). Bold: "
+              "the interval leaves out 0 (never for a 3σ of fewer than 371 shots, a maximum).", "",
+              "| Campaign | Pairing | " + " | ".join(f"Δ {t}" for t in titles) + " |",
+              "|---|---|" + "---|" * len(titles)]
+    for c in campaigns[1:]:
+        paired, differences = c["paired"], c["paired"]["differences"]
+        cells = []
+        for key, _ in uncertainty.FIGURES:
+            d = differences.get(key)
+            if d is None:
+                cells.append("n/a")
+                continue
+            text = f"{round(d['delta'], 1) + 0.0:+.1f}" + _interval_text(d["interval"], signed=True)
+            cells.append(f"**{text}**" if d["resolved"] else text)
+        pairing_text = paired["reason"] if paired["paired"] else f"not paired: {paired['reason']}"
+        lines.append(f"| {c['label']} | {pairing_text} | " + " | ".join(cells) + " |")
+    return lines + [""]
 
 
 def _meta_text(campaign: dict) -> str:
@@ -418,7 +485,8 @@ def _pairs(values: dict, digits: int) -> str:
 def _summary(campaigns: list[dict]) -> dict:
     return {"definitions": DEFINITIONS, "requirement_m": REQUIREMENT_M,
             "thesis_table_8": [{"case": case, "sigma1_m": s1, "sigma3_m": s3} for case, s1, s3 in THESIS_TABLE_8],
-            "campaigns": [{"label": c["label"], "dir": str(c["dir"]), "campaign": c["meta"], "statistics": c["stats"]}
+            "campaigns": [{"label": c["label"], "dir": str(c["dir"]), "campaign": c["meta"], "statistics": c["stats"],
+                           "intervals": c["intervals"], **({"against_first": c["paired"]} if "paired" in c else {})}
                           for c in campaigns]}
 
 

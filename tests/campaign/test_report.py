@@ -168,7 +168,7 @@ def test_a_report_of_two_campaigns_side_by_side(tmp_path):
     check_png(out / "miss_histogram.png")
     text = (out / "report.md").read_text()
     rows = [line for line in text.splitlines() if line.startswith("| calm |") or line.startswith("| windy |")]
-    assert len(rows) == 4  # Table 8 style and flight books, one row each
+    assert len(rows) == 7  # Table 8 style, intervals and flight books, one row each; windy against calm
     calm_row = rows[0].split(" | ")
     assert calm_row[1:9] == ["10", "10", "4.0", "5.0 (max)", "3.3", "49.0", "55.0 (max)", "30.0, 40.0 (50.0)"]
     assert rows[0].endswith("| 50.0 / 175.0 | 30.0 | 100.0 |")
@@ -177,6 +177,7 @@ def test_a_report_of_two_campaigns_side_by_side(tmp_path):
     for case in ("| PID without wind | 43.1 | 132.4 |", "| LQR without wind | 25.6 | 47.8 |",
                  "| LQR with wind | 62.3 | 146.0 |"):
         assert case in text
+    assert "| windy | not paired: no drawn dispersions to compare | n/a |" in text
     summary = json.loads((out / "summary.json").read_text())
     assert [c["label"] for c in summary["campaigns"]] == ["calm", "windy"]
     assert summary["campaigns"][0]["statistics"]["sigma1_m"] == pytest.approx(4.0)
