@@ -32,7 +32,7 @@ class ConfigError(ValueError):
     """A configuration key is unknown, mistyped or out of range (the message names it)."""
 
 
-_MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "terguid_excess_max_m", "terminal_guidance", "terminal_time_margin", "fault_hold_s",
+_MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "sink_plan_band_still_mps", "terguid_excess_max_m", "terminal_guidance", "terminal_time_margin", "fault_hold_s",
                           "radalt_gps_tolerance_fraction", "tracker", "tracker_hdr", "guidance_fallback", "fallback_margin_guard_s", "fallback_margin_floor_mps", "final_corrections", "failure_injection",
                           "tracker_model", "h_preflare_m", "preflare_delta_a_max",
                           "k_hdr_rate", "nav_filter", "nav_air_data", "final_law",
@@ -124,12 +124,20 @@ class GncConfig:
     more than this (m/s). Light turbulence moves the estimate of a canopy that sinks as configured
     by +-0.15 m/s (the ``no_fly_zone`` flight: 4.21-4.52 m/s about 4.37), and a plan on the edge
     of its time would take each such move as a shortfall."""
+    sink_plan_band_still_mps: float = 0.0
+    """With ``sink_plan_floor``, where the air is vertically still (``sink_still_air_rms_mps``):
+    the band instead of ``sink_plan_band_mps`` (m/s). The band is there for the gusts' moves of
+    the estimate; in still air the estimate does not move, and a canopy that sinks 0.1-0.3 m/s
+    faster than configured (4.5 against 4.37 m/s) was planned for the configured sink and came
+    to the end of each plan short (calm seed 1, shot 9: 104 m short, its plan from 800 m failing
+    at 390 m). 0: in still air the estimate as soon as it is faster than ``sink_mps``."""
     sink_still_air_rms_mps: float = 0.35
-    """With ``terguid_final_leg``: where the navigation finds the air vertically still (its
-    ``sink_rough_mps`` below this, m/s), the final approach fix is placed for the estimated sink
-    as it is, slower than ``sink_mps`` too, so a slow canopy's longer glide is planned for; the
-    plans' time keeps the floor. In gusty air the floor places it: the vertical gusts of the
-    final glide are not foreseen by any estimate above. 0.35: the still air of the calm
+    """Where the navigation finds the air vertically still (its ``sink_rough_mps`` below this,
+    m/s): the plans take the estimated sink once it is faster than ``sink_mps`` by
+    ``sink_plan_band_still_mps`` (their floor stays), and with ``terguid_final_leg`` the final
+    approach fix is placed for the estimated sink as it is, slower than ``sink_mps`` too, so a
+    slow canopy's longer glide is planned for. In gusty air the band and the floor hold: the
+    vertical gusts of the final glide are not foreseen by any estimate above. 0.35: the still air of the calm
     campaign reads 0.06-0.38 m/s after the first 100 s, light turbulence 0.45-0.75, moderate
     0.87-1.8 (windy seed 1). 0: off."""
 
@@ -186,12 +194,18 @@ class GncConfig:
     """1: TERGUID flies the direct-method plan (thesis ch. 4 and 6); 0: the simple Dubins approach."""
     h_terguid_m: float = 1500.0
     """h_ThrsE2T: no terminal guidance above this height (m), thesis eq. 228."""
-    terguid_excess_max_m: float = 0.0
+    terguid_excess_max_m: float = 1500.0
     """Above h_LimE2T, ENEMNG hands over to TERGUID only when the air path the height still
     allows exceeds the simple law's shortest approach path by at most this (m); until then the
-    vehicle orbits the landing point's air position. 0: off, the thesis' condition alone (an optimal
-    plan below h_ThrsE2T), whose plans spend a large excess on loops that carry the vehicle far
-    from the target, where an error in the sink or the wind below leaves it out of reach."""
+    vehicle orbits upwind of the landing point's air position (flightsw/guidance/simple.py) and
+    no plan search runs. From 1500 m that excess is 4-5 km, and the thesis' condition alone (an
+    optimal plan below h_ThrsE2T) takes a plan that spends it on loops far from the target,
+    where an error in the sink or the wind below leaves the vehicle out of reach. With 1500 m
+    the hold lasts to h_LimE2T in most flights (the excess there is about 2.3 km): the plan
+    starts near the target. On both seed sets the touchdown heading error p50 halves (windy
+    reporting seeds 22.3 -> 12.8 deg, the paired difference -16.2 deg [-22.3, -7.2]), the miss
+    figures do not move beyond their intervals, and the searches (a fifth of a shot's CPU) are
+    halved (README, issue 11). 0: off, the thesis' condition alone."""
     h_lim_e2t_m: float = 800.0
     """h_LimE2T: TERGUID is forced below this height even without an optimal plan (m), eq. 229."""
     terminal_time_margin: float = 0.10

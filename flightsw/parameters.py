@@ -66,6 +66,7 @@ SHORT_IDS = {
     "radalt_gps_tolerance_fraction": "RADALT_GPS_TOLFR",
     "sink_plan_band_mps": "SINK_PLAN_BAND",
     "sink_still_air_rms_mps": "SINK_STILL_RMS",
+    "sink_plan_band_still_mps": "SINK_BAND_STILL",
 }
 """Parameter ids of the fields whose names do not fit 16 characters."""
 

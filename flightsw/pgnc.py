@@ -31,7 +31,7 @@ from flightsw.guidance.interface import IDLE, GuidanceInput, GuidanceOutput
 from flightsw.guidance.simple import SimpleGuidance
 from flightsw.guidance.terminal import NO_STATUS, TerminalGuidance, TerminalStatus
 from flightsw.guidance.zones import guidance_zones
-from flightsw.modes.submode import ModeInput, Submode, SubmodeManager
+from flightsw.modes.submode import ModeInput, Submode, SubmodeManager, energy_held
 from flightsw.nav.estimator import FilterNav
 from flightsw.nav.passthrough import NavInput, PassThroughNav
 from links.messages import INVALID, NavState
@@ -206,7 +206,8 @@ class Pgnc:
     def _run_modes(self) -> None:
         g = self._guidance_out
         self.modes.update(ModeInput(self._nav_state, self._approach(), g.energy_excess_m, g.dist_to_aim_m,
-                                    self.terminal_status.optimal_available, g.loiter_excess_m, g.reach_margin_m))
+                                    self.terminal_status.optimal_available, g.loiter_excess_m, g.reach_margin_m,
+                                    g.orbit_clear))
 
     def _recover_modes(self, error: BaseException) -> None:
         self.modes.reset_confirmations()  # the submode itself is kept: a fault never restarts the flight
@@ -244,8 +245,7 @@ class Pgnc:
         if self.terminal is None:
             return out, NO_STATUS
         if mode in (Submode.HOMING, Submode.ENEMNG) and nav.valid and nav.height_agl_m <= config.h_terguid_m:
-            excess_max = config.terguid_excess_max_m
-            if excess_max and out.energy_excess_m > excess_max:
+            if energy_held(config, out.energy_excess_m, out.orbit_clear):
                 return out, self.terminal.not_searching()  # PMNG would not take a plan yet: save the search
             return out, self.terminal.search_only(inp)
         return out, self.terminal.status

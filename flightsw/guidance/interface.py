@@ -69,6 +69,10 @@ class GuidanceOutput:
     """WPACQ and LOITER: the reachability guard, air path the height allows minus the air path to
     the landing point's air position (the table plus the measured knowledge error) minus
     ``reach_reserve_m`` (m); below 0 the waypoint phase ends at once. NaN outside it."""
+    orbit_clear: bool = True
+    """HOMING and ENEMNG: the energy-management orbit (flightsw/guidance/simple.py) keeps out of
+    every no-fly zone. False: the energy hold gives way (``GncConfig.terguid_excess_max_m``,
+    PMNG) and TERGUID's plans, which go round the zones, take over as the thesis has it."""
     law: str = "simple law"
     """The law that made this output (telemetry: the label of the path in force): "simple law"
     (flightsw/guidance/simple.py), "plan" (the TERGUID plan in force, ``plan``), "backup"
@@ -102,13 +106,15 @@ def planning_air_data(config, nav: NavState, floor: bool = True) -> tuple[float,
     each the navigation's estimate when ``config.nav_air_data`` is on and the navigation has one
     (finite, positive), else the configured ``airspeed_mps`` or ``sink_mps``; with
     ``config.sink_plan_floor``, the estimated sink only when it is faster than ``sink_mps`` by
-    more than ``sink_plan_band_mps`` (the config fields say why). ``floor`` False: the estimate as
-    it is, for a prediction that must not lean either way (Final Corrections' brakes)."""
+    more than ``sink_plan_band_mps``, or by more than ``sink_plan_band_still_mps`` where the air
+    is vertically still (:func:`still_air`; the config fields say why). ``floor`` False: the
+    estimate as it is, for a prediction that must not lean either way (Final Corrections' brakes)."""
     airspeed, sink = config.airspeed_mps, config.sink_mps
     if config.nav_air_data:
         if math.isfinite(nav.airspeed_sl_mps) and nav.airspeed_sl_mps > 0.0:
             airspeed = nav.airspeed_sl_mps
         if math.isfinite(nav.sink_sl_mps) and nav.sink_sl_mps > 0.0:
-            faster = nav.sink_sl_mps > sink + config.sink_plan_band_mps
+            band = config.sink_plan_band_still_mps if still_air(config, nav) else config.sink_plan_band_mps
+            faster = nav.sink_sl_mps > sink + band
             sink = nav.sink_sl_mps if faster or not (floor and config.sink_plan_floor) else sink
     return airspeed, sink

@@ -156,7 +156,7 @@ class SimpleGuidance:
         excess_m = (h_avail - height_needed_m(c, shortest)) * c.airspeed_mps / c.sink_mps
 
         if inp.submode in (Submode.HOMING, Submode.ENEMNG) and excess_m > c.energy_margin_m:
-            return self._lose_height(nav, aim, chi_f, excess_m, shortest)
+            return self._lose_height(nav, aim, chi_f, excess_m, shortest, inp.no_fly_zones)
 
         # committed: a curvature-bounded path to the aim point exactly as long as the height allows
         shortest_turn_m = sum(seg.length_m for seg in shortest.segments if seg.kind != "S")
@@ -180,21 +180,33 @@ class SimpleGuidance:
         return GuidanceOutput(float("nan"), 0.0, target, nav.t_s, nav.wind_ne_mps, excess_m,
                               math.hypot(aim[0] - n, aim[1] - e), aim, path or ((n, e), aim))
 
-    def _lose_height(self, nav: NavState, aim, chi_f: float, excess_m: float, shortest) -> GuidanceOutput:
-        """HOMING to, then ENEMNG on, a right-hand orbit before the aim point on the approach line."""
+    def _lose_height(self, nav: NavState, aim, chi_f: float, excess_m: float, shortest,
+                     zones: tuple = ()) -> GuidanceOutput:
+        """HOMING to, then ENEMNG on, a right-hand orbit before the aim point on the approach line:
+        ``LOITER_BEHIND_AIM_RADII`` planning radii before it, and with ``terguid_final_leg`` the
+        final glide's air path further (``h_final V / sink``, about where the final approach fix
+        lies), so the TERGUID plan that ends there starts near its end (m). ``orbit_clear``
+        says whether that circle keeps out of the no-fly ``zones`` (segments checked)."""
         c = self.config
         n, e, _ = nav.pos_ned_m
         offset = LOITER_BEHIND_AIM_RADII * c.plan_radius_m
+        if c.terguid_final_leg and c.final_corrections and c.terminal_guidance:
+            offset += c.h_final_m * c.airspeed_mps / c.sink_mps
         centre = (aim[0] - offset * math.cos(chi_f), aim[1] - offset * math.sin(chi_f))
         radius_m = c.airspeed_mps / math.radians(c.hdr_loiter_deg_s)
         dist_m = math.hypot(centre[0] - n, centre[1] - e)
+        clear = True
+        if zones:
+            angles = [2.0 * math.pi * k / (PATH_SAMPLES - 1) for k in range(PATH_SAMPLES)]
+            clear = not crosses_any_zone([centre[0] + radius_m * math.cos(a) for a in angles],
+                                         [centre[1] + radius_m * math.sin(a) for a in angles], zones)
         if dist_m > radius_m + c.loiter_enter_radii * c.plan_radius_m:
             return GuidanceOutput(float("nan"), 0.0, centre, nav.t_s, nav.wind_ne_mps, excess_m, dist_m, aim,
-                                  _samples(shortest))
+                                  _samples(shortest), orbit_clear=clear)
         bearing = math.atan2(e - centre[1], n - centre[0])
         hdg = bearing + 0.5 * math.pi + math.atan((dist_m - radius_m) / radius_m)
         return GuidanceOutput(hdg, math.radians(c.hdr_loiter_deg_s), None, nav.t_s, nav.wind_ne_mps, excess_m, 0.0,
-                              aim, _samples(shortest))
+                              aim, _samples(shortest), orbit_clear=clear)
 
 
 def air_heading_for_course(course_rad: float, wind_ne_mps: tuple[float, float], airspeed_mps: float) -> float:

@@ -14,7 +14,8 @@ Transitions (each condition a named GncConfig parameter):
     WPACQ/LOITER -> TERGUID  forced below h_LimE2T
     HOMING   -> ENEMNG   within the loiter radius of the aim point
     HOMING/ENEMNG -> TERGUID   below h_ThrsE2T with an optimal terminal plan (and an energy
-                         excess of at most terguid_excess_max_m), or forced below
+                         excess of at most terguid_excess_max_m, unless the orbit would
+                         cross a no-fly zone: :func:`energy_held`), or forced below
                          h_LimE2T (eqs. 228-229); with the simple approach instead: air-path
                          length left <= planned path + margin
     TERGUID  -> FINAL    h <= h_ThrsT2FC and |heading - approach heading| <= DeltaHDG_ThrsT2FC,
@@ -54,6 +55,14 @@ class ModeInput:
     """Height to spare above the loiter's end (m), from guidance (GuidanceOutput); NaN unknown."""
     reach_margin_m: float = float("nan")
     """The reachability guard's margin (m of air path), from guidance; NaN unknown."""
+    orbit_clear: bool = True
+    """The energy-management orbit keeps out of the no-fly zones (from guidance): else no energy hold."""
+
+
+def energy_held(config: GncConfig, energy_excess_m: float, orbit_clear: bool) -> bool:
+    """The energy hold (``terguid_excess_max_m``): ENEMNG goes on orbiting while the simple law's
+    energy excess (m of air path) is above the limit and the orbit keeps out of the no-fly zones."""
+    return bool(config.terguid_excess_max_m) and energy_excess_m > config.terguid_excess_max_m and orbit_clear
 
 
 class SubmodeManager:
@@ -128,8 +137,8 @@ class SubmodeManager:
                 mode = Submode.LOITER
         elif mode in (Submode.HOMING, Submode.ENEMNG):
             if c.terminal_guidance:
-                enter = (h <= c.h_terguid_m and inp.optimal_plan_available
-                         and not (c.terguid_excess_max_m and inp.energy_excess_m > c.terguid_excess_max_m)) \
+                enter = (h <= c.h_terguid_m and inp.optimal_plan_available and not energy_held(c, inp.energy_excess_m,
+                                                                                              inp.orbit_clear)) \
                     or h <= c.h_lim_e2t_m
             else:
                 enter = h <= c.h_terguid_m and inp.energy_excess_m <= c.energy_margin_m

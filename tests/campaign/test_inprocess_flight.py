@@ -26,7 +26,8 @@ def nominal():
 
 def test_the_default_flight_lands_and_replays_bit_for_bit(nominal):
     assert nominal.touchdown is not None and nominal.touchdown["miss_m"] < 100.0
-    assert [name for _, name in nominal.submodes][:2] == ["HOMING", "TERGUID"]
+    # from 1500 m the energy hold (terguid_excess_max_m) orbits in ENEMNG before TERGUID
+    assert [name for _, name in nominal.submodes][:3] == ["HOMING", "ENEMNG", "TERGUID"]
     again = fly()
     assert again.touchdown == nominal.touchdown and again.submodes == nominal.submodes
     assert again.frames == nominal.frames

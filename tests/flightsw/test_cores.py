@@ -1,5 +1,6 @@
 """Pure cores of the flight software: config, executive, submode manager, terminal guidance."""
 
+import dataclasses
 import math
 
 import pytest
@@ -47,8 +48,12 @@ def test_quaternion_to_euler_round_trip():
     assert quat_to_euler(euler_to_quat(*angles)) == pytest.approx(angles)
 
 
+THESIS_ENTRY = GncConfig(terguid_excess_max_m=0.0)
+"""TERGUID on an optimal plan below h_ThrsE2T alone (eq. 228), without the energy hold."""
+
+
 def test_submode_transitions_follow_the_thesis_thresholds():
-    c = GncConfig()
+    c = THESIS_ENTRY
     m = SubmodeManager(c)
 
     def step(h, optimal=False, heading_deg=0.0):
@@ -71,7 +76,7 @@ def test_the_terguid_exit_gate_at_400_m(once, after_gate):
     """Heading 15 deg off the approach where the height comes below h_ThrsT2FC: no Final
     Corrections. Decided once (the default, section 6.2), TERGUID flies on to the flare even
     when the heading comes within 10 deg lower down; checked on every frame, FINAL then starts."""
-    c = GncConfig(final_gate_once=once)
+    c = dataclasses.replace(THESIS_ENTRY, final_gate_once=once)
     m = SubmodeManager(c)
 
     def step(h, heading_deg=0.0, optimal=True):
@@ -92,8 +97,15 @@ def test_the_terguid_exit_gate_at_400_m(once, after_gate):
 
 
 def test_terguid_waits_for_the_energy_excess_when_asked_and_is_forced_at_h_lim_e2t():
-    """With ``terguid_excess_max_m`` an optimal plan below h_ThrsE2T is not enough: ENEMNG goes
-    on until the simple law's energy excess is within the limit; h_LimE2T still forces TERGUID."""
+    """With ``terguid_excess_max_m`` (on by default, 1500 m) an optimal plan below h_ThrsE2T is
+    not enough: ENEMNG goes on until the simple law's energy excess is within the limit;
+    h_LimE2T still forces TERGUID."""
+    assert GncConfig().terguid_excess_max_m == 1500.0
+    default = SubmodeManager(GncConfig())
+    default.submode = Submode.ENEMNG
+    for _ in range(default.config.transition_confirm_frames):
+        held = default.update(ModeInput(nav(1400), 0.0, 2500.0, 0.0, True))
+    assert held == Submode.ENEMNG
     c = GncConfig(terguid_excess_max_m=800.0)
 
     def fly(steps):
@@ -107,7 +119,7 @@ def test_terguid_waits_for_the_energy_excess_when_asked_and_is_forced_at_h_lim_e
     assert fly([(1400, 2500.0), (1000, 801.0)]) == Submode.ENEMNG
     assert fly([(1400, 2500.0), (1000, 799.0)]) == Submode.TERGUID
     assert fly([(1400, 2500.0), (799, 2500.0)]) == Submode.TERGUID  # forced below h_LimE2T
-    off = SubmodeManager(GncConfig())  # 0: the thesis' condition alone
+    off = SubmodeManager(THESIS_ENTRY)  # 0: the thesis' condition alone
     off.submode = Submode.ENEMNG
     for _ in range(c.transition_confirm_frames):
         mode = off.update(ModeInput(nav(1400), 0.0, 2500.0, 0.0, True))

@@ -30,14 +30,20 @@ def _fly(scn):
 
 @pytest.fixture(scope="module")
 def flights():
+    """The flight with its fence, and the same flight without it. The energy hold gives way
+    where its orbit would cross a zone (``orbit_clear``), as it does here, so the flight with the
+    fence flies the thesis' ENEMNG exit; the comparison flies it too (``terguid_excess_max_m =
+    0``), or it would orbit on the zone's far side instead of planning through it."""
     scn = scenario_mod.load("no_fly_zone")
     zone = PolygonZone(scn.no_fly_zones_ne_m[0])
-    return zone, _fly(scn), _fly(dataclasses.replace(scn, no_fly_zones_ne_m=()))
+    unfenced = dataclasses.replace(scn, no_fly_zones_ne_m=(), gnc=(*scn.gnc, ("terguid_excess_max_m", 0)))
+    return zone, _fly(scn), _fly(unfenced)
 
 
 def test_with_the_fence_no_plan_and_not_the_flight_crosses_the_zone(flights):
     zone, (result, plans, track), _ = flights
     assert result.touchdown is not None and result.touchdown["miss_m"] < 150.0
+    assert [m for _, m in result.submodes][:2] == ["HOMING", "TERGUID"]  # no hold: the orbit would cross
     assert len(plans) > 20
     crossing = [k for k, p in enumerate(plans) if crosses_any_zone(p.north_m, p.east_m, [zone])]
     assert crossing == []

@@ -1,6 +1,7 @@
 """The air data TERGUID and Final Corrections plan with (flightsw/guidance/interface.py
 ``planning_air_data``): the navigation's estimates, each where it has one, with the configured
-sink as a floor beyond a band (GncConfig ``sink_plan_floor``, ``sink_plan_band_mps``)."""
+sink as a floor beyond a band (GncConfig ``sink_plan_floor``, ``sink_plan_band_mps``; in still
+air ``sink_plan_band_still_mps``)."""
 
 import dataclasses
 import math
@@ -62,3 +63,18 @@ def test_still_air_is_a_roughness_below_the_threshold(rough, threshold, still):
     assert still_air(config, _nav(sink_sl_mps=C.sink_mps - 0.8, sink_rough_mps=rough)) is still
     # the plans keep their floor whatever the air
     assert planning_air_data(config, _nav(sink_sl_mps=C.sink_mps - 0.8, sink_rough_mps=rough))[1] == C.sink_mps
+
+
+@pytest.mark.parametrize("rough, planned", [
+    (0.2, C.sink_mps + 0.15),   # still air: the band is sink_plan_band_still_mps (0), the estimate
+    (0.6, C.sink_mps),          # gusty air: within sink_plan_band_mps, the floor
+    (NAN, C.sink_mps),          # no roughness known: the gusty-air band
+])
+def test_in_still_air_a_slightly_faster_sink_is_planned_for(rough, planned):
+    nav = _nav(sink_sl_mps=C.sink_mps + 0.15, sink_rough_mps=rough)
+    assert planning_air_data(C, nav)[1] == pytest.approx(planned)
+    # the floor stays: a slower canopy in still air is still planned at the configured sink
+    assert planning_air_data(C, _nav(sink_sl_mps=C.sink_mps - 0.3, sink_rough_mps=rough))[1] == C.sink_mps
+    # the band of still air is a parameter: as wide as the other, no difference
+    wide = dataclasses.replace(C, sink_plan_band_still_mps=C.sink_plan_band_mps)
+    assert planning_air_data(wide, nav)[1] == pytest.approx(C.sink_mps)
