@@ -202,10 +202,11 @@ class GncConfig:
     optimal plan below h_ThrsE2T) takes a plan that spends it on loops far from the target,
     where an error in the sink or the wind below leaves the vehicle out of reach. With 1500 m
     the hold lasts to h_LimE2T in most flights (the excess there is about 2.3 km): the plan
-    starts near the target. On both seed sets the touchdown heading error p50 halves (windy
-    reporting seeds 22.3 -> 12.8 deg, the paired difference -16.2 deg [-22.3, -7.2]), the miss
-    figures do not move beyond their intervals, and the searches (a fifth of a shot's CPU) are
-    halved (README, issue 11). 0: off, the thesis' condition alone."""
+    starts near the target. In wind the touchdown heading error p50 halves on both seed sets
+    (windy reporting seeds 29.0 -> 12.8 deg, the paired difference -16.2 deg [-22.3, -7.2]),
+    the miss figures do not move beyond their intervals, and a quarter of the searches go
+    (README, issue 11). Where the orbit would cross a no-fly zone the hold gives way
+    (``GuidanceOutput.orbit_clear``). 0: off, the thesis' condition alone."""
     h_lim_e2t_m: float = 800.0
     """h_LimE2T: TERGUID is forced below this height even without an optimal plan (m), eq. 229."""
     terminal_time_margin: float = 0.10
