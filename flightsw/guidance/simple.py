@@ -135,8 +135,7 @@ class SimpleGuidance:
             course = bearing + 0.5 * math.pi + math.atan((dist_m - radius) / radius)
             hdr_ff = math.hypot(nav.v_ned_mps[0], nav.v_ned_mps[1]) / radius
             to_circle = 0.0
-            angles = [2.0 * math.pi * k / (PATH_SAMPLES - 1) for k in range(PATH_SAMPLES)]
-            path = tuple((wp[0] + radius * math.cos(a), wp[1] + radius * math.sin(a)) for a in angles)
+            path = tuple(zip(*_circle_ne_m(wp, radius)))
         heading = air_heading_for_course(course, nav.wind_ne_mps, c.airspeed_mps)
         out = GuidanceOutput(heading, hdr_ff, None, nav.t_s, nav.wind_ne_mps, float("nan"), to_circle, aim,
                              path, loiter_excess_m=loiter_excess, reach_margin_m=reach)
@@ -197,9 +196,7 @@ class SimpleGuidance:
         dist_m = math.hypot(centre[0] - n, centre[1] - e)
         clear = True
         if zones:
-            angles = [2.0 * math.pi * k / (PATH_SAMPLES - 1) for k in range(PATH_SAMPLES)]
-            clear = not crosses_any_zone([centre[0] + radius_m * math.cos(a) for a in angles],
-                                         [centre[1] + radius_m * math.sin(a) for a in angles], zones)
+            clear = not crosses_any_zone(*_circle_ne_m(centre, radius_m), zones)
         if dist_m > radius_m + c.loiter_enter_radii * c.plan_radius_m:
             return GuidanceOutput(float("nan"), 0.0, centre, nav.t_s, nav.wind_ne_mps, excess_m, dist_m, aim,
                                   _samples(shortest), orbit_clear=clear)
@@ -216,6 +213,14 @@ def air_heading_for_course(course_rad: float, wind_ne_mps: tuple[float, float], 
     straight into it (the course cannot be held)."""
     w_perp = -wind_ne_mps[0] * math.sin(course_rad) + wind_ne_mps[1] * math.cos(course_rad)
     return course_rad - math.asin(max(-1.0, min(1.0, w_perp / airspeed_mps)))
+
+
+def _circle_ne_m(centre, radius_m: float) -> tuple[list[float], list[float]]:
+    """``PATH_SAMPLES`` points round the circle of ``radius_m`` about ``centre`` (north, east m),
+    closed: the north and the east coordinates."""
+    angles = [2.0 * math.pi * k / (PATH_SAMPLES - 1) for k in range(PATH_SAMPLES)]
+    return ([centre[0] + radius_m * math.cos(a) for a in angles],
+            [centre[1] + radius_m * math.sin(a) for a in angles])
 
 
 def _samples(path) -> tuple[tuple[float, float], ...]:

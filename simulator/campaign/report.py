@@ -175,14 +175,20 @@ def _check(table: dict[str, np.ndarray], path: Path) -> None:
 # statistics
 
 
+def nearest_rank(ordered: np.ndarray, q: float) -> np.ndarray:
+    """The nearest-rank percentile ``q`` along the last axis of ``ordered`` (sorted, not empty):
+    the smallest value with at least ``q`` % of them at or below it (the largest once fewer
+    than 100/(100 - q) values are given). Vectorised for the bootstrap (uncertainty.py)."""
+    rank = max(1, math.ceil(q * ordered.shape[-1] / 100.0 - 1e-9))
+    return ordered[..., rank - 1]
+
+
 def percentile(values, q: float) -> float | None:
-    """Nearest-rank percentile: the smallest of ``values`` with at least ``q`` % of them at or
-    below it (the largest value once fewer than 100/(100 - q) values are given); None if empty."""
+    """Nearest-rank percentile (:func:`nearest_rank`) of ``values``; None if empty."""
     ordered = np.sort(np.asarray(values, dtype=float))
     if ordered.size == 0:
         return None
-    rank = max(1, math.ceil(q * ordered.size / 100.0 - 1e-9))
-    return float(ordered[rank - 1])
+    return float(nearest_rank(ordered, q))
 
 
 def is_maximum(count: int, q: float) -> bool:

@@ -23,12 +23,11 @@ mostly how few shots there are.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from simulator.campaign.report import REQUIREMENT_M, SIGMA1_PCT, SIGMA3_PCT, is_maximum
+from simulator.campaign.report import REQUIREMENT_M, SIGMA1_PCT, SIGMA3_PCT, is_maximum, nearest_rank
 
 BOOTSTRAP_RESAMPLES = 2000
 """Resamples per interval (a 95 % interval's ends move by about 1 % of its width between seeds)."""
@@ -41,17 +40,8 @@ FIGURES = (("sigma1_m", "1σ (m)"), ("sigma3_m", "3σ (m)"), ("cep_m", "CEP (m)"
 """The figures given with an interval: key (as in report.statistics) and column title."""
 
 
-def _nearest_rank(ordered: np.ndarray, q: float) -> np.ndarray:
-    """The nearest-rank percentile ``q`` along the last axis of ``ordered`` (sorted), as
-    report.percentile computes it for one campaign: the smallest value with at least ``q`` %
-    at or below it."""
-    n = ordered.shape[-1]
-    rank = max(1, math.ceil(q * n / 100.0 - 1e-9))
-    return ordered[..., rank - 1]
-
-
 def _nearest_rank_finite(ordered: np.ndarray, q: float) -> np.ndarray:
-    """:func:`_nearest_rank` over the finite values only (``ordered`` sorted, NaN last); NaN
+    """report.nearest_rank over the finite values only (``ordered`` sorted, NaN last); NaN
     where a row has none."""
     count = np.isfinite(ordered).sum(axis=-1)
     rank = np.maximum(1, np.ceil(q * count / 100.0 - 1e-9).astype(int))
@@ -66,8 +56,8 @@ def _figures(x: np.ndarray, y: np.ndarray, miss: np.ndarray, heading: np.ndarray
     radial = np.hypot(x - x.mean(axis=-1, keepdims=True), y - y.mean(axis=-1, keepdims=True))
     radial.sort(axis=-1)
     ordered_miss = np.sort(miss, axis=-1)
-    out = {"sigma1_m": _nearest_rank(radial, SIGMA1_PCT), "sigma3_m": _nearest_rank(radial, SIGMA3_PCT),
-           "cep_m": _nearest_rank(ordered_miss, 50.0),
+    out = {"sigma1_m": nearest_rank(radial, SIGMA1_PCT), "sigma3_m": nearest_rank(radial, SIGMA3_PCT),
+           "cep_m": nearest_rank(ordered_miss, 50.0),
            "within_requirement_pct": 100.0 * np.mean(miss <= REQUIREMENT_M, axis=-1)}
     out["heading_err_p50_deg"] = _nearest_rank_finite(np.sort(heading, axis=-1), 50.0)
     return out

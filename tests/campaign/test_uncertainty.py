@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from simulator.campaign import uncertainty
-from simulator.campaign.report import percentile, statistics, write_report
+from simulator.campaign.report import nearest_rank, percentile, statistics, write_report
 from tests.campaign.test_report import write_jsonl
 
 
@@ -39,7 +39,7 @@ def table(rows):
        st.sampled_from([50.0, 68.27, 99.0, 99.73]))
 def test_the_resampled_percentile_is_the_reports_nearest_rank(values, q):
     ordered = np.sort(np.array(values))
-    assert uncertainty._nearest_rank(ordered, q) == percentile(values, q)
+    assert nearest_rank(ordered, q) == percentile(values, q)
     with_nan = np.sort(np.array(values + [math.nan, math.nan]))
     assert uncertainty._nearest_rank_finite(with_nan[None, :], q)[0] == percentile(values, q)
 
