@@ -32,7 +32,7 @@ class ConfigError(ValueError):
     """A configuration key is unknown, mistyped or out of range (the message names it)."""
 
 
-_MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "sink_plan_band_still_mps", "terguid_excess_max_m", "terminal_guidance", "terminal_time_margin", "fault_hold_s",
+_MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "sink_plan_band_still_mps", "terguid_excess_max_m", "terminal_guidance", "terminal_time_margin", "terminal_time_margin_low", "fault_hold_s",
                           "radalt_gps_tolerance_fraction", "tracker", "tracker_hdr", "guidance_fallback", "fallback_margin_guard_s", "fallback_margin_floor_mps", "final_corrections", "failure_injection",
                           "tracker_model", "h_preflare_m", "preflare_delta_a_max",
                           "k_hdr_rate", "nav_filter", "nav_air_data", "final_law",
@@ -213,6 +213,15 @@ class GncConfig:
     """Fraction of the time still to fly above h_final_m that the TERGUID plan keeps in hand (-):
     a plan that needs exactly all of it fails at the first shortfall (a stronger headwind, a turn
     that sinks more); re-planning every 6 s spends the slack, and none is left at h_final_m."""
+    terminal_time_margin_low: float = 0.0
+    """Fraction of the time to the ground the TERGUID plan keeps in hand below h_final_m (-),
+    and of the time from h_final_m kept on top of ``terminal_time_margin`` above it (so the
+    slack is continuous there): ``T_m = T - m (T - T_final) - m_low min(T, T_final)``. Above
+    h_final_m's slack alone the last 1.4 km of air path is planned with none, and a canopy
+    that sinks a little faster than its plan comes to the end of it short, its plan lost near
+    h_final_m (calm seed 0, shot 87: the backup from 362 m, 197 m short). Slack that is not
+    needed is spent by the next re-plans; what is left at the last one is a few metres long.
+    0: none below h_final_m."""
     terguid_final_leg: int = 0
     """1: above h_ThrsT2FC the TERGUID plan ends at the final approach fix, the start of the
     straight glide from h_ThrsT2FC along the approach (flightsw/guidance/terminal.py), so the
@@ -402,6 +411,9 @@ class GncConfig:
         if self.fc_delta_s_trim > self.fc_delta_s_max:
             raise ConfigError(f"gnc.fc_delta_s_trim: must be at most gnc.fc_delta_s_max ({self.fc_delta_s_max!r}), "
                               f"got {self.fc_delta_s_trim!r}")
+        if self.terminal_time_margin + self.terminal_time_margin_low >= 1.0:
+            raise ConfigError("gnc.terminal_time_margin + gnc.terminal_time_margin_low: must be below 1 (the plan "
+                              f"keeps no time to fly), got {self.terminal_time_margin!r} + {self.terminal_time_margin_low!r}")
         if self.preflare_delta_a_max > 1.0:
             raise ConfigError(f"gnc.preflare_delta_a_max: must be within [0, 1], got {self.preflare_delta_a_max!r}")
         if 0.0 < self.h_preflare_m <= self.h_flare_m:
