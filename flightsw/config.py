@@ -33,7 +33,7 @@ class ConfigError(ValueError):
 
 
 _MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "sink_plan_band_still_mps", "terguid_excess_max_m", "terminal_guidance", "terminal_time_margin", "terminal_time_margin_low", "fault_hold_s",
-                          "radalt_gps_tolerance_fraction", "tracker", "tracker_hdr", "guidance_fallback", "fallback_margin_guard_s", "fallback_margin_floor_mps", "final_corrections", "failure_injection",
+                          "radalt_gps_tolerance_fraction", "tracker", "tracker_hdr", "guidance_fallback", "fallback_margin_guard_s", "fallback_margin_floor_mps", "fallback_loiter_radii", "final_corrections", "failure_injection",
                           "tracker_model", "h_preflare_m", "preflare_delta_a_max",
                           "k_hdr_rate", "nav_filter", "nav_air_data", "final_law",
                           "wind_bias_correlation_m", "nfz_margin_m", "final_gate_once",
@@ -249,6 +249,14 @@ class GncConfig:
     path the fallback flies without the guard (the first, or the closest to the plan in force)
     unless its margin is under this floor: then the first closest of those at or over it, and
     with none, the one of most margin."""
+    fallback_loiter_radii: float = 0.0
+    """With ``guidance_fallback``: > 0, the lengthened Dubins fallback first tries paths that spend
+    the excess in whole circles of its turn radius at the first pose within this many radii of
+    the landing point's air position, then a pattern of less than one circle's excess
+    (flightsw/guidance/dubins.py ``loitered_paths``); the usual paths after them. The usual
+    first path puts the excess into a long final flown back from far out, with no air path to
+    spare from its far point on (calm seed 0, shot 87: from 800 m out to 1.4 km at 420 m, then
+    197 m short). 0: off."""
     final_corrections: int = 1
     """1: TERGUID hands over to Final Corrections at h_final_m (6.2); 0: TERGUID flies on to the
     flare, as the thesis' Monte Carlo campaigns flew (section 7.2: Final Corrections off)."""

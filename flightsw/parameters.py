@@ -48,6 +48,7 @@ SHORT_IDS = {
     "guidance_fallback": "GUID_FALLBACK",
     "fallback_margin_guard_s": "FALLBK_MARGIN_S",
     "fallback_margin_floor_mps": "FALLBK_FLOOR_MPS",
+    "fallback_loiter_radii": "FALLBK_LOITER_R",
     "final_corrections": "FINAL_CORR",
     "suboptimal_trg_thrs": "SUBOPT_TRG_THRS",
     "fc_lateral_lookahead_m": "FC_LAT_LOOKAHEAD",
@@ -77,7 +78,7 @@ AT_START = frozenset({
     "airspeed_mps", "sink_mps", "sink_per_hdr_m",        # the air-data filter's priors (built at its reset)
     "wind_bias_correlation_m",
     "terminal_guidance", "guidance_fallback",            # whether and how terminal guidance is built
-    "fallback_margin_guard_s", "fallback_margin_floor_mps",
+    "fallback_margin_guard_s", "fallback_margin_floor_mps", "fallback_loiter_radii",
     "tracker", "tracker_hdr", "tracker_model",           # which tracker, on which model
     "hdr_per_delta_a_deg_s", "t_hdr_s",                  # the trackers' model and gains
 })

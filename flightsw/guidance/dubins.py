@@ -477,6 +477,79 @@ def lengthened_paths(start_ne_m, start_heading_rad: float, end_ne_m, end_heading
         yield from _family_paths([make() for make in group], radius_m, length_m, grid, tol)
 
 
+def loitered_paths(start_ne_m, start_heading_rad: float, end_ne_m, end_heading_rad: float,
+                   radius_m: float, length_m: float, near_m: float, turn_sign: float = 0.0,
+                   rel_tol: float = 1e-6, scan_points: int = 129, per_count: int = 2):
+    """Paths of (nearly) exactly ``length_m`` that spend the excess near the end.
+
+    The lengthened paths of :func:`lengthened_paths` spend the excess over the shortest path by
+    flying away from the end and back (their first family: a long straight final from far out).
+    From the far point on no air path is to spare, so the first shortfall (a faster sink, a
+    stronger headwind than planned) leaves the end out of reach. These paths instead:
+
+    1. fly the shortest path to the *loiter pose* ``Q``: the start itself when it lies within
+       ``near_m`` of the end, else the first pose of the shortest path that does (sub-paths of
+       shortest paths are shortest, so re-planning along the way finds the same ``Q``);
+    2. turn ``k`` whole circles of radius ``radius_m`` at ``Q`` (back to the same pose): turning
+       the way of ``turn_sign`` (> 0 right, < 0 left, 0: left first, then right), so a vehicle
+       already circling goes on round the same circle;
+    3. fly a lengthened path (:func:`lengthened_paths`, all its families) from ``Q`` to the end
+       with the rest, the ones that keep nearest the end first (the least largest distance).
+
+    ``k`` runs from the most circles that fit down to 0, so the rest is less than one circle
+    over the shortest first; a re-plan's choice among them (the closest to the plan in force)
+    keeps its plan continuous when the excess crosses a whole circle. Yields the first
+    ``per_count`` rest paths of each ``k`` and turn direction; nothing when no pose of the
+    shortest path comes within ``near_m`` of the end or ``length_m`` is below its length.
+    """
+    if not near_m > 0.0:
+        raise ValueError("near_m must be positive")
+    p0 = np.asarray(start_ne_m, dtype=float)
+    p1 = np.asarray(end_ne_m, dtype=float)
+    h0, h1 = float(start_heading_rad), float(end_heading_rad)
+    circle_m = 2.0 * np.pi * radius_m
+    tol = rel_tol * length_m
+    base = shortest_path(p0, h0, p1, h1, radius_m)
+    if base.length_m > length_m + tol:
+        return
+    if float(np.hypot(*(p0 - p1))) <= near_m:
+        lead, q, hq = None, p0, h0
+    else:
+        _, n, e, h = base.sample_uniform(0.25 * radius_m)
+        inside = np.nonzero(np.hypot(n - p1[0], e - p1[1]) <= near_m)[0]
+        if inside.size == 0:
+            return
+        i = int(inside[0])
+        q, hq = np.array([n[i], e[i]]), float(h[i])
+        lead = shortest_path(p0, h0, q, hq, radius_m)
+    lead_m = lead.length_m if lead is not None else 0.0
+    rest_min_m = float(shortest_length_m(q, hq, p1, h1, radius_m))
+    most = int(np.floor((length_m - lead_m - rest_min_m + tol) / circle_m))
+    kinds = ("R", "L") if turn_sign > 0.0 else ("L", "R")
+    for k in range(max(most, 0), -1, -1):
+        rest_m = length_m - lead_m - k * circle_m
+        if rest_m <= 0.0:
+            continue
+        rests = sorted(lengthened_paths(q, hq, p1, h1, radius_m, rest_m, rel_tol=tol / rest_m,
+                                        scan_points=scan_points, batch=True),
+                       key=lambda r: _farthest_m(r, p1))[:per_count]
+        for kind in kinds[:1 if k == 0 else 2]:
+            head = SegmentPath((float(q[0]), float(q[1])), hq, float(radius_m),
+                               (Segment(kind, k * circle_m),) if k else (), f"{k}{kind}O" if k else "")
+            if lead is not None:
+                head = _concat(lead, head)
+            for rest in rests:
+                path = _concat(head, rest)
+                if abs(path.length_m - length_m) <= tol:
+                    yield path
+
+
+def _farthest_m(path: SegmentPath, point: np.ndarray) -> float:
+    """The largest distance of ``path`` from ``point`` (m), on samples a quarter radius apart."""
+    _, n, e, _ = path.sample_uniform(0.25 * path.radius_m)
+    return float(np.max(np.hypot(n - point[0], e - point[1])))
+
+
 def _families(p0: np.ndarray, h0: float, p1: np.ndarray, h1: float, radius_m: float, base: SegmentPath) -> tuple:
     """The families of :func:`lengthened_paths` in their yield order, each a callable that makes
     its :class:`_Family` when needed (the later ones only matter in rare geometries)."""

@@ -57,6 +57,7 @@ class GuidanceParams(ParamTable):
     fallback_candidates: int = _p(6, "1", "with a previous plan (or with fallback_margin_guard_s), the fallback compares this many valid lengthened paths and keeps the closest to it (the one of most wind margin)", low=1)
     fallback_margin_guard_s: float = _p(0.0, "s", "0: the fallback flies the first valid lengthened path (with a plan in force, the closest of fallback_candidates to it); > 0: of the first fallback_candidates valid paths, the one of most wind margin (solver.wind_margin_mps) over its part more than this long before its end", low=0.0)
     fallback_margin_floor_mps: float = _p(0.0, "m/s", "with fallback_margin_guard_s > 0: 0, the candidate of most wind margin; > 0, the usual choice (the first valid path, or the closest to the plan in force) among the candidates of at least this margin, and the one of most margin when none has it", low=0.0)
+    fallback_loiter_radii: float = _p(0.0, "radii", "0: off; > 0: the fallback first tries paths that spend the excess in whole circles at the first pose within this many turn radii of the target's air position (dubins.loitered_paths), the usual lengthened paths after them", low=0.0)
     fallback_length_tol: float = _p(1.0e-4, "1", "relative length error allowed for the lengthened fallback path", low=0.0, low_open=True)
 
     # --- backup Point-to-Target, section 6.1.2 ---

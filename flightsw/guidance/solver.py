@@ -45,6 +45,7 @@ The core is pure; the only clock read is ``time.perf_counter`` for ``Plan.solve_
 from __future__ import annotations
 
 import functools
+import itertools
 import math
 import time
 from dataclasses import dataclass, replace
@@ -56,7 +57,7 @@ from links.angles import angle_diff_rad, wrap_pi
 from . import direct_method as dm
 from .backup import point_to_target, precheck
 from .cost import CLASSES, DEG, classify, cost_terms
-from .dubins import lengthened_paths
+from .dubins import lengthened_paths, loitered_paths
 from .params import GuidanceParams
 from .plan import Plan, time_base
 from .problem import GuidanceProblem
@@ -494,8 +495,14 @@ def _fallback_plan(ctx: _Context, started: float, mode: str, previous: Plan | No
         return _finish(ctx, "dubins", t, n, e, hdg, path_time, out, 0.0, True, started, mode, {})
 
     # with a previous plan several paths are compared: all families at once (same paths)
-    for path in lengthened_paths(ctx.p0, ctx.psi_i, ctx.pf, ctx.psi_f, radius, ctx.v * ctx.t_m,
-                                 rel_tol=p.fallback_length_tol, batch=compare):
+    paths = ((1, path) for path in lengthened_paths(ctx.p0, ctx.psi_i, ctx.pf, ctx.psi_f, radius, ctx.v * ctx.t_m,
+                                                    rel_tol=p.fallback_length_tol, batch=compare))
+    if p.fallback_loiter_radii > 0.0:  # paths that spend the excess near the end first, before any usual one
+        near = ((0, path) for path in loitered_paths(ctx.p0, ctx.psi_i, ctx.pf, ctx.psi_f, radius, ctx.v * ctx.t_m,
+                                                     p.fallback_loiter_radii * radius, ctx.r_i,
+                                                     rel_tol=p.fallback_length_tol))
+        paths = itertools.chain(near, paths)
+    for tier, path in paths:
         path_time = path.length_m / ctx.v
         t = _eval_times(path_time, p)
         n, e, hdg = path.sample(ctx.v * t)
@@ -513,11 +520,11 @@ def _fallback_plan(ctx: _Context, started: float, mode: str, previous: Plan | No
         if by_margin:
             margin = wind_margin_mps(t, n, e, path_time, ctx.pf, ctx.v, p.fallback_margin_guard_s)
             if floor > 0.0 and margin >= floor:  # the usual order among those over the floor
-                key = (0, _plan_distance(ctx, t, n, e, previous) if with_previous else 0.0)
+                key = (tier, 0, _plan_distance(ctx, t, n, e, previous) if with_previous else 0.0)
             else:
-                key = (1, -margin)
+                key = (tier, 1, -margin)
         else:
-            key = _plan_distance(ctx, t, n, e, previous)
+            key = (tier, _plan_distance(ctx, t, n, e, previous) if with_previous else 0.0)
         candidates.append((key, path_time, t, n, e, hdg, path))
         if len(candidates) >= p.fallback_candidates:
             break

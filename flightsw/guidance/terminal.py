@@ -76,7 +76,7 @@ class TerminalGuidance:
         # the thesis' strategy alone (SPO then TPO) unless the configuration allows the fallback
         self.params = params if params is not None else GuidanceParams(
             use_fallback=bool(config.guidance_fallback), fallback_margin_guard_s=config.fallback_margin_guard_s,
-            fallback_margin_floor_mps=config.fallback_margin_floor_mps)
+            fallback_margin_floor_mps=config.fallback_margin_floor_mps, fallback_loiter_radii=config.fallback_loiter_radii)
         self.plan: Plan | None = None
         self.plan_t0_s = 0.0
         self._tau_s = 0.0
