@@ -66,10 +66,12 @@ def _mod2pi_near(a: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Segment:
-    """One piece of a curvature-bounded path: kind ``"R"``, ``"L"`` or ``"S"``; ``length_m`` >= 0."""
+    """One piece of a curvature-bounded path: kind ``"R"``, ``"L"`` or ``"S"``; ``length_m`` >= 0;
+    an arc's ``radius_m``, 0 meaning the path's (a wider arc than the path's bound is legal)."""
 
     kind: str
     length_m: float
+    radius_m: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -97,7 +99,7 @@ class SegmentPath:
         n, e, h = float(self.start_ne_m[0]), float(self.start_ne_m[1]), float(self.start_heading_rad)
         for seg in self.segments:
             poses.append((n, e, h))
-            n, e, h = _advance(n, e, h, seg.kind, seg.length_m, self.radius_m)
+            n, e, h = _advance(n, e, h, seg.kind, seg.length_m, seg.radius_m or self.radius_m)
         poses.append((n, e, h))
         return poses
 
@@ -124,7 +126,10 @@ class SegmentPath:
         n0, e0, h0, sg = poses[idx, 0], poses[idx, 1], poses[idx, 2], sign[idx]
         ds = s - bounds[idx]
         # _advance on every sample at once: arcs where sign != 0, straights elsewhere
-        r = self.radius_m
+        if any(seg.radius_m for seg in self.segments):
+            r = np.array([seg.radius_m or self.radius_m for seg in self.segments])[idx]
+        else:
+            r = self.radius_m
         h = h0 + sg * ds / r
         sin0, cos0 = np.sin(h0), np.cos(h0)
         arc = sg != 0.0
@@ -147,8 +152,8 @@ class SegmentPath:
 
     def turn_rates_rad_s(self, airspeed_mps: float) -> list[float]:
         """Heading rate of each segment when flown at ``airspeed_mps`` (rad/s, right positive)."""
-        w = airspeed_mps / self.radius_m
-        return [w if s.kind == "R" else -w if s.kind == "L" else 0.0 for s in self.segments]
+        return [0.0 if s.kind == "S" else (1.0 if s.kind == "R" else -1.0) * airspeed_mps / (s.radius_m or self.radius_m)
+                for s in self.segments]
 
 
 def _advance(n0: float, e0: float, h0: float, kind: str, s: float, radius: float) -> tuple[float, float, float]:
@@ -490,17 +495,19 @@ def loitered_paths(start_ne_m, start_heading_rad: float, end_ne_m, end_heading_r
     1. fly the shortest path to the *loiter pose* ``Q``: the start itself when it lies within
        ``near_m`` of the end, else the first pose of the shortest path that does (sub-paths of
        shortest paths are shortest, so re-planning along the way finds the same ``Q``);
-    2. turn ``k`` whole circles of radius ``radius_m`` at ``Q`` (back to the same pose): turning
-       the way of ``turn_sign`` (> 0 right, < 0 left, 0: left first, then right), so a vehicle
-       already circling goes on round the same circle;
-    3. fly a lengthened path (:func:`lengthened_paths`, all its families) from ``Q`` to the end
-       with the rest, the ones that keep nearest the end first (the least largest distance).
+    2. turn ``k`` whole circles at ``Q`` (back to the same pose), all of the radius that makes
+       the length exact, at least ``radius_m``: ``k`` the most that fit, so the radius is
+       below ``radius_m (k + 1) / k``; turning the way of ``turn_sign`` (> 0 right, < 0 left,
+       0: left first, then right), so a vehicle already circling goes on round its circle;
+    3. fly the shortest path from ``Q`` to the end.
 
-    ``k`` runs from the most circles that fit down to 0, so the rest is less than one circle
-    over the shortest first; a re-plan's choice among them (the closest to the plan in force)
-    keeps its plan continuous when the excess crosses a whole circle. Yields the first
-    ``per_count`` rest paths of each ``k`` and turn direction; nothing when no pose of the
-    shortest path comes within ``near_m`` of the end or ``length_m`` is below its length.
+    With less than one circle of excess (``k`` = 0) the path is a lengthened path from the start
+    (:func:`lengthened_paths`, all its families): the first ``per_count`` of those that keep
+    nearest the end (the least largest distance). With
+    ``k`` >= 2, the paths of ``k - 1`` wider circles follow those of ``k``: a re-plan's choice
+    among them (the closest to the plan in force) keeps its plan continuous where the excess
+    crosses a whole number of circles. Yields nothing when no pose of the shortest path comes
+    within ``near_m`` of the end or ``length_m`` is below its length.
     """
     if not near_m > 0.0:
         raise ValueError("near_m must be positive")
@@ -523,25 +530,29 @@ def loitered_paths(start_ne_m, start_heading_rad: float, end_ne_m, end_heading_r
         q, hq = np.array([n[i], e[i]]), float(h[i])
         lead = shortest_path(p0, h0, q, hq, radius_m)
     lead_m = lead.length_m if lead is not None else 0.0
-    rest_min_m = float(shortest_length_m(q, hq, p1, h1, radius_m))
-    most = int(np.floor((length_m - lead_m - rest_min_m + tol) / circle_m))
-    kinds = ("R", "L") if turn_sign > 0.0 else ("L", "R")
-    for k in range(max(most, 0), -1, -1):
-        rest_m = length_m - lead_m - k * circle_m
-        if rest_m <= 0.0:
-            continue
-        rests = sorted(lengthened_paths(q, hq, p1, h1, radius_m, rest_m, rel_tol=tol / rest_m,
+    rest = shortest_path(q, hq, p1, h1, radius_m)
+    excess_m = length_m - lead_m - rest.length_m
+    most = int(np.floor((excess_m + tol) / circle_m))
+    if most == 0:  # the whole path a pattern from the start
+        lead = None
+        rests = sorted(lengthened_paths(p0, h0, p1, h1, radius_m, length_m, rel_tol=rel_tol,
                                         scan_points=scan_points, batch=True),
                        key=lambda r: _farthest_m(r, p1))[:per_count]
-        for kind in kinds[:1 if k == 0 else 2]:
-            head = SegmentPath((float(q[0]), float(q[1])), hq, float(radius_m),
-                               (Segment(kind, k * circle_m),) if k else (), f"{k}{kind}O" if k else "")
-            if lead is not None:
-                head = _concat(lead, head)
-            for rest in rests:
-                path = _concat(head, rest)
-                if abs(path.length_m - length_m) <= tol:
-                    yield path
+        heads = [None]
+    else:
+        rests = [rest]
+        kinds = ("R", "L") if turn_sign > 0.0 else ("L", "R")
+        heads = [SegmentPath((float(q[0]), float(q[1])), hq, float(radius_m),
+                             (Segment(kind, max(excess_m, k * circle_m), max(excess_m / (2.0 * np.pi * k), radius_m)),),
+                             f"{k}{kind}O")
+                 for k in (most, most - 1) if k >= 1 for kind in kinds]
+    for head in heads:
+        if lead is not None:
+            head = lead if head is None else _concat(lead, head)
+        for r in rests:
+            path = r if head is None else _concat(head, r)
+            if abs(path.length_m - length_m) <= tol:
+                yield path
 
 
 def _farthest_m(path: SegmentPath, point: np.ndarray) -> float:
