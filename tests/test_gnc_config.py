@@ -113,6 +113,7 @@ def test_the_scenario_refuses_a_gnc_table_that_is_not_plain_numbers(tmp_path, gn
     ("opt_sol_cycles = 12.5\n", "gnc.opt_sol_cycles: expected an integer, got 12.5"),
     ("sink_mps = -1.0\n", "gnc.sink_mps: must be positive, got -1.0"),
     ("airspeed_mps = true\n", "gnc.airspeed_mps: expected a finite number, got True"),
+    ("terminal_time_margin_low = 0.9\n", r"gnc.terminal_time_margin \+ gnc.terminal_time_margin_low: must be below 1"),
     ("[gnc]\nh_final_m = 350\n", "table.*gnc.*top level"),
     ("h_final_m = \n", "not valid TOML"),
 ])
