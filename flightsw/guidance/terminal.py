@@ -254,6 +254,20 @@ class TerminalGuidance:
                                      self.sol_lost_counter, self.backup_active, solve_ms, **self._books)
         return self._follow(inp), self.status
 
+    def _backup_brakes(self, inp: GuidanceInput, aim_ne_m: tuple[float, float]) -> float:
+        """The backup's symmetric deflection (``GncConfig.backup_brakes``; NaN: the submode's):
+        below h_final_m, Final Corrections' brakes for the overshoot of a straight glide at the
+        aim point, the air path the height leaves (the estimated sink as it is) less the
+        distance to it."""
+        c, nav = self.config, inp.nav
+        if not c.backup_brakes or nav.height_agl_m > c.h_final_m:
+            return float("nan")
+        v_sl, sink_sl = planning_air_data(c, nav, floor=False)
+        t_s, airspeed = descent_time_and_airspeed(max(nav.height_agl_m, 1.0), v_sl, sink_sl, inp.landing_alt_m)
+        overshoot_m = airspeed * t_s - math.hypot(aim_ne_m[0] - nav.pos_ned_m[0], aim_ne_m[1] - nav.pos_ned_m[1])
+        delta_s = c.delta_s_terminal + overshoot_m / (t_s * c.fc_airspeed_per_delta_s_mps)
+        return max(0.0, min(c.fc_delta_s_max, delta_s))
+
     def _progress_s(self, plan: Plan, pos_ne_m: np.ndarray) -> float:
         """Plan time of the vehicle's place along the plan: the nearest ground-track sample in a
         window around the last one. Progress, not the clock, indexes the plan, so a vehicle
@@ -277,7 +291,7 @@ class TerminalGuidance:
             # Point-to-Target (6.1.2): straight at the landing point's air position
             aim = (-drift[0], -drift[1])
             return GuidanceOutput(float("nan"), 0.0, aim, nav.t_s, nav.wind_ne_mps, 0.0, math.hypot(n, e), aim,
-                                  ((n, e), aim), drift, law="backup")
+                                  ((n, e), aim), drift, law="backup", delta_s_cmd=self._backup_brakes(inp, aim))
         plan = self.plan
         tau = self._progress_s(plan, np.array([n, e]))
         lookahead = tau + c.lookahead_s
