@@ -113,3 +113,38 @@ def test_the_touchdown_prediction_takes_the_wind_table_below_the_vehicle():
     assert 0.0 < dying.delta_s_cmd < constant.delta_s_cmd
     # the drift reported is the one the prediction used: half the tailwind on average
     assert math.hypot(*dying.drift_ne_m) == pytest.approx(0.5 * math.hypot(*constant.drift_ne_m), rel=0.02)
+
+
+def _backup(c: GncConfig):
+    from flightsw.guidance.terminal import TerminalGuidance
+    terminal = TerminalGuidance(c)
+    terminal.backup_active = True
+    return terminal
+
+
+def test_the_backup_brakes_for_its_overshoot_below_h_final_only_when_asked():
+    """``backup_brakes``: TERGUID's Point-to-Target judges its straight glide at the aim point as
+    Final Corrections do (still air here: the aim point is the landing point)."""
+    c = GncConfig(backup_brakes=1)
+    glide_m = 300.0 * c.airspeed_mps / c.sink_mps
+    backup = _backup(c)
+    follow = lambda along_m, h_m=300.0: backup._follow(replace(_inp(along_m, 0.0, h_m), submode=Submode.TERGUID))
+    short, long, very_long = follow(-glide_m - 300.0), follow(-glide_m + 60.0), follow(-100.0)
+    assert short.law == "backup" and short.delta_s_cmd == 0.0
+    assert c.delta_s_terminal < long.delta_s_cmd < c.fc_delta_s_max
+    assert very_long.delta_s_cmd == c.fc_delta_s_max
+    # the same overshoot as Final Corrections predict for the same place
+    assert long.delta_s_cmd == pytest.approx(FinalCorrections(c).update(_inp(-glide_m + 60.0, 0.0)).delta_s_cmd, abs=1e-9)
+    assert math.isnan(follow(-100.0, h_m=c.h_final_m + 50.0).delta_s_cmd)   # above h_final_m: the submode's
+    off = _backup(GncConfig())._follow(replace(_inp(-100.0, 0.0), submode=Submode.TERGUID))
+    assert math.isnan(off.delta_s_cmd)                                      # off by default
+
+
+def test_pcon_flies_the_backups_brakes_in_terguid():
+    from flightsw.control.heading import ControlInput, HeadingControl
+    c = GncConfig(backup_brakes=1)
+    inp = replace(_inp(-100.0, 0.0), submode=Submode.TERGUID)
+    braked = _backup(c)._follow(inp)
+    assert HeadingControl(c).update(ControlInput(inp.nav, Submode.TERGUID, braked)).command.delta_s == c.fc_delta_s_max
+    plain = _backup(GncConfig())._follow(inp)
+    assert HeadingControl(c).update(ControlInput(inp.nav, Submode.TERGUID, plain)).command.delta_s == c.delta_s_terminal
