@@ -46,7 +46,7 @@ _SWITCHES = ("terminal_guidance", "guidance_fallback", "final_corrections", "tra
              "failure_injection", "backup_brakes")
 """The on/off parameters: integers 0 or 1."""
 
-_SIGNED = frozenset({"wp1_upwind_m", "wp1_cross_m"})
+_SIGNED = frozenset({"wp1_upwind_m", "wp1_cross_m", "terminal_time_margin_low_still"})
 """Offsets that may take either sign (WP1 downwind of the landing point, or to its left)."""
 
 TRACKER_CODES = {0: "pursuit", 1: "pid", 2: "lqr", 3: "mpc"}
@@ -222,6 +222,11 @@ class GncConfig:
     h_final_m (calm seed 0, shot 87: the backup from 362 m, 197 m short). Slack that is not
     needed is spent by the next re-plans; what is left at the last one is a few metres long.
     0: none below h_final_m."""
+    terminal_time_margin_low_still: float = -1.0
+    """Where the navigation finds the air vertically still (``sink_rough_mps`` below
+    ``sink_still_air_rms_mps``): ``terminal_time_margin_low`` instead of that one (-); the still
+    air's sink estimate does not move, and slack that a re-plan cannot spend on a straight final
+    is landed long. Negative: the same as ``terminal_time_margin_low``."""
     terguid_final_leg: int = 0
     """1: above h_ThrsT2FC the TERGUID plan ends at the final approach fix, the start of the
     straight glide from h_ThrsT2FC along the approach (flightsw/guidance/terminal.py), so the
@@ -428,9 +433,10 @@ class GncConfig:
         if self.fc_delta_s_trim > self.fc_delta_s_max:
             raise ConfigError(f"gnc.fc_delta_s_trim: must be at most gnc.fc_delta_s_max ({self.fc_delta_s_max!r}), "
                               f"got {self.fc_delta_s_trim!r}")
-        if self.terminal_time_margin + self.terminal_time_margin_low >= 1.0:
-            raise ConfigError("gnc.terminal_time_margin + gnc.terminal_time_margin_low: must be below 1 (the plan "
-                              f"keeps no time to fly), got {self.terminal_time_margin!r} + {self.terminal_time_margin_low!r}")
+        for low in ("terminal_time_margin_low", "terminal_time_margin_low_still"):
+            if self.terminal_time_margin + getattr(self, low) >= 1.0:
+                raise ConfigError(f"gnc.terminal_time_margin + gnc.{low}: must be below 1 (the plan keeps no time to "
+                                  f"fly), got {self.terminal_time_margin!r} + {getattr(self, low)!r}")
         if self.preflare_delta_a_max > 1.0:
             raise ConfigError(f"gnc.preflare_delta_a_max: must be within [0, 1], got {self.preflare_delta_a_max!r}")
         if 0.0 < self.h_preflare_m <= self.h_flare_m:

@@ -44,6 +44,7 @@ SHORT_IDS = {
     "terguid_excess_max_m": "TERGUID_EXCESS_M",
     "terminal_time_margin": "TERM_TIME_MARGIN",
     "terminal_time_margin_low": "TERM_MARGIN_LOW",
+    "terminal_time_margin_low_still": "TERM_MARGIN_STL",
     "terguid_final_leg": "TERGUID_FIN_LEG",
     "guidance_fallback": "GUID_FALLBACK",
     "fallback_margin_guard_s": "FALLBK_MARGIN_S",
