@@ -32,7 +32,7 @@ class ConfigError(ValueError):
     """A configuration key is unknown, mistyped or out of range (the message names it)."""
 
 
-_MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "sink_plan_band_still_mps", "terguid_excess_max_m", "terminal_guidance", "terminal_time_margin", "terminal_time_margin_low", "backup_brakes", "fault_hold_s",
+_MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "sink_plan_band_still_mps", "terguid_excess_max_m", "terminal_guidance", "terminal_time_margin", "terminal_time_margin_low", "backup_brakes", "backup_final_law", "fault_hold_s",
                           "radalt_gps_tolerance_fraction", "tracker", "tracker_hdr", "guidance_fallback", "fallback_margin_guard_s", "fallback_margin_floor_mps", "fallback_loiter_radii", "final_corrections", "failure_injection",
                           "tracker_model", "h_preflare_m", "preflare_delta_a_max",
                           "k_hdr_rate", "nav_filter", "nav_air_data", "final_law",
@@ -43,7 +43,7 @@ _MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "sink_plan_band_still_mps", "terguid
 
 _SWITCHES = ("terminal_guidance", "guidance_fallback", "final_corrections", "tracker_hdr", "tracker_model", "nav_filter",
              "nav_air_data", "sink_plan_floor", "final_law", "final_gate_once", "terguid_final_leg",
-             "failure_injection", "backup_brakes")
+             "failure_injection", "backup_brakes", "backup_final_law")
 """The on/off parameters: integers 0 or 1."""
 
 _SIGNED = frozenset({"wp1_upwind_m", "wp1_cross_m", "terminal_time_margin_low_still"})
@@ -273,6 +273,12 @@ class GncConfig:
     kept. The thesis uses 5; 1 (the default until a campaign says otherwise) accepts it at once."""
     backup_trg_thrs: int = 25
     """BackupTrgThrs: failed searches in a row before the Point-to-Target backup, section 6.3."""
+    backup_final_law: int = 0
+    """1: below ``h_final_m`` TERGUID's backup flies the Final Corrections law
+    (flightsw/guidance/final.py: onto the approach line, the crab into the crosswind, brakes for
+    the overshoot) instead of the Point-to-Target line: the flights whose plan is lost in the
+    last few hundred metres (most of them) then touch down on the approach heading. 0: the
+    Point-to-Target backup to the flare (thesis 6.1.2)."""
     backup_brakes: int = 0
     """1: below ``h_final_m`` TERGUID's Point-to-Target backup brakes for its predicted overshoot,
     as Final Corrections' law does (flightsw/guidance/final.py): the air path the height leaves

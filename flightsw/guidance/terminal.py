@@ -20,6 +20,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from flightsw.config import GncConfig
+from flightsw.guidance.final import FinalCorrections
 from flightsw.guidance.params import GuidanceParams
 from flightsw.guidance.plan import Plan
 from flightsw.guidance.problem import GuidanceProblem, StartState, TargetState
@@ -289,6 +290,8 @@ class TerminalGuidance:
         v_sl, sink_sl = planning_air_data(c, nav)
         drift = descent_drift_ne_m(inp.wind_table, max(nav.height_agl_m, 0.0), sink_sl, inp.landing_alt_m,
                                    wind_bias_ne_mps(nav), bias_correlation_m(c))
+        if self.backup_active and c.backup_final_law and nav.height_agl_m <= c.h_final_m:
+            return FinalCorrections(c).update(inp)  # onto the approach line (GncConfig.backup_final_law)
         if self.backup_active or self.plan is None:
             # Point-to-Target (6.1.2): straight at the landing point's air position
             aim = (-drift[0], -drift[1])
