@@ -148,3 +148,16 @@ def test_pcon_flies_the_backups_brakes_in_terguid():
     assert HeadingControl(c).update(ControlInput(inp.nav, Submode.TERGUID, braked)).command.delta_s == c.fc_delta_s_max
     plain = _backup(GncConfig())._follow(inp)
     assert HeadingControl(c).update(ControlInput(inp.nav, Submode.TERGUID, plain)).command.delta_s == c.delta_s_terminal
+
+
+def test_the_backup_flies_the_final_corrections_law_below_h_final_when_asked():
+    c = GncConfig(backup_final_law=1)
+    inp = replace(_inp(-900.0, 120.0), submode=Submode.TERGUID)
+    out = _backup(c)._follow(inp)
+    expected = FinalCorrections(c).update(inp)
+    assert out.law == "final corrections" and out.target_ne_m is None
+    assert (out.hdg_cmd_rad, out.delta_s_cmd) == (expected.hdg_cmd_rad, expected.delta_s_cmd)
+    assert -c.fc_intercept_max_deg < _relative_deg(out) < 0.0  # back to the line from its right
+    high = replace(_inp(-900.0, 120.0, h_m=c.h_final_m + 10.0), submode=Submode.TERGUID)
+    assert _backup(c)._follow(high).law == "backup"              # above h_final_m: Point-to-Target
+    assert _backup(GncConfig())._follow(inp).law == "backup"      # off by default
