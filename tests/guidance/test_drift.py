@@ -171,6 +171,13 @@ def test_terguid_solves_with_the_same_drift_at_its_maneuver_time():
     t_300 = fall_time_s(300.0, config.sink_mps, LP_ALT_M)
     assert terminal._problem(below)[0].maneuver_time_s == pytest.approx(t_300)
     assert low._problem(below)[0].maneuver_time_s == pytest.approx(0.95 * t_300)
+    # terminal_time_margin_low_still: where the air is vertically still, that fraction instead
+    gusty_only = TerminalGuidance(replace(config, terminal_time_margin_low=0.05, terminal_time_margin_low_still=0.0))
+    still = replace(below, nav=replace(below.nav, sink_rough_mps=0.5 * config.sink_still_air_rms_mps))
+    gusty = replace(below, nav=replace(below.nav, sink_rough_mps=2.0 * config.sink_still_air_rms_mps))
+    assert gusty_only._problem(still)[0].maneuver_time_s == pytest.approx(t_300)
+    assert gusty_only._problem(gusty)[0].maneuver_time_s == pytest.approx(0.95 * t_300)
+    assert low._problem(still)[0].maneuver_time_s == pytest.approx(0.95 * t_300)  # negative: the same everywhere
     assert problem.wind_bias_correlation_m == bias_correlation_m(config)  # the error fades below the vehicle
     plan = solve(problem, terminal.params)
     assert plan.status in ("optimal", "suboptimal")
