@@ -213,20 +213,23 @@ class GncConfig:
     """Fraction of the time still to fly above h_final_m that the TERGUID plan keeps in hand (-):
     a plan that needs exactly all of it fails at the first shortfall (a stronger headwind, a turn
     that sinks more); re-planning every 6 s spends the slack, and none is left at h_final_m."""
-    terminal_time_margin_low: float = 0.0
+    terminal_time_margin_low: float = 0.06
     """Fraction of the time to the ground the TERGUID plan keeps in hand below h_final_m (-),
     and of the time from h_final_m kept on top of ``terminal_time_margin`` above it (so the
-    slack is continuous there): ``T_m = T - m (T - T_final) - m_low min(T, T_final)``. Above
-    h_final_m's slack alone the last 1.4 km of air path is planned with none, and a canopy
-    that sinks a little faster than its plan comes to the end of it short, its plan lost near
-    h_final_m (calm seed 0, shot 87: the backup from 362 m, 197 m short). Slack that is not
-    needed is spent by the next re-plans; what is left at the last one is a few metres long.
-    0: none below h_final_m."""
-    terminal_time_margin_low_still: float = -1.0
+    slack is continuous there): ``T_m = T - m (T - T_final) - m_low min(T, T_final)``. With
+    ``terminal_time_margin`` alone the last 1.4 km of air path is planned with no slack, and a
+    canopy that sinks faster or meets more headwind than planned comes to the end of it short,
+    its plan lost near h_final_m (windy seed 0: 42 of 100 shots more than 100 m short). Slack
+    not needed is spent by the next re-plans. 0.06 (0.03 and 0.10 compared on the tuning seeds)
+    with ``terminal_time_margin_low_still`` 0: windy reporting seeds 1σ 134.9 -> 107.5 m, the
+    paired difference -27.4 m [-48.6, -7.5]; calm unchanged (README, issue 11). 0: none below
+    h_final_m."""
+    terminal_time_margin_low_still: float = 0.0
     """Where the navigation finds the air vertically still (``sink_rough_mps`` below
-    ``sink_still_air_rms_mps``): ``terminal_time_margin_low`` instead of that one (-); the still
-    air's sink estimate does not move, and slack that a re-plan cannot spend on a straight final
-    is landed long. Negative: the same as ``terminal_time_margin_low``."""
+    ``sink_still_air_rms_mps``): ``terminal_time_margin_low`` instead of that one (-). In still
+    air the sink estimate does not move, and slack that a re-plan cannot spend on a straight
+    final is landed long (calm tuning seeds with 0.06 everywhere: 31 m long on average, against
+    11 m short). Negative: the same as ``terminal_time_margin_low``."""
     terguid_final_leg: int = 0
     """1: above h_ThrsT2FC the TERGUID plan ends at the final approach fix, the start of the
     straight glide from h_ThrsT2FC along the approach (flightsw/guidance/terminal.py), so the

@@ -48,7 +48,9 @@ def test_with_the_fence_no_plan_and_not_the_flight_crosses_the_zone(flights):
     crossing = [k for k, p in enumerate(plans) if crosses_any_zone(p.north_m, p.east_m, [zone])]
     assert crossing == []
     assert not crosses_any_zone(track[:, 0], track[:, 1], [zone])
-    assert not result.backup_used
+    # the Point-to-Target backup ignores the zones: it may take over only in the last seconds,
+    # for the plan lost over the flare (backup_from is (t_s, height_m))
+    assert not result.backup_used or result.backup_from[1] < 50.0
 
 
 def test_without_the_fence_the_same_flight_goes_through_the_zone(flights):

@@ -162,22 +162,27 @@ def test_terguid_solves_with_the_same_drift_at_its_maneuver_time():
     # T_m: the ISA time to the ground less the margin kept in hand above the final-corrections height
     t_ground = fall_time_s(1200.0, config.sink_mps, LP_ALT_M)
     t_final = fall_time_s(config.h_final_m, config.sink_mps, LP_ALT_M)
-    assert problem.maneuver_time_s == pytest.approx(t_ground - config.terminal_time_margin * (t_ground - t_final))
-    # terminal_time_margin_low: a fraction of the time from h_final_m kept on top, and below h_final_m a
-    # fraction of the time to the ground (continuous there)
-    low = TerminalGuidance(replace(config, terminal_time_margin_low=0.05))
-    assert low._problem(inp)[0].maneuver_time_s == pytest.approx(problem.maneuver_time_s - 0.05 * t_final)
+    # the gusty air's slack (the navigation's roughness unknown here): a fraction of the time from
+    # h_final_m kept on top, and below h_final_m a fraction of the time to the ground (continuous there)
+    low = config.terminal_time_margin_low
+    assert low > 0.0
+    assert problem.maneuver_time_s == pytest.approx(t_ground - config.terminal_time_margin * (t_ground - t_final)
+                                                    - low * t_final)
+    none = TerminalGuidance(replace(config, terminal_time_margin_low=0.0))
+    assert none._problem(inp)[0].maneuver_time_s == pytest.approx(problem.maneuver_time_s + low * t_final)
     below = _input(300.0, Submode.TERGUID, (-8.0, 2.0))
     t_300 = fall_time_s(300.0, config.sink_mps, LP_ALT_M)
-    assert terminal._problem(below)[0].maneuver_time_s == pytest.approx(t_300)
-    assert low._problem(below)[0].maneuver_time_s == pytest.approx(0.95 * t_300)
-    # terminal_time_margin_low_still: where the air is vertically still, that fraction instead
-    gusty_only = TerminalGuidance(replace(config, terminal_time_margin_low=0.05, terminal_time_margin_low_still=0.0))
+    assert none._problem(below)[0].maneuver_time_s == pytest.approx(t_300)
+    assert terminal._problem(below)[0].maneuver_time_s == pytest.approx((1.0 - low) * t_300)
+    # terminal_time_margin_low_still: where the air is vertically still, that fraction instead (the
+    # default: none there)
     still = replace(below, nav=replace(below.nav, sink_rough_mps=0.5 * config.sink_still_air_rms_mps))
     gusty = replace(below, nav=replace(below.nav, sink_rough_mps=2.0 * config.sink_still_air_rms_mps))
-    assert gusty_only._problem(still)[0].maneuver_time_s == pytest.approx(t_300)
-    assert gusty_only._problem(gusty)[0].maneuver_time_s == pytest.approx(0.95 * t_300)
-    assert low._problem(still)[0].maneuver_time_s == pytest.approx(0.95 * t_300)  # negative: the same everywhere
+    assert config.terminal_time_margin_low_still == 0.0
+    assert terminal._problem(still)[0].maneuver_time_s == pytest.approx(t_300)
+    assert terminal._problem(gusty)[0].maneuver_time_s == pytest.approx((1.0 - low) * t_300)
+    everywhere = TerminalGuidance(replace(config, terminal_time_margin_low_still=-1.0))  # negative: the same
+    assert everywhere._problem(still)[0].maneuver_time_s == pytest.approx((1.0 - low) * t_300)
     assert problem.wind_bias_correlation_m == bias_correlation_m(config)  # the error fades below the vehicle
     plan = solve(problem, terminal.params)
     assert plan.status in ("optimal", "suboptimal")
