@@ -102,4 +102,7 @@ def test_the_no_fly_zone_flight_over_the_hil_stack(tmp_path):
     assert crossing == []  # no path in force, the simple law's included
     assert truth is not None and len(truth) > 200
     assert not crosses_any_zone(truth[:, 0], truth[:, 1], [zone])
-    assert not any(label == "backup" for _, label, _ in paths)
+    # the Point-to-Target backup ignores the zones: it may take over only in the last seconds,
+    # for the plan lost over the flare
+    backup_s = [t for t, label, _ in paths if label == "backup"]
+    assert all(t >= summary["touchdown"]["t_s"] - 10.0 for t in backup_s), (backup_s, summary["touchdown"]["t_s"])
