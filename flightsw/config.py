@@ -32,7 +32,7 @@ class ConfigError(ValueError):
     """A configuration key is unknown, mistyped or out of range (the message names it)."""
 
 
-_MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "sink_plan_band_still_mps", "terguid_excess_max_m", "terminal_guidance", "terminal_time_margin", "terminal_time_margin_low", "backup_brakes", "backup_final_law", "fault_hold_s",
+_MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "sink_plan_band_still_mps", "terguid_excess_max_m", "terminal_guidance", "terminal_time_margin", "terminal_time_margin_low", "terminal_time_margin_calm_mps", "backup_brakes", "backup_final_law", "fault_hold_s",
                           "radalt_gps_tolerance_fraction", "tracker", "tracker_hdr", "guidance_fallback", "fallback_margin_guard_s", "fallback_margin_floor_mps", "fallback_loiter_radii", "final_corrections", "failure_injection",
                           "tracker_model", "h_preflare_m", "preflare_delta_a_max",
                           "k_hdr_rate", "nav_filter", "nav_air_data", "final_law",
@@ -230,6 +230,10 @@ class GncConfig:
     air the sink estimate does not move, and slack that a re-plan cannot spend on a straight
     final is landed long (calm tuning seeds with 0.06 everywhere: 31 m long on average, against
     11 m short). Negative: the same as ``terminal_time_margin_low``."""
+    terminal_time_margin_calm_mps: float = 0.0
+    """> 0: ``terminal_time_margin_low_still`` only where the estimated wind at the vehicle is
+    below this as well (m/s): smooth air in a strong wind still has the table's knowledge
+    error below the vehicle to allow for. 0: wherever the air is vertically still."""
     terguid_final_leg: int = 0
     """1: above h_ThrsT2FC the TERGUID plan ends at the final approach fix, the start of the
     straight glide from h_ThrsT2FC along the approach (flightsw/guidance/terminal.py), so the

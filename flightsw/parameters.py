@@ -45,6 +45,7 @@ SHORT_IDS = {
     "terminal_time_margin": "TERM_TIME_MARGIN",
     "terminal_time_margin_low": "TERM_MARGIN_LOW",
     "terminal_time_margin_low_still": "TERM_MARGIN_STL",
+    "terminal_time_margin_calm_mps": "TERM_MARGIN_CALM",
     "terguid_final_leg": "TERGUID_FIN_LEG",
     "guidance_fallback": "GUID_FALLBACK",
     "fallback_margin_guard_s": "FALLBK_MARGIN_S",

@@ -157,11 +157,13 @@ class TerminalGuidance:
         # slack in hand above the final-corrections height, none left by the time FINAL starts
         # (with terminal_time_margin_low, a fraction of the time to the ground kept below it too)
         t_final = t_ground if h <= self.config.h_final_m else self._final_time_s(inp.landing_alt_m, sink_sl)
-        low = self.config.terminal_time_margin_low
-        if self.config.terminal_time_margin_low_still >= 0.0 and still_air(self.config, nav):
-            low = self.config.terminal_time_margin_low_still
-        t_m = t_ground - self.config.terminal_time_margin * (t_ground - t_final) - low * min(t_ground, t_final)
-        c, chi = self.config, inp.approach_heading_rad
+        c = self.config
+        low = c.terminal_time_margin_low
+        if c.terminal_time_margin_low_still >= 0.0 and still_air(c, nav) and (
+                c.terminal_time_margin_calm_mps <= 0.0 or math.hypot(*nav.wind_ne_mps) < c.terminal_time_margin_calm_mps):
+            low = c.terminal_time_margin_low_still
+        t_m = t_ground - c.terminal_time_margin * (t_ground - t_final) - low * min(t_ground, t_final)
+        chi = inp.approach_heading_rad
         leg_s, target = 0.0, TargetState(0.0, 0.0, chi)
         if final_leg and c.terguid_final_leg and c.final_corrections and h > c.h_final_m:
             leg_s = t_final
