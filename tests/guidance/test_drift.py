@@ -183,6 +183,12 @@ def test_terguid_solves_with_the_same_drift_at_its_maneuver_time():
     assert terminal._problem(gusty)[0].maneuver_time_s == pytest.approx((1.0 - low) * t_300)
     everywhere = TerminalGuidance(replace(config, terminal_time_margin_low_still=-1.0))  # negative: the same
     assert everywhere._problem(still)[0].maneuver_time_s == pytest.approx((1.0 - low) * t_300)
+    # terminal_time_margin_calm_mps: the still-air exception only in a wind lighter than that
+    calm_only = TerminalGuidance(replace(config, terminal_time_margin_calm_mps=2.0))
+    light = replace(still, nav=replace(still.nav, wind_ne_mps=(1.0, -1.0)))
+    strong = replace(still, nav=replace(still.nav, wind_ne_mps=(-8.0, 2.0)))
+    assert calm_only._problem(light)[0].maneuver_time_s == pytest.approx(t_300)
+    assert calm_only._problem(strong)[0].maneuver_time_s == pytest.approx((1.0 - low) * t_300)
     assert problem.wind_bias_correlation_m == bias_correlation_m(config)  # the error fades below the vehicle
     plan = solve(problem, terminal.params)
     assert plan.status in ("optimal", "suboptimal")
