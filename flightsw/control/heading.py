@@ -203,8 +203,7 @@ class HeadingControl:
             delta_a = (hdr + c.k_hdr_rate * rate_error) / math.radians(c.hdr_per_delta_a_deg_s)
         limit = c.preflare_delta_a_max if in_preflare(c, inp.submode, nav.height_agl_m) else 1.0
         delta_s = symmetric_deflection(c, inp.submode)
-        if inp.submode in (Submode.FINAL, Submode.TERGUID) and math.isfinite(g.delta_s_cmd):
-            # Final Corrections' brakes, and the backup's (GncConfig.backup_brakes)
+        if math.isfinite(g.delta_s_cmd):  # the guidance's brakes: Final Corrections', the backup's
             delta_s = g.delta_s_cmd
         command = SymAsym(delta_s=delta_s, delta_a=max(-limit, min(limit, delta_a)))
         return ControlOutput(hdr, command, to_lines(command))

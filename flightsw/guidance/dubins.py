@@ -533,24 +533,20 @@ def loitered_paths(start_ne_m, start_heading_rad: float, end_ne_m, end_heading_r
     rest = shortest_path(q, hq, p1, h1, radius_m)
     excess_m = length_m - lead_m - rest.length_m
     most = int(np.floor((excess_m + tol) / circle_m))
-    if most == 0:  # the whole path a pattern from the start
-        lead = None
-        rests = sorted(lengthened_paths(p0, h0, p1, h1, radius_m, length_m, rel_tol=rel_tol,
-                                        scan_points=scan_points, batch=True),
-                       key=lambda r: _farthest_m(r, p1))[:per_count]
-        heads = [None]
-    else:
-        rests = [rest]
-        kinds = ("R", "L") if turn_sign > 0.0 else ("L", "R")
-        heads = [SegmentPath((float(q[0]), float(q[1])), hq, float(radius_m),
-                             (Segment(kind, max(excess_m, k * circle_m), max(excess_m / (2.0 * np.pi * k), radius_m)),),
-                             f"{k}{kind}O")
-                 for k in (most, most - 1) if k >= 1 for kind in kinds]
-    for head in heads:
-        if lead is not None:
-            head = lead if head is None else _concat(lead, head)
-        for r in rests:
-            path = r if head is None else _concat(head, r)
+    if most == 0:  # the whole path a pattern from the start (each within tol: lengthened_paths checks)
+        yield from sorted(lengthened_paths(p0, h0, p1, h1, radius_m, length_m, rel_tol=rel_tol,
+                                           scan_points=scan_points, batch=True),
+                          key=lambda r: _farthest_m(r, p1))[:per_count]
+        return
+    kinds = ("R", "L") if turn_sign > 0.0 else ("L", "R")
+    for k in (most, most - 1):
+        if k < 1:
+            continue
+        radius_k = max(excess_m / (2.0 * np.pi * k), radius_m)
+        for kind in kinds:
+            loops = SegmentPath((float(q[0]), float(q[1])), hq, float(radius_m),
+                                (Segment(kind, max(excess_m, k * circle_m), radius_k),), f"{k}{kind}O")
+            path = _concat(loops if lead is None else _concat(lead, loops), rest)
             if abs(path.length_m - length_m) <= tol:
                 yield path
 

@@ -36,6 +36,15 @@ from flightsw.guidance.interface import (GuidanceInput, GuidanceOutput, bias_cor
 from flightsw.guidance.wind_frame import descent_drift_ne_m, descent_time_and_airspeed
 
 
+def overshoot_brakes(config: GncConfig, overshoot_m: float, t_s: float) -> float:
+    """The symmetric deflection that flies out a predicted overshoot of ``overshoot_m`` (m along
+    the glide) in the ``t_s`` seconds to the ground: braking slows the canopy by
+    ``fc_airspeed_per_delta_s_mps`` per unit of deflection about ``delta_s_terminal``, within
+    ``[0, fc_delta_s_max]`` (an undershoot lets the brakes off, down to none)."""
+    delta_s = config.delta_s_terminal + overshoot_m / (t_s * config.fc_airspeed_per_delta_s_mps)
+    return max(0.0, min(config.fc_delta_s_max, delta_s))
+
+
 class FinalCorrections:
     def __init__(self, config: GncConfig) -> None:
         self.config = config
@@ -58,8 +67,7 @@ class FinalCorrections:
         drift = descent_drift_ne_m(inp.wind_table, nav.height_agl_m, sink_sl, inp.landing_alt_m,
                                    wind_bias_ne_mps(nav), bias_correlation_m(c))
         x_td = x + v_air_x * t_s + drift[0] * ca + drift[1] * sa
-        delta_s = c.delta_s_terminal + x_td / (t_s * c.fc_airspeed_per_delta_s_mps)
-        delta_s = max(0.0, min(c.fc_delta_s_max, delta_s))
+        delta_s = overshoot_brakes(c, x_td, t_s)
         return GuidanceOutput(heading, 0.0, None, nav.t_s, nav.wind_ne_mps, 0.0, math.hypot(n, e),
                               (-drift[0], -drift[1]), ((n, e), (0.0, 0.0)), drift, delta_s_cmd=delta_s,
                               law="final corrections")

@@ -524,7 +524,7 @@ def _fallback_plan(ctx: _Context, started: float, mode: str, previous: Plan | No
             else:
                 key = (tier, 1, -margin)
         else:
-            key = (tier, _plan_distance(ctx, t, n, e, previous) if with_previous else 0.0)
+            key = (tier, _plan_distance(ctx, t, n, e, previous))
         candidates.append((key, path_time, t, n, e, hdg, path))
         if len(candidates) >= p.fallback_candidates:
             break

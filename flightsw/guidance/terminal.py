@@ -20,7 +20,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from flightsw.config import GncConfig
-from flightsw.guidance.final import FinalCorrections
+from flightsw.guidance.final import FinalCorrections, overshoot_brakes
 from flightsw.guidance.params import GuidanceParams
 from flightsw.guidance.plan import Plan
 from flightsw.guidance.problem import GuidanceProblem, StartState, TargetState
@@ -156,14 +156,10 @@ class TerminalGuidance:
         t_ground, airspeed = self.descent(h, inp.landing_alt_m, v_sl, sink_sl)
         # slack in hand above the final-corrections height, none left by the time FINAL starts
         # (with terminal_time_margin_low, a fraction of the time to the ground kept below it too)
-        t_final = t_ground if h <= self.config.h_final_m else self._final_time_s(inp.landing_alt_m, sink_sl)
-        c = self.config
-        low = c.terminal_time_margin_low
-        if c.terminal_time_margin_low_still >= 0.0 and still_air(c, nav) and (
-                c.terminal_time_margin_calm_mps <= 0.0 or math.hypot(*nav.wind_ne_mps) < c.terminal_time_margin_calm_mps):
-            low = c.terminal_time_margin_low_still
-        t_m = t_ground - c.terminal_time_margin * (t_ground - t_final) - low * min(t_ground, t_final)
-        chi = inp.approach_heading_rad
+        c, chi = self.config, inp.approach_heading_rad
+        t_final = t_ground if h <= c.h_final_m else self._final_time_s(inp.landing_alt_m, sink_sl)
+        t_m = (t_ground - c.terminal_time_margin * (t_ground - t_final)
+               - self._slack_low(nav) * min(t_ground, t_final))
         leg_s, target = 0.0, TargetState(0.0, 0.0, chi)
         if final_leg and c.terguid_final_leg and c.final_corrections and h > c.h_final_m:
             leg_s = t_final
@@ -177,6 +173,17 @@ class TerminalGuidance:
             target, airspeed, maneuver_time_s=t_m - leg_s,
             altitude_m=h, sink_rate_mps=h / t_m, wind=wind, wind_bias_ne_mps=bias,
             wind_bias_correlation_m=bias_correlation_m(self.config), no_fly_zones=inp.no_fly_zones), leg_s
+
+    def _slack_low(self, nav) -> float:
+        """The fraction of the time to the ground kept in hand below h_final_m (-):
+        ``terminal_time_margin_low``, or ``terminal_time_margin_low_still`` (when not negative)
+        where the air is vertically still and, with ``terminal_time_margin_calm_mps``, the wind
+        at the vehicle lighter than that."""
+        c = self.config
+        calm = c.terminal_time_margin_calm_mps <= 0.0 or math.hypot(*nav.wind_ne_mps) < c.terminal_time_margin_calm_mps
+        if c.terminal_time_margin_low_still >= 0.0 and still_air(c, nav) and calm:
+            return c.terminal_time_margin_low_still
+        return c.terminal_time_margin_low
 
     def _search(self, inp: GuidanceInput) -> Plan:
         """Solve, then once more with the time the plan's own turns leave (eq. 50).
@@ -270,8 +277,7 @@ class TerminalGuidance:
         v_sl, sink_sl = planning_air_data(c, nav, floor=False)
         t_s, airspeed = descent_time_and_airspeed(max(nav.height_agl_m, 1.0), v_sl, sink_sl, inp.landing_alt_m)
         overshoot_m = airspeed * t_s - math.hypot(aim_ne_m[0] - nav.pos_ned_m[0], aim_ne_m[1] - nav.pos_ned_m[1])
-        delta_s = c.delta_s_terminal + overshoot_m / (t_s * c.fc_airspeed_per_delta_s_mps)
-        return max(0.0, min(c.fc_delta_s_max, delta_s))
+        return overshoot_brakes(c, overshoot_m, t_s)
 
     def _progress_s(self, plan: Plan, pos_ne_m: np.ndarray) -> float:
         """Plan time of the vehicle's place along the plan: the nearest ground-track sample in a
@@ -288,12 +294,12 @@ class TerminalGuidance:
 
     def _follow(self, inp: GuidanceInput) -> GuidanceOutput:
         c, nav = self.config, inp.nav
+        if self.backup_active and c.backup_final_law and nav.height_agl_m <= c.h_final_m:
+            return FinalCorrections(c).update(inp)  # onto the approach line (GncConfig.backup_final_law)
         n, e = nav.pos_ned_m[0], nav.pos_ned_m[1]
         v_sl, sink_sl = planning_air_data(c, nav)
         drift = descent_drift_ne_m(inp.wind_table, max(nav.height_agl_m, 0.0), sink_sl, inp.landing_alt_m,
                                    wind_bias_ne_mps(nav), bias_correlation_m(c))
-        if self.backup_active and c.backup_final_law and nav.height_agl_m <= c.h_final_m:
-            return FinalCorrections(c).update(inp)  # onto the approach line (GncConfig.backup_final_law)
         if self.backup_active or self.plan is None:
             # Point-to-Target (6.1.2): straight at the landing point's air position
             aim = (-drift[0], -drift[1])
