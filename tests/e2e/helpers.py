@@ -88,7 +88,42 @@ def start_fsw_by_hand(cwd: Path, *extra: str) -> tuple[subprocess.Popen, subproc
     fsw = start([sys.executable, "-m", "flightsw.app", "--sensors", f"udpin:127.0.0.1:{sensors}",
                  "--ground", f"udpin:127.0.0.1:{ground}", "--key", str(key),
                  "--can-channel", hub_channel(hub_port), *extra], cwd, "fsw.log")
+    try:
+        wait_for_fsw(ground, key, fsw)
+    except Exception:
+        stop(fsw)
+        stop(hub)
+        raise
     return hub, fsw, ground, key
+
+
+FSW_READY_TIMEOUT_S = 60.0
+"""How long :func:`wait_for_fsw` waits for the first heartbeat: the start-up (imports, the MAVLink
+dialect, the GNC's tables) took up to 5 s beside a busy CI run, longer than the ground CLI's
+upload retries, so a test that uploaded at once flaked."""
+
+
+def wait_for_fsw(ground_port: int, key: Path, fsw: subprocess.Popen, timeout_s: float = FSW_READY_TIMEOUT_S) -> None:
+    """Wait, as an operator does before the first upload, for the flight software's first signed
+    heartbeat on its ground port (``RuntimeError`` if it exits or stays silent)."""
+    import time
+
+    from links.mavlink.connection import COMPID_GCS_MONITOR, SYSID_GCS, dialect, open_link, read_key, sign_ground_session
+
+    conn = open_link(f"udpout:127.0.0.1:{ground_port}", SYSID_GCS, COMPID_GCS_MONITOR)
+    try:
+        sign_ground_session(conn, read_key(key))
+        deadline = time.monotonic() + timeout_s
+        while True:
+            conn.mav.heartbeat_send(dialect.MAV_TYPE_GCS, dialect.MAV_AUTOPILOT_INVALID, 0, 0, dialect.MAV_STATE_ACTIVE)
+            if conn.recv_match(type="HEARTBEAT", blocking=True, timeout=0.2) is not None:
+                return
+            if fsw.poll() is not None:
+                raise RuntimeError(f"the flight software exited at start (code {fsw.returncode})")
+            if time.monotonic() > deadline:
+                raise RuntimeError(f"no heartbeat from the flight software within {timeout_s:.0f} s")
+    finally:
+        conn.close()
 
 
 def project_processes() -> list[int]:
