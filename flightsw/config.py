@@ -32,7 +32,7 @@ class ConfigError(ValueError):
     """A configuration key is unknown, mistyped or out of range (the message names it)."""
 
 
-_MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "sink_plan_band_still_mps", "terguid_excess_max_m", "terminal_guidance", "terminal_time_margin", "terminal_time_margin_low", "terminal_time_margin_calm_mps", "backup_brakes", "backup_final_law", "fault_hold_s",
+_MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "sink_plan_band_still_mps", "terguid_excess_max_m", "terminal_guidance", "terminal_time_margin", "terminal_time_margin_low", "terminal_time_margin_calm_mps", "backup_brakes", "backup_final_law", "terguid_brakes", "fault_hold_s",
                           "radalt_gps_tolerance_fraction", "tracker", "tracker_hdr", "guidance_fallback", "fallback_margin_guard_s", "fallback_margin_floor_mps", "fallback_loiter_radii", "final_corrections", "failure_injection",
                           "tracker_model", "h_preflare_m", "preflare_delta_a_max",
                           "k_hdr_rate", "nav_filter", "nav_air_data", "final_law",
@@ -43,7 +43,7 @@ _MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "sink_plan_band_still_mps", "terguid
 
 _SWITCHES = ("terminal_guidance", "guidance_fallback", "final_corrections", "tracker_hdr", "tracker_model", "nav_filter",
              "nav_air_data", "sink_plan_floor", "final_law", "final_gate_once", "terguid_final_leg",
-             "failure_injection", "backup_brakes", "backup_final_law")
+             "failure_injection", "backup_brakes", "backup_final_law", "terguid_brakes")
 """The on/off parameters: integers 0 or 1."""
 
 _SIGNED = frozenset({"wp1_upwind_m", "wp1_cross_m", "terminal_time_margin_low_still"})
@@ -295,6 +295,14 @@ class GncConfig:
     (a third of the calm flights from 300-450 m), and a plan that kept time in hand
     (``terminal_time_margin_low``) hands it over with that slack unspent. 0: the backup flies
     at the submode's deflection (thesis 6.1.2)."""
+    terguid_brakes: int = 0
+    """1: below ``h_final_m`` TERGUID (and Final Corrections on its plan, ``final_law = 0``)
+    brake for the predicted overshoot of the plan in force, as Final Corrections' law does
+    (flightsw/guidance/final.py ``overshoot_brakes``): the air path the height leaves at the
+    estimated sink as it is, less the plan's air path still ahead of the vehicle. The slack of
+    ``terminal_time_margin_low`` is then flown off with the brakes on a straight final, where a
+    re-plan cannot spend it, and given back (brakes off) where the air sinks faster than
+    foreseen. 0: the submode's deflection (thesis 5: one flight-path angle)."""
     final_law: int = 0
     """How Final Corrections fly (below ``h_final_m``): 0 on the TERGUID plan, re-planned to the
     landing point; 1 the Final Corrections law (flightsw/guidance/final.py: onto the approach

@@ -10,6 +10,7 @@ the class, the parameters of the chosen member, the solve time and flags.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -64,6 +65,14 @@ class Plan:
             arr = np.asarray(getattr(self, name), dtype=float)
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
+
+    @cached_property
+    def airspeed_mps(self) -> float:
+        """The plan's mean horizontal airspeed (m/s): its air path (the wind-fixed samples' length)
+        over its time; 0 for a plan of no length."""
+        if self.path_time_s <= 0.0 or self.t_s.size < 2:
+            return 0.0
+        return float(np.hypot(np.diff(self.north_wf_m), np.diff(self.east_wf_m)).sum()) / self.path_time_s
 
     def position_wf_at(self, t_s) -> np.ndarray:
         """Wind-fixed position (north_m, east_m) at plan times ``t_s`` (clipped to the plan)."""

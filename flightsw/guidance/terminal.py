@@ -279,6 +279,19 @@ class TerminalGuidance:
         overshoot_m = airspeed * t_s - math.hypot(aim_ne_m[0] - nav.pos_ned_m[0], aim_ne_m[1] - nav.pos_ned_m[1])
         return overshoot_brakes(c, overshoot_m, t_s)
 
+    def _plan_brakes(self, inp: GuidanceInput, plan: Plan, tau_s: float) -> float:
+        """The plan follower's symmetric deflection (``GncConfig.terguid_brakes``; NaN: the
+        submode's): below h_final_m, the brakes for the overshoot beyond the plan's end, the air
+        path the height leaves (the estimated sink as it is) less the plan's air path from
+        ``tau_s`` (plan time of the vehicle's place) to its end."""
+        c, nav = self.config, inp.nav
+        if not c.terguid_brakes or nav.height_agl_m > c.h_final_m:
+            return float("nan")
+        v_sl, sink_sl = planning_air_data(c, nav, floor=False)
+        t_s, airspeed = descent_time_and_airspeed(max(nav.height_agl_m, 1.0), v_sl, sink_sl, inp.landing_alt_m)
+        ahead_m = plan.airspeed_mps * max(plan.path_time_s - tau_s, 0.0)
+        return overshoot_brakes(c, airspeed * t_s - ahead_m, t_s)
+
     def _progress_s(self, plan: Plan, pos_ne_m: np.ndarray) -> float:
         """Plan time of the vehicle's place along the plan: the nearest ground-track sample in a
         window around the last one. Progress, not the clock, indexes the plan, so a vehicle
@@ -322,4 +335,4 @@ class TerminalGuidance:
         path = tuple((float(a), float(b)) for a, b in zip(plan.north_m[idx], plan.east_m[idx]))
         return GuidanceOutput(float("nan"), 0.0, (float(target[0]), float(target[1])), nav.t_s, nav.wind_ne_mps,
                               0.0, math.hypot(n, e), (float(plan.north_m[-1]), float(plan.east_m[-1])), path, drift,
-                              plan, tau, law="plan")
+                              plan, tau, law="plan", delta_s_cmd=self._plan_brakes(inp, plan, tau))
