@@ -161,3 +161,43 @@ def test_the_backup_flies_the_final_corrections_law_below_h_final_when_asked():
     high = replace(_inp(-900.0, 120.0, h_m=c.h_final_m + 10.0), submode=Submode.TERGUID)
     assert _backup(c)._follow(high).law == "backup"              # above h_final_m: Point-to-Target
     assert _backup(GncConfig())._follow(inp).law == "backup"      # off by default
+
+
+def _straight_plan(along_from_m: float, length_m: float, airspeed_mps: float = 16.0):
+    """An optimal plan straight along the approach line from ``along_from_m`` (still air: the
+    wind-fixed path is the ground path), sampled at 25 Hz."""
+    import numpy as np
+
+    from flightsw.guidance.plan import Plan
+    a = math.radians(APPROACH_DEG)
+    t = np.linspace(0.0, length_m / airspeed_mps, int(length_m / airspeed_mps * 25) + 1)
+    along = along_from_m + airspeed_mps * t
+    n, e = along * math.cos(a), along * math.sin(a)
+    return Plan("optimal", "spo", float(t[-1]), float(t[-1]), 1.0, 0.0, t, n, e, n, e, np.full(t.size, a),
+                np.zeros(t.size), (0.0, 0.0), {}, 0.0, 0.0)
+
+
+def test_terguid_brakes_for_the_overshoot_beyond_its_plan_below_h_final_only_when_asked():
+    """``terguid_brakes``: the plan follower judges the glide the height leaves against the plan's
+    air path still ahead; the same brakes as Final Corrections give for that overshoot."""
+    from flightsw.guidance.final import overshoot_brakes
+    from flightsw.guidance.terminal import TerminalGuidance
+    from flightsw.guidance.wind_frame import descent_time_and_airspeed
+
+    c = GncConfig(terguid_brakes=1)
+    t_s, airspeed = descent_time_and_airspeed(300.0, c.airspeed_mps, c.sink_mps, 150.0)
+    glide_m = airspeed * t_s
+
+    def follow(plan_m, h_m=300.0, config=c):
+        terminal = TerminalGuidance(config)
+        terminal.plan = _straight_plan(-glide_m, plan_m)
+        return terminal._follow(replace(_inp(-glide_m, 0.0, h_m), submode=Submode.TERGUID))
+
+    assert _straight_plan(0.0, 800.0).airspeed_mps == pytest.approx(16.0, rel=1e-9)
+    on_glide, short_plan, long_plan = follow(glide_m), follow(glide_m - 60.0), follow(glide_m + 200.0)
+    assert on_glide.law == "plan" and on_glide.delta_s_cmd == pytest.approx(c.delta_s_terminal, abs=1e-3)
+    assert short_plan.delta_s_cmd == pytest.approx(overshoot_brakes(c, 60.0, t_s), abs=1e-3)
+    assert c.delta_s_terminal < short_plan.delta_s_cmd < c.fc_delta_s_max
+    assert long_plan.delta_s_cmd == 0.0                                       # short of it: brakes off
+    assert math.isnan(follow(glide_m - 60.0, h_m=c.h_final_m + 50.0).delta_s_cmd)  # above h_final_m: the submode's
+    assert math.isnan(follow(glide_m - 60.0, config=GncConfig()).delta_s_cmd)  # off by default
