@@ -224,12 +224,13 @@ class GncConfig:
     with ``terminal_time_margin_low_still`` 0: windy reporting seeds 1σ 134.9 -> 107.5 m, the
     paired difference -27.4 m [-48.6, -7.5]; calm unchanged (README, issue 11). 0: none below
     h_final_m."""
-    terminal_time_margin_low_still: float = 0.0
+    terminal_time_margin_low_still: float = -1.0
     """Where the navigation finds the air vertically still (``sink_rough_mps`` below
-    ``sink_still_air_rms_mps``): ``terminal_time_margin_low`` instead of that one (-). In still
-    air the sink estimate does not move, and slack that a re-plan cannot spend on a straight
-    final is landed long (calm tuning seeds with 0.06 everywhere: 31 m long on average, against
-    11 m short). Negative: the same as ``terminal_time_margin_low``."""
+    ``sink_still_air_rms_mps``): ``terminal_time_margin_low`` instead of that one (-). Negative
+    (the default): the same as ``terminal_time_margin_low``. Without ``terguid_brakes``, slack
+    that a re-plan cannot spend on a straight final is landed long in still air (calm tuning
+    seeds with 0.06 everywhere: 31 m long on average, against 11 m short), and 0 was the
+    default; with the brakes to fly it off, 0.06 everywhere (README, "Brakes for the slack")."""
     terminal_time_margin_calm_mps: float = 0.0
     """> 0: ``terminal_time_margin_low_still`` only where the estimated wind at the vehicle is
     below this as well (m/s): smooth air in a strong wind still has the table's knowledge
@@ -295,14 +296,17 @@ class GncConfig:
     (a third of the calm flights from 300-450 m), and a plan that kept time in hand
     (``terminal_time_margin_low``) hands it over with that slack unspent. 0: the backup flies
     at the submode's deflection (thesis 6.1.2)."""
-    terguid_brakes: int = 0
+    terguid_brakes: int = 1
     """1: below ``h_final_m`` TERGUID (and Final Corrections on its plan, ``final_law = 0``)
     brake for the predicted overshoot of the plan in force, as Final Corrections' law does
     (flightsw/guidance/final.py ``overshoot_brakes``): the air path the height leaves at the
     estimated sink as it is, less the plan's air path still ahead of the vehicle. The slack of
     ``terminal_time_margin_low`` is then flown off with the brakes on a straight final, where a
     re-plan cannot spend it, and given back (brakes off) where the air sinks faster than
-    foreseen. 0: the submode's deflection (thesis 5: one flight-path angle)."""
+    foreseen. With the slack in still air too (``terminal_time_margin_low_still`` negative),
+    reporting seeds (seed 0, 100 shots, paired): calm 1σ 48.6 -> 34.8 m (-13.8 [-26.8, -1.4]),
+    windy 107.5 -> 93.0 m (-14.4 [-25.9, +4.0]). 0: the submode's deflection (thesis 5: one
+    flight-path angle)."""
     final_law: int = 0
     """How Final Corrections fly (below ``h_final_m``): 0 on the TERGUID plan, re-planned to the
     landing point; 1 the Final Corrections law (flightsw/guidance/final.py: onto the approach

@@ -177,7 +177,7 @@ def _straight_plan(along_from_m: float, length_m: float, airspeed_mps: float = 1
                 np.zeros(t.size), (0.0, 0.0), {}, 0.0, 0.0)
 
 
-def test_terguid_brakes_for_the_overshoot_beyond_its_plan_below_h_final_only_when_asked():
+def test_terguid_brakes_for_the_overshoot_beyond_its_plan_below_h_final():
     """``terguid_brakes``: the plan follower judges the glide the height leaves against the plan's
     air path still ahead; the same brakes as Final Corrections give for that overshoot."""
     from flightsw.guidance.final import overshoot_brakes
@@ -200,4 +200,4 @@ def test_terguid_brakes_for_the_overshoot_beyond_its_plan_below_h_final_only_whe
     assert c.delta_s_terminal < short_plan.delta_s_cmd < c.fc_delta_s_max
     assert long_plan.delta_s_cmd == 0.0                                       # short of it: brakes off
     assert math.isnan(follow(glide_m - 60.0, h_m=c.h_final_m + 50.0).delta_s_cmd)  # above h_final_m: the submode's
-    assert math.isnan(follow(glide_m - 60.0, config=GncConfig()).delta_s_cmd)  # off by default
+    assert math.isnan(follow(glide_m - 60.0, config=GncConfig(terguid_brakes=0)).delta_s_cmd)  # off: the submode's

@@ -175,16 +175,16 @@ def test_terguid_solves_with_the_same_drift_at_its_maneuver_time():
     assert none._problem(below)[0].maneuver_time_s == pytest.approx(t_300)
     assert terminal._problem(below)[0].maneuver_time_s == pytest.approx((1.0 - low) * t_300)
     # terminal_time_margin_low_still: where the air is vertically still, that fraction instead (the
-    # default: none there)
+    # default, negative: the same slack there, flown off by terguid_brakes)
     still = replace(below, nav=replace(below.nav, sink_rough_mps=0.5 * config.sink_still_air_rms_mps))
     gusty = replace(below, nav=replace(below.nav, sink_rough_mps=2.0 * config.sink_still_air_rms_mps))
-    assert config.terminal_time_margin_low_still == 0.0
-    assert terminal._problem(still)[0].maneuver_time_s == pytest.approx(t_300)
-    assert terminal._problem(gusty)[0].maneuver_time_s == pytest.approx((1.0 - low) * t_300)
-    everywhere = TerminalGuidance(replace(config, terminal_time_margin_low_still=-1.0))  # negative: the same
-    assert everywhere._problem(still)[0].maneuver_time_s == pytest.approx((1.0 - low) * t_300)
+    assert config.terminal_time_margin_low_still < 0.0
+    assert terminal._problem(still)[0].maneuver_time_s == pytest.approx((1.0 - low) * t_300)
+    none_still = TerminalGuidance(replace(config, terminal_time_margin_low_still=0.0))
+    assert none_still._problem(still)[0].maneuver_time_s == pytest.approx(t_300)
+    assert none_still._problem(gusty)[0].maneuver_time_s == pytest.approx((1.0 - low) * t_300)
     # terminal_time_margin_calm_mps: the still-air exception only in a wind lighter than that
-    calm_only = TerminalGuidance(replace(config, terminal_time_margin_calm_mps=2.0))
+    calm_only = TerminalGuidance(replace(config, terminal_time_margin_low_still=0.0, terminal_time_margin_calm_mps=2.0))
     light = replace(still, nav=replace(still.nav, wind_ne_mps=(1.0, -1.0)))
     strong = replace(still, nav=replace(still.nav, wind_ne_mps=(-8.0, 2.0)))
     assert calm_only._problem(light)[0].maneuver_time_s == pytest.approx(t_300)
