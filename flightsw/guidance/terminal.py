@@ -266,31 +266,28 @@ class TerminalGuidance:
                                      self.sol_lost_counter, self.backup_active, solve_ms, **self._books)
         return self._follow(inp), self.status
 
-    def _backup_brakes(self, inp: GuidanceInput, aim_ne_m: tuple[float, float]) -> float:
-        """The backup's symmetric deflection (``GncConfig.backup_brakes``; NaN: the submode's):
-        below h_final_m, Final Corrections' brakes for the overshoot of a straight glide at the
-        aim point, the air path the height leaves (the estimated sink as it is) less the
-        distance to it."""
+    def _glide_brakes(self, inp: GuidanceInput, switch: int, ahead_m: float) -> float:
+        """Final Corrections' brakes for a glide that has ``ahead_m`` of air path still to fly
+        (NaN, the submode's deflection, when ``switch`` is off or above h_final_m): the overshoot
+        is the air path the height leaves (the estimated sink as it is) less ``ahead_m``."""
         c, nav = self.config, inp.nav
-        if not c.backup_brakes or nav.height_agl_m > c.h_final_m:
+        if not switch or nav.height_agl_m > c.h_final_m:
             return float("nan")
         v_sl, sink_sl = planning_air_data(c, nav, floor=False)
         t_s, airspeed = descent_time_and_airspeed(max(nav.height_agl_m, 1.0), v_sl, sink_sl, inp.landing_alt_m)
-        overshoot_m = airspeed * t_s - math.hypot(aim_ne_m[0] - nav.pos_ned_m[0], aim_ne_m[1] - nav.pos_ned_m[1])
-        return overshoot_brakes(c, overshoot_m, t_s)
+        return overshoot_brakes(c, airspeed * t_s - ahead_m, t_s)
+
+    def _backup_brakes(self, inp: GuidanceInput, aim_ne_m: tuple[float, float]) -> float:
+        """The backup's brakes (``GncConfig.backup_brakes``): the glide ahead is the straight
+        distance to the aim point."""
+        n, e = inp.nav.pos_ned_m[0], inp.nav.pos_ned_m[1]
+        return self._glide_brakes(inp, self.config.backup_brakes, math.hypot(aim_ne_m[0] - n, aim_ne_m[1] - e))
 
     def _plan_brakes(self, inp: GuidanceInput, plan: Plan, tau_s: float) -> float:
-        """The plan follower's symmetric deflection (``GncConfig.terguid_brakes``; NaN: the
-        submode's): below h_final_m, the brakes for the overshoot beyond the plan's end, the air
-        path the height leaves (the estimated sink as it is) less the plan's air path from
-        ``tau_s`` (plan time of the vehicle's place) to its end."""
-        c, nav = self.config, inp.nav
-        if not c.terguid_brakes or nav.height_agl_m > c.h_final_m:
-            return float("nan")
-        v_sl, sink_sl = planning_air_data(c, nav, floor=False)
-        t_s, airspeed = descent_time_and_airspeed(max(nav.height_agl_m, 1.0), v_sl, sink_sl, inp.landing_alt_m)
-        ahead_m = plan.airspeed_mps * max(plan.path_time_s - tau_s, 0.0)
-        return overshoot_brakes(c, airspeed * t_s - ahead_m, t_s)
+        """The plan follower's brakes (``GncConfig.terguid_brakes``): the glide ahead is the plan's
+        air path from ``tau_s`` (plan time of the vehicle's place) to its end; beyond it, the
+        overshoot."""
+        return self._glide_brakes(inp, self.config.terguid_brakes, plan.airspeed_mps * max(plan.path_time_s - tau_s, 0.0))
 
     def _progress_s(self, plan: Plan, pos_ne_m: np.ndarray) -> float:
         """Plan time of the vehicle's place along the plan: the nearest ground-track sample in a

@@ -10,6 +10,7 @@ import socket
 import subprocess
 import sys
 import tempfile
+import time
 import uuid
 from pathlib import Path
 
@@ -106,8 +107,6 @@ upload retries, so a test that uploaded at once flaked."""
 def wait_for_fsw(ground_port: int, key: Path, fsw: subprocess.Popen, timeout_s: float = FSW_READY_TIMEOUT_S) -> None:
     """Wait, as an operator does before the first upload, for the flight software's first signed
     heartbeat on its ground port (``RuntimeError`` if it exits or stays silent)."""
-    import time
-
     from links.mavlink.connection import COMPID_GCS_MONITOR, SYSID_GCS, dialect, open_link, read_key, sign_ground_session
 
     conn = open_link(f"udpout:127.0.0.1:{ground_port}", SYSID_GCS, COMPID_GCS_MONITOR)
