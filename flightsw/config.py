@@ -39,11 +39,11 @@ _MAY_BE_ZERO = frozenset({"sink_per_hdr_m", "sink_plan_band_still_mps", "terguid
                           "wind_bias_correlation_m", "nfz_margin_m", "final_gate_once",
                           "wp1_upwind_m", "loiter_exit_margin_m", "terguid_final_leg",
                           "sink_plan_floor", "sink_plan_band_mps", "fc_delta_s_trim",
-                          "sink_still_air_rms_mps"})
+                          "sink_still_air_rms_mps", "nav_brake_airspeed"})
 
 _SWITCHES = ("terminal_guidance", "guidance_fallback", "final_corrections", "tracker_hdr", "tracker_model", "nav_filter",
              "nav_air_data", "sink_plan_floor", "final_law", "final_gate_once", "terguid_final_leg",
-             "failure_injection", "backup_brakes", "backup_final_law", "terguid_brakes")
+             "failure_injection", "backup_brakes", "backup_final_law", "terguid_brakes", "nav_brake_airspeed")
 """The on/off parameters: integers 0 or 1."""
 
 _SIGNED = frozenset({"wp1_upwind_m", "wp1_cross_m", "terminal_time_margin_low_still"})
@@ -436,6 +436,16 @@ class GncConfig:
     plus ``radalt_gps_tolerance_fraction`` of it is refused (m)."""
     radalt_gps_tolerance_fraction: float = 0.05
     """... plus this fraction of the GPS height (-): the radar's tolerance grows with height."""
+    nav_brake_airspeed: int = 1
+    """1: the pass-through navigation's wind estimate (GPS ground velocity minus the air
+    velocity along the yaw) takes the airspeed at the symmetric deflection commanded on the
+    frame before: ``airspeed_mps`` less ``fc_airspeed_per_delta_s_mps`` per unit of deflection
+    beyond ``delta_s_terminal`` (the deflection within ``[0, fc_delta_s_max]``, the brakes'
+    own model). 0: ``airspeed_mps`` whatever the brakes, so the airspeed they take off reads as
+    a headwind (1.75 m/s at 0.5; calm seed 1, shot 6: -1.7 m/s read in still air, the brakes
+    held at 0.5 from 390 m, 58 m long): the guidance then predicts a shorter glide over the
+    ground than the canopy flies. Tuning seeds, paired: calm (seed 1, 100 shots) 1σ 35.8 ->
+    25.6 m, windy (seed 1, 200 shots) 88.5 -> 80.9 m; reporting seeds: README."""
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):

@@ -32,6 +32,7 @@ PARAM_TYPE_INT32, PARAM_TYPE_REAL32 = 6, 9
 
 SHORT_IDS = {
     "guidance_budget_ms": "GUID_BUDGET_MS",
+    "nav_brake_airspeed": "NAV_BRAKE_AIRSPD",
     "failure_injection": "FAILURE_INJECT",
     "hdr_per_delta_a_deg_s": "HDR_PER_DA_DEG_S",
     "wind_bias_correlation_m": "WIND_BIAS_CORR_M",

@@ -195,7 +195,8 @@ class Pgnc:
     def _run_nav(self) -> None:
         i = self._in
         self._nav_state = INVALID  # what the rest of the frame sees if PNAV faults
-        nav = self.nav.update(NavInput(i.t_s, i.gps, i.imu, i.radalt, i.landing_point, i.wind_table))
+        nav = self.nav.update(NavInput(i.t_s, i.gps, i.imu, i.radalt, i.landing_point, i.wind_table,
+                                       self._control_out.command.delta_s))
         check_nav(nav)
         self._nav_state = nav
 

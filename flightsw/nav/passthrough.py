@@ -40,6 +40,8 @@ class NavInput:
     radalt: RadaltSample | None
     landing_point: LandingPoint | None
     wind_table: WindTable
+    delta_s: float = 0.0
+    """The symmetric deflection commanded on the frame before (fraction of stroke)."""
 
 
 def quat_to_euler(q_wxyz: tuple[float, float, float, float]) -> tuple[float, float, float]:
@@ -104,7 +106,7 @@ class PassThroughNav:
         euler = quat_to_euler(inp.imu.quat_wxyz)
         table_wind = inp.wind_table.wind_ne_mps(height)
         yaw_rate = inp.imu.omega_body_rad_s[2]
-        wind = self._estimate_wind(inp.t_s, (vn, ve), euler[2], yaw_rate, lp.alt_m + height, table_wind)
+        wind = self._estimate_wind(inp.t_s, (vn, ve), euler[2], yaw_rate, lp.alt_m + height, table_wind, inp.delta_s)
         sink = self._estimate_sink(inp.gps, yaw_rate, height, lp.alt_m)
         return NavState(inp.t_s, True, pos, (vn, ve, vd), euler, inp.imu.omega_body_rad_s, height, source,
                         wind, euler[2], table_wind, sink_sl_mps=sink, sink_rough_mps=self._sink.rough_mps)
@@ -124,8 +126,17 @@ class PassThroughNav:
             f.update(gps.v_ned_mps[2], yaw_rate_rad_s, math.sqrt(density_ratio(landing_alt_m + height_m)))
         return f.sink_sl_mps
 
+    def _airspeed_sl_mps(self, delta_s: float) -> float:
+        """The sea-level airspeed the wind estimate takes (m/s): ``airspeed_mps``, less the brakes'
+        share with ``nav_brake_airspeed`` (GncConfig)."""
+        c = self.config
+        if not c.nav_brake_airspeed:
+            return c.airspeed_mps
+        brakes = min(max(delta_s, 0.0), c.fc_delta_s_max) - c.delta_s_terminal
+        return c.airspeed_mps - c.fc_airspeed_per_delta_s_mps * brakes
+
     def _estimate_wind(self, t_s: float, v_ne_mps, yaw_rad: float, yaw_rate_rad_s: float, alt_amsl_m: float,
-                       table_wind: tuple[float, float]) -> tuple[float, float]:
+                       table_wind: tuple[float, float], delta_s: float = 0.0) -> tuple[float, float]:
         if self._wind is None or not all(map(math.isfinite, self._wind)):
             self._wind, self._t_s = table_wind, t_s
             return self._wind
@@ -133,7 +144,7 @@ class PassThroughNav:
         self._t_s = t_s
         if abs(yaw_rate_rad_s) > math.radians(WIND_MAX_RATE_DEG_S):
             return self._wind
-        airspeed = self.config.airspeed_mps / math.sqrt(density_ratio(alt_amsl_m))
+        airspeed = self._airspeed_sl_mps(delta_s) / math.sqrt(density_ratio(alt_amsl_m))
         raw = (v_ne_mps[0] - airspeed * math.cos(yaw_rad), v_ne_mps[1] - airspeed * math.sin(yaw_rad))
         if not (math.isfinite(raw[0]) and math.isfinite(raw[1]) and math.isfinite(dt_s)):
             return self._wind  # the filter never takes a NaN in

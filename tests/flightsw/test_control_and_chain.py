@@ -104,3 +104,22 @@ def test_the_chain_goes_from_standby_to_homing_and_steers_once_navigation_is_val
     assert out.guidance.target_ne_m is not None  # guidance taken up from its own rate group
     assert not out.faulted and chain.executive.faults == 0
     assert chain.executive.books["pgui"].timing.count == 5  # slots 10..50 took up cycles 0..40
+
+
+def test_the_navigation_is_handed_the_symmetric_deflection_commanded_on_the_frame_before():
+    """The pass-through wind estimate takes the airspeed the brakes leave (``nav_brake_airspeed``):
+    each frame's navigation input carries the previous frame's commanded symmetric deflection."""
+    from flightsw.control.heading import ControlOutput
+    from links.deflection import SymAsym, to_lines
+
+    chain = Pgnc(GncConfig())
+    seen = []
+    update = chain.nav.update
+    chain.nav.update = lambda inp: seen.append(inp.delta_s) or update(inp)
+    for k, delta_s in enumerate((0.0, 0.3, 0.45)):
+        t = 0.04 * (k + 1)
+        command = SymAsym(delta_s=delta_s, delta_a=0.0)
+        chain._control_out = ControlOutput(0.0, command, to_lines(command))
+        gps, imu, radalt = samples(t, -2000.0 + 16.0 * t, 1400.0 - 4.4 * t)
+        chain.step(k, FrameInputs(t, gps, imu, radalt, LP, NO_TABLE))
+    assert seen == [0.0, 0.3, 0.45]

@@ -199,6 +199,34 @@ def test_wind_estimate_converges_in_straight_flight_and_holds_in_turns():
     assert turning.wind_ne_mps == pytest.approx(state.wind_ne_mps)
 
 
+@pytest.mark.parametrize("switch", [0, 1])
+def test_the_wind_estimate_takes_the_airspeed_the_brakes_leave_when_asked(switch):
+    """A canopy braking at 0.4 in still air flies ``fc_airspeed_per_delta_s_mps * 0.4`` slower
+    than ``airspeed_mps``: with ``nav_brake_airspeed`` the estimate reads no wind, without it
+    that airspeed as a headwind along the yaw."""
+    from dataclasses import replace as with_
+
+    from flightsw.nav.passthrough import PassThroughNav
+    from links.atmosphere import density_ratio
+
+    c = GncConfig(nav_brake_airspeed=switch)
+    nav_core = PassThroughNav(c)
+    delta_s = 0.4
+    lost_mps = c.fc_airspeed_per_delta_s_mps * delta_s
+    scale = 1.0 / math.sqrt(density_ratio(1150.0))
+    yaw = math.radians(-60.0)
+    airspeed = (c.airspeed_mps - lost_mps) * scale
+    v = (airspeed * math.cos(yaw), airspeed * math.sin(yaw))
+    for k in range(25 * 150):
+        state = nav_core.update(with_(_nav_input(k * 0.04, v, yaw, 0.0), delta_s=delta_s))
+    headwind = (0.0, 0.0) if switch else (-lost_mps * scale * math.cos(yaw), -lost_mps * scale * math.sin(yaw))
+    assert state.wind_ne_mps == pytest.approx(headwind, abs=0.05)
+    assert math.hypot(*headwind) > 1.0 or switch  # the error the switch removes is not small
+    # beyond fc_delta_s_max (the flare's full pull) the brakes' model holds at its end
+    assert nav_core._airspeed_sl_mps(1.0) == pytest.approx(
+        c.airspeed_mps - switch * c.fc_airspeed_per_delta_s_mps * c.fc_delta_s_max)
+
+
 def test_time_to_ground_scales_with_density_and_keeps_the_glide_ratio():
     c = GncConfig()
     t_s, airspeed = TerminalGuidance(c).descent(1500.0, 150.0)
