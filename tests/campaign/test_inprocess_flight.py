@@ -31,7 +31,8 @@ def test_the_default_flight_lands_and_replays_bit_for_bit(nominal):
     again = fly()
     assert again.touchdown == nominal.touchdown and again.submodes == nominal.submodes
     assert again.frames == nominal.frames
-    assert nominal.books["tasks"]["pgui"]["runs"] == nominal.frames // 10
+    # a cycle is taken up in its slot, every 10th frame from frame 10 on (frames 0 .. frames - 1)
+    assert nominal.books["tasks"]["pgui"]["runs"] == (nominal.frames - 1) // 10
     assert nominal.books["tasks"]["pgui"]["slot_misses"] == 0
 
 
