@@ -204,8 +204,6 @@ def test_the_wind_estimate_takes_the_airspeed_the_brakes_leave_when_asked(switch
     """A canopy braking at 0.4 in still air flies ``fc_airspeed_per_delta_s_mps * 0.4`` slower
     than ``airspeed_mps``: with ``nav_brake_airspeed`` the estimate reads no wind, without it
     that airspeed as a headwind along the yaw."""
-    from dataclasses import replace as with_
-
     from flightsw.nav.passthrough import PassThroughNav
     from links.atmosphere import density_ratio
 
@@ -218,7 +216,7 @@ def test_the_wind_estimate_takes_the_airspeed_the_brakes_leave_when_asked(switch
     airspeed = (c.airspeed_mps - lost_mps) * scale
     v = (airspeed * math.cos(yaw), airspeed * math.sin(yaw))
     for k in range(25 * 150):
-        state = nav_core.update(with_(_nav_input(k * 0.04, v, yaw, 0.0), delta_s=delta_s))
+        state = nav_core.update(dataclasses.replace(_nav_input(k * 0.04, v, yaw, 0.0), delta_s=delta_s))
     headwind = (0.0, 0.0) if switch else (-lost_mps * scale * math.cos(yaw), -lost_mps * scale * math.sin(yaw))
     assert state.wind_ne_mps == pytest.approx(headwind, abs=0.05)
     assert math.hypot(*headwind) > 1.0 or switch  # the error the switch removes is not small
