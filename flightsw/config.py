@@ -485,6 +485,13 @@ class GncConfig:
             if not isinstance(getattr(self, name), int):
                 raise ConfigError(f"gnc.{name}: expected an integer, got {getattr(self, name)!r}")
 
+    def braked_airspeed_mps(self, airspeed_mps: float, delta_s: float) -> float:
+        """The airspeed (m/s) at symmetric deflection ``delta_s`` of a canopy that flies
+        ``airspeed_mps`` at ``delta_s_terminal``: ``fc_airspeed_per_delta_s_mps`` lost per unit
+        of deflection beyond it (the brakes' model of Final Corrections, the navigation and the
+        final approach fix)."""
+        return airspeed_mps - self.fc_airspeed_per_delta_s_mps * (delta_s - self.delta_s_terminal)
+
     @property
     def frame_period_s(self) -> float:
         """The PGNC frame (s): links/timebase.py, not configurable (both processes share it)."""

@@ -163,7 +163,7 @@ class TerminalGuidance:
         leg_s, target = 0.0, TargetState(0.0, 0.0, chi)
         if final_leg and c.terguid_final_leg and c.final_corrections and h > c.h_final_m:
             leg_s = t_final
-            v_leg = v_sl - c.fc_airspeed_per_delta_s_mps * (c.fc_delta_s_trim - c.delta_s_terminal)
+            v_leg = c.braked_airspeed_mps(v_sl, c.fc_delta_s_trim)
             # the straight glide's air path (density-free); in still air at the sink as it is
             leg_sink = planning_air_data(c, nav, floor=False)[1] if still_air(c, nav) else sink_sl
             leg_m = c.h_final_m * v_leg / leg_sink

@@ -132,11 +132,10 @@ class PassThroughNav:
         c = self.config
         if not c.nav_brake_airspeed:
             return c.airspeed_mps
-        brakes = min(max(delta_s, 0.0), c.fc_delta_s_max) - c.delta_s_terminal
-        return c.airspeed_mps - c.fc_airspeed_per_delta_s_mps * brakes
+        return c.braked_airspeed_mps(c.airspeed_mps, min(max(delta_s, 0.0), c.fc_delta_s_max))
 
     def _estimate_wind(self, t_s: float, v_ne_mps, yaw_rad: float, yaw_rate_rad_s: float, alt_amsl_m: float,
-                       table_wind: tuple[float, float], delta_s: float = 0.0) -> tuple[float, float]:
+                       table_wind: tuple[float, float], delta_s: float) -> tuple[float, float]:
         if self._wind is None or not all(map(math.isfinite, self._wind)):
             self._wind, self._t_s = table_wind, t_s
             return self._wind
